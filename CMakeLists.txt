@@ -1,0 +1,51 @@
+# ViRep: virtual robot programming for deformable linear objects.
+cmake_minimum_required(VERSION 3.22)
+project(virep VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(VIREP_BUILD_TESTS "Build the unit and integration tests" ON)
+option(VIREP_BUILD_BENCH "Build virep-bench (needs Google Benchmark)" ON)
+option(VIREP_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(VIREP_WERROR "Treat warnings as errors" OFF)
+option(VIREP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_program(VIREP_CCACHE ccache)
+if(VIREP_CCACHE)
+  set(CMAKE_C_COMPILER_LAUNCHER ${VIREP_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${VIREP_CCACHE})
+endif()
+
+# Warnings live on one INTERFACE target that every module links PRIVATE.
+add_library(virep_warnings INTERFACE)
+add_library(virep::warnings ALIAS virep_warnings)
+target_compile_options(virep_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<BOOL:${VIREP_WERROR}>:-Werror>)
+
+if(VIREP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl 0.7 REQUIRED)
+find_package(Qhull REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(proto)
+add_subdirectory(storage)
+add_subdirectory(server)
+add_subdirectory(client)
+
+if(VIREP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,30 @@
+# The pure core: C++20, std, Eigen. FCL/libccd and Qhull are PRIVATE to virep_geometry and
+# included only from geometry/internal/; nlohmann-json only from io/.
+function(virep_core_library name)
+  cmake_parse_arguments(ARG "" "" "SRCS;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(virep_${name} ${ARG_SRCS})
+  add_library(virep::${name} ALIAS virep_${name})
+  target_include_directories(virep_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  target_link_libraries(virep_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS}
+                        virep::warnings)
+endfunction()
+
+virep_core_library(base SRCS base/status.cc base/sha256.cc PUBLIC_DEPS Eigen3::Eigen)
+virep_core_library(geometry
+  SRCS geometry/pose.cc geometry/convex_polyhedron.cc geometry/segment_distance.cc
+       geometry/internal/hull.cc geometry/internal/fcl_bridge.cc
+  PUBLIC_DEPS virep::base Eigen3::Eigen
+  PRIVATE_DEPS fcl Qhull::qhull_r)
+virep_core_library(world SRCS world/scene.cc PUBLIC_DEPS virep::geometry)
+virep_core_library(dlo SRCS dlo/dlo.cc PUBLIC_DEPS virep::world)
+virep_core_library(contact
+  SRCS contact/contact.cc contact/detection.cc contact/classification.cc contact/composite.cc contact/selection.cc
+  PUBLIC_DEPS virep::world virep::dlo)
+virep_core_library(teach
+  SRCS teach/runs.cc teach/transitions.cc teach/skills.cc teach/tremor.cc teach/pipeline.cc
+  PUBLIC_DEPS virep::contact virep::program)
+virep_core_library(program SRCS program/program.cc PUBLIC_DEPS virep::world)
+virep_core_library(io
+  SRCS io/internal/json_util.cc io/scene_io.cc io/demo_csv.cc io/analysis_json.cc
+  PUBLIC_DEPS virep::teach
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,0 +1,177 @@
+#include "common/contact/classification.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace virep::contact {
+
+namespace {
+
+double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// Threshold for "keep or enter label X": relaxed by mu when the track already has X, tightened
+// when it has a competitor (by 2 mu if X is the unstable side of the decision).
+double Biased(double base, double mu, bool had_it, bool had_competitor, bool unstable_side) {
+  if (had_it) return base + (unstable_side ? mu : 2.0 * mu);
+  if (had_competitor) return base - (unstable_side ? 2.0 * mu : mu);
+  return base;
+}
+
+}  // namespace
+
+std::optional<SingleContact> Classify(const world::Scene& scene, const Proximity& proximity,
+                                      const std::vector<Eigen::Vector3d>& p_WN,
+                                      const dlo::DloModel& model, const ContactParams& params,
+                                      const LabelHint* previous) {
+  const world::SceneObject& object = scene.objects().at(proximity.object_index);
+  const geometry::ConvexPolyhedron& poly = object.shape;
+  const geometry::SegmentClosestPoints& cp = proximity.closest;
+  const double eps_pos = params.eps_pos_rel * scene.diagonal();
+
+  SingleContact c;
+  c.object_index = proximity.object_index;
+  c.object_id = object.id;
+  c.segment = proximity.segment;
+  c.p_WX = cp.p_WX;
+  c.p_WY = cp.p_WY;
+  c.gap = cp.distance - model.radius();
+  c.arc_length = model.NodeArcLength(proximity.segment) + cp.t * model.segment_length();
+
+  // Contact normal from the closest points; inside or touching the axis, the face of least
+  // penetration (contact-states.md §6.1).
+  if (cp.distance > 1e-12) {
+    c.n_W = (cp.p_WX - cp.p_WY) / cp.distance;
+  } else {
+    int f = -1;
+    poly.SignedPlaneDistance(cp.p_WX, &f);
+    c.n_W = poly.faces()[f].normal;
+  }
+
+  // Active faces at y, without those internal to a composed object.
+  std::vector<int> active;
+  for (int f = 0; f < static_cast<int>(poly.faces().size()); ++f) {
+    const geometry::Face& face = poly.faces()[f];
+    if (face.normal.dot(cp.p_WY) - face.offset < -eps_pos) continue;
+    if (scene.HasInternalRegion(proximity.object_index, f) &&
+        scene.IsFaceInternalAt(proximity.object_index, f, cp.p_WY, eps_pos)) {
+      continue;
+    }
+    active.push_back(f);
+  }
+  if (active.empty()) return std::nullopt;
+
+  const bool had_face = previous && previous->kind == FeatureKind::kFace;
+  const bool had_lower = previous && previous->kind != FeatureKind::kFace;
+
+  // Obstacle feature: the face nearest in angle if within theta_n; else an edge whose faces are
+  // both active and whose direction is normal to n; else the vertex at y.
+  int best_face = active[0];
+  double best_angle = 1e9;
+  for (int f : active) {
+    double angle = AngleBetween(c.n_W, poly.faces()[f].normal);
+    // The previous face wins ties within mu, so two nearly equal faces do not alternate.
+    if (had_face && previous->feature == f) angle -= params.mu;
+    if (angle < best_angle) {
+      best_angle = angle;
+      best_face = f;
+    }
+  }
+  if (had_face && previous->feature == best_face) best_angle += params.mu;
+  const double face_threshold = Biased(params.theta_n, params.mu, had_face, had_lower, false);
+  int edge = -1;
+  double best_edge_dot = 1e9;
+  if (best_angle > face_threshold && active.size() >= 2) {
+    for (size_t i = 0; i < active.size(); ++i) {
+      for (int e : poly.faces()[active[i]].edges) {
+        const geometry::Edge& ed = poly.edges()[e];
+        const bool both = std::find(active.begin(), active.end(), ed.f[0]) != active.end() &&
+                          std::find(active.begin(), active.end(), ed.f[1]) != active.end();
+        if (!both) continue;
+        const double dot = std::abs(c.n_W.dot(poly.EdgeDirection(e)));
+        if (dot < best_edge_dot) {
+          best_edge_dot = dot;
+          edge = e;
+        }
+      }
+    }
+  }
+  if (best_angle <= face_threshold || active.size() == 1 || edge < 0) {
+    // A single remaining face also covers seams of composed objects: the contact is reassigned
+    // to the coplanar outer face, never to the seam edge.
+    c.kind = FeatureKind::kFace;
+    c.feature = best_face;
+  } else if (best_edge_dot <= std::sin(params.theta_n)) {
+    c.kind = FeatureKind::kEdge;
+    c.feature = edge;
+  } else {
+    c.kind = FeatureKind::kVertex;
+    double best = 1e9;
+    for (int f : active) {
+      for (int v : poly.faces()[f].vertices) {
+        const double dist = (poly.vertices()[v] - cp.p_WY).squaredNorm();
+        if (dist < best) {
+          best = dist;
+          c.feature = v;
+        }
+      }
+    }
+  }
+
+  // DLO feature: an end vertex if the contact is at a free end and the normal meets the end cap.
+  const int last_segment = model.num_segments() - 1;
+  const double end_tol = 1e-9;
+  const double grasp_tol = model.radius();
+  c.dlo = DloFeature::kE;
+  Eigen::Vector3d u_out = Eigen::Vector3d::Zero();
+  DloFeature end = DloFeature::kE;
+  if (proximity.segment == 0 && cp.t <= end_tol && model.grasp() > grasp_tol) {
+    end = DloFeature::kV0;
+    u_out = (p_WN[0] - p_WN[1]).normalized();
+  } else if (proximity.segment == last_segment && cp.t >= 1.0 - end_tol &&
+             model.length() - model.grasp() > grasp_tol) {
+    end = DloFeature::kV1;
+    u_out = (p_WN[last_segment + 1] - p_WN[last_segment]).normalized();
+  }
+  if (end != DloFeature::kE) {
+    const bool had_v = previous && previous->dlo != DloFeature::kE;
+    const bool had_e = previous && previous->dlo == DloFeature::kE;
+    const double cap_angle = std::asin(std::clamp((-c.n_W).dot(u_out), -1.0, 1.0));
+    // Keeping the previous DLO feature costs mu less than switching to the other one.
+    const double threshold =
+        params.theta_n + (had_v ? -params.mu : 0.0) + (had_e ? params.mu : 0.0);
+    if (cap_angle > threshold) {
+      c.dlo = end;
+    }
+  }
+
+  const Eigen::Vector3d u =
+      (p_WN[proximity.segment + 1] - p_WN[proximity.segment]).normalized();
+  const bool vertex_side = c.dlo != DloFeature::kE;
+  switch (c.kind) {
+    case FeatureKind::kFace:
+      c.cls = vertex_side ? ContactClass::kVF : ContactClass::kEF;
+      c.line = !vertex_side &&
+               std::abs(u.dot(poly.faces()[c.feature].normal)) <= std::sin(params.theta_n);
+      break;
+    case FeatureKind::kEdge: {
+      if (vertex_side) {
+        c.cls = ContactClass::kVE;
+      } else {
+        const bool had_ee1 = previous && previous->cls == ContactClass::kEE1;
+        const bool had_ee2 = previous && previous->cls == ContactClass::kEE2;
+        const double par = Biased(params.theta_par, params.mu, had_ee1, had_ee2, true);
+        const double angle = std::acos(std::min(1.0, std::abs(u.dot(poly.EdgeDirection(c.feature)))));
+        c.cls = angle <= par ? ContactClass::kEE1 : ContactClass::kEE2;
+      }
+      break;
+    }
+    case FeatureKind::kVertex:
+      c.cls = vertex_side ? ContactClass::kVV : ContactClass::kEV;
+      break;
+  }
+  return c;
+}
+
+}  // namespace virep::contact

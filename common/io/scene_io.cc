@@ -1,0 +1,206 @@
+#include "common/io/scene_io.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "common/base/sha256.h"
+#include "common/io/internal/json_util.h"
+
+namespace virep::io {
+
+using internal::CheckKeys;
+using internal::Json;
+using internal::PathError;
+
+namespace {
+
+// Scene files are small; a cap keeps a hostile or mistaken input from exhausting memory.
+constexpr size_t kMaxSceneBytes = 64u << 20;
+
+Result<world::SceneObject> ReadObject(const Json& j, const std::string& path) {
+  VIREP_RETURN_IF_ERROR(
+      CheckKeys(j, path, {"id", "name", "group", "box", "convex", "description"}));
+  world::SceneObject obj{0, "", "", geometry::ConvexPolyhedron::MakeBox({1, 1, 1},
+                                                                         geometry::Pose::Identity())
+                                        .value()};
+  if (!j.contains("id")) return PathError(path + ".id", "missing");
+  Result<int> id = internal::ReadInt(j["id"], path + ".id");
+  if (!id.ok()) return id.status();
+  obj.id = *id;
+  if (j.contains("name")) {
+    Result<std::string> name = internal::ReadString(j["name"], path + ".name");
+    if (!name.ok()) return name.status();
+    obj.name = *name;
+  }
+  if (j.contains("group")) {
+    Result<std::string> group = internal::ReadString(j["group"], path + ".group");
+    if (!group.ok()) return group.status();
+    if (group->empty()) return PathError(path + ".group", "must not be empty");
+    obj.group = *group;
+  }
+  if (j.contains("description") && !j["description"].is_string()) {
+    return PathError(path + ".description", "expected a string");
+  }
+  const bool box = j.contains("box"), convex = j.contains("convex");
+  if (box == convex) return PathError(path, "needs exactly one shape: \"box\" or \"convex\"");
+  if (box) {
+    const std::string bp = path + ".box";
+    VIREP_RETURN_IF_ERROR(CheckKeys(j["box"], bp, {"size", "pose"}));
+    if (!j["box"].contains("size")) return PathError(bp + ".size", "missing");
+    Result<Eigen::Vector3d> size = internal::ReadVector3(j["box"]["size"], bp + ".size");
+    if (!size.ok()) return size.status();
+    geometry::Pose X = geometry::Pose::Identity();
+    if (j["box"].contains("pose")) {
+      Result<geometry::Pose> pose = internal::ReadPose(j["box"]["pose"], bp + ".pose");
+      if (!pose.ok()) return pose.status();
+      X = *pose;
+    }
+    Result<geometry::ConvexPolyhedron> shape = geometry::ConvexPolyhedron::MakeBox(*size, X);
+    if (!shape.ok()) return PathError(bp, shape.status().message());
+    obj.shape = *std::move(shape);
+  } else {
+    const std::string cp = path + ".convex";
+    VIREP_RETURN_IF_ERROR(CheckKeys(j["convex"], cp, {"vertices", "pose"}));
+    const Json& jv = j["convex"].contains("vertices") ? j["convex"]["vertices"] : Json();
+    if (!jv.is_array()) return PathError(cp + ".vertices", "expected an array of [x, y, z]");
+    if (jv.size() > 100000) return PathError(cp + ".vertices", "more than 100000 vertices");
+    geometry::Pose X = geometry::Pose::Identity();
+    if (j["convex"].contains("pose")) {
+      Result<geometry::Pose> pose = internal::ReadPose(j["convex"]["pose"], cp + ".pose");
+      if (!pose.ok()) return pose.status();
+      X = *pose;
+    }
+    std::vector<Eigen::Vector3d> points;
+    for (size_t i = 0; i < jv.size(); ++i) {
+      Result<Eigen::Vector3d> p =
+          internal::ReadVector3(jv[i], cp + ".vertices[" + std::to_string(i) + "]");
+      if (!p.ok()) return p.status();
+      points.push_back(X * *p);
+    }
+    Result<geometry::ConvexPolyhedron> shape = geometry::ConvexPolyhedron::MakeFromVertices(points);
+    if (!shape.ok()) return PathError(cp, shape.status().message());
+    obj.shape = *std::move(shape);
+  }
+  return obj;
+}
+
+Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path,
+                                  {"model", "length", "radius", "segments", "density",
+                                   "youngs_modulus", "poisson", "grasp", "initial_gripper"}));
+  world::DloSpec d;
+  if (j.contains("model")) {
+    Result<std::string> m = internal::ReadString(j["model"], path + ".model");
+    if (!m.ok()) return m.status();
+    d.model = *m;
+  }
+  struct NumberField {
+    const char* key;
+    double* out;
+  };
+  for (NumberField f : {NumberField{"length", &d.length}, NumberField{"radius", &d.radius},
+                        NumberField{"density", &d.density},
+                        NumberField{"youngs_modulus", &d.youngs_modulus},
+                        NumberField{"poisson", &d.poisson}, NumberField{"grasp", &d.grasp}}) {
+    if (!j.contains(f.key)) {
+      if (std::string(f.key) == "length" || std::string(f.key) == "radius") {
+        return PathError(path + "." + f.key, "missing");
+      }
+      continue;
+    }
+    Result<double> v = internal::ReadNumber(j[f.key], path + "." + f.key);
+    if (!v.ok()) return v.status();
+    *f.out = *v;
+  }
+  if (!j.contains("grasp")) d.grasp = d.length;
+  if (j.contains("segments")) {
+    Result<int> s = internal::ReadInt(j["segments"], path + ".segments");
+    if (!s.ok()) return s.status();
+    d.segments = *s;
+  }
+  if (j.contains("initial_gripper")) {
+    Result<geometry::Pose> X = internal::ReadPose(j["initial_gripper"], path + ".initial_gripper");
+    if (!X.ok()) return X.status();
+    d.initial_gripper = *X;
+  } else {
+    return PathError(path + ".initial_gripper", "missing");
+  }
+  return d;
+}
+
+Result<LoadedScene> ParseSceneJson(const Json& root) {
+  VIREP_RETURN_IF_ERROR(
+      CheckKeys(root, "$", {"format", "name", "description", "gravity", "objects", "dlo"}));
+  if (!root.contains("format")) return PathError("$.format", "missing");
+  if (root["format"] != "virep-scene/1") {
+    return PathError("$.format", "expected \"virep-scene/1\", got " + root["format"].dump());
+  }
+  std::string name;
+  if (root.contains("name")) {
+    Result<std::string> n = internal::ReadString(root["name"], "$.name");
+    if (!n.ok()) return n.status();
+    name = *n;
+  }
+  if (root.contains("description") && !root["description"].is_string()) {
+    return PathError("$.description", "expected a string");
+  }
+  Eigen::Vector3d gravity(0, 0, -9.81);
+  if (root.contains("gravity")) {
+    Result<Eigen::Vector3d> g = internal::ReadVector3(root["gravity"], "$.gravity");
+    if (!g.ok()) return g.status();
+    gravity = *g;
+  }
+  if (!root.contains("objects") || !root["objects"].is_array()) {
+    return PathError("$.objects", "expected an array of objects");
+  }
+  std::vector<world::SceneObject> objects;
+  for (size_t i = 0; i < root["objects"].size(); ++i) {
+    Result<world::SceneObject> o =
+        ReadObject(root["objects"][i], "$.objects[" + std::to_string(i) + "]");
+    if (!o.ok()) return o.status();
+    objects.push_back(*std::move(o));
+  }
+  if (!root.contains("dlo")) return PathError("$.dlo", "missing");
+  Result<world::DloSpec> dlo = ReadDlo(root["dlo"], "$.dlo");
+  if (!dlo.ok()) return dlo.status();
+  Result<world::Scene> scene = world::Scene::Make(name, gravity, std::move(objects), *dlo);
+  if (!scene.ok()) return Status::InvalidArgument("$." + scene.status().message());
+  return LoadedScene{*std::move(scene), Sha256Hex(root.dump())};
+}
+
+}  // namespace
+
+Result<LoadedScene> ParseScene(std::string_view text, const std::string& source) {
+  if (text.size() > kMaxSceneBytes) return Status::InvalidArgument(source + ": file too large");
+  Json root;
+  try {
+    root = Json::parse(text.begin(), text.end());
+  } catch (const Json::exception& e) {
+    return Status::InvalidArgument(source + ": malformed JSON: " + e.what());
+  }
+  try {
+    Result<LoadedScene> out = ParseSceneJson(root);
+    if (!out.ok()) return out.status().WithContext(source);
+    return out;
+  } catch (const Json::exception& e) {
+    // A type mismatch we did not anticipate: still a clear error, never a crash.
+    return Status::InvalidArgument(source + ": " + e.what());
+  }
+}
+
+Result<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::IoError(path + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return Status::IoError(path + ": read error");
+  return ss.str();
+}
+
+Result<LoadedScene> ReadSceneFile(const std::string& path) {
+  Result<std::string> text = ReadFile(path);
+  if (!text.ok()) return text.status();
+  return ParseScene(*text, path);
+}
+
+}  // namespace virep::io

@@ -1,0 +1,27 @@
+// Scene files, format "virep-scene/1" (`architecture.md` §4.1).
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "common/base/status.h"
+#include "common/world/scene.h"
+
+namespace virep::io {
+
+struct LoadedScene {
+  world::Scene scene;
+  std::string sha256;  ///< Of the canonical JSON (key-sorted, no whitespace): content address.
+};
+
+/// Parses a scene document. Unknown keys and bad values are errors naming the JSON path
+/// (`$.objects[2].box.size[1]: number is not finite`), prefixed with `source`.
+Result<LoadedScene> ParseScene(std::string_view text, const std::string& source);
+
+/// Reads and parses a scene file; errors are prefixed with the path.
+Result<LoadedScene> ReadSceneFile(const std::string& path);
+
+/// Reads a whole file. @returns IoError naming the path.
+Result<std::string> ReadFile(const std::string& path);
+
+}  // namespace virep::io

@@ -1,0 +1,43 @@
+#include "common/program/program.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace virep::program {
+
+const std::vector<std::string>& KnownSkills() {
+  static const std::vector<std::string> kSkills = {
+      "TransferTo", "EstablishContact", "ReleaseContact", "LayDown", "LiftUp",
+      "MoveToEdge", "DrawOverEdge", "MoveAroundEdge", "PullOffEdge", "SlideAlongEdge",
+      "ChangeContact"};
+  return kSkills;
+}
+
+Status ValidateProgram(const Program& program) {
+  const auto& skills = KnownSkills();
+  for (size_t i = 0; i < program.steps.size(); ++i) {
+    const Step& s = program.steps[i];
+    const std::string where = "steps[" + std::to_string(i) + "]";
+    if (s.index != static_cast<int>(i)) return Status::InvalidArgument(where + ".index is not " + std::to_string(i));
+    if (std::find(skills.begin(), skills.end(), s.skill) == skills.end()) {
+      return Status::InvalidArgument(where + ".skill \"" + s.skill + "\" is unknown");
+    }
+    if (!s.goal.matrix().allFinite() || !s.approach.matrix().allFinite() ||
+        !s.X_WF.matrix().allFinite()) {
+      return Status::InvalidArgument(where + ": a pose is not finite");
+    }
+    if (s.has_direction && std::abs(s.direction_W.norm() - 1.0) > 1e-6) {
+      return Status::InvalidArgument(where + ".direction is not a unit vector");
+    }
+    if (s.has_rotation && std::abs(s.rotation_axis_W.norm() - 1.0) > 1e-6) {
+      return Status::InvalidArgument(where + ".rotation.axis is not a unit vector");
+    }
+    if (!(s.speed > 0) || !(s.max_travel > 0) || !std::isfinite(s.speed) ||
+        !std::isfinite(s.max_travel)) {
+      return Status::InvalidArgument(where + ": speed and max_travel must be > 0");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace virep::program

@@ -1,0 +1,119 @@
+// The vendor-neutral skill-program IR: everything a robot back-end needs, plus provenance.
+//
+// Format "virep-program/1" (JSON codec in common/io/analysis_json.cc). Units SI; directions
+// are unit vectors; poses are gripper (tool) poses X_WG in the scene's world frame W. Feature
+// frames F are attached to the obstacle feature a skill acts on: z = contact normal (object
+// to DLO), x = edge direction for edges (else the face's first edge), y = z × x. Storing
+// directions in F as well as W keeps a program valid when the cell is re-placed.
+#pragma once
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/base/status.h"
+#include "common/geometry/pose.h"
+
+namespace virep::program {
+
+inline constexpr const char* kFormat = "virep-program/1";
+inline constexpr const char* kGeneratorName = "virep";
+inline constexpr const char* kGeneratorVersion = "0.1.0";
+
+/// An obstacle feature: object id and B-rep feature.
+struct FeatureRef {
+  int object_id{0};
+  std::string kind;  ///< "face", "edge" or "vertex".
+  int id{-1};
+  bool operator==(const FeatureRef&) const = default;
+};
+
+/// How the transition is detected in the F/T signal (`contact-states.md` §5):
+/// S = alpha^T w with w = (F, M / ell) in the tool frame, abscissa = travelled distance.
+struct DetectSpec {
+  std::array<double, 6> alpha{0, 0, 1, 0, 0, 0};
+  double lever_length{0.2};     ///< ell (m).
+  std::string shape{"kink"};    ///< "kink" (slope change), "step" (level change).
+  double threshold{2.0};        ///< |c| (N) for steps, |b - a| (N/m) scale for kinks.
+  std::string source{"geometric"};  ///< What alpha was derived from.
+};
+
+/// What to do when a skill does not reach its expected state.
+struct FailureRoutine {
+  std::string on_no_transition{"retract_and_retry"};  ///< After max_travel without a change.
+  std::string on_unexpected_state{"stop_and_report"};
+  double retract_distance{0.02};  ///< m, along -direction.
+  int retries{1};
+  std::string then{"abort"};
+};
+
+/// One program step: a skill call with its parameters.
+struct Step {
+  int index{0};
+  std::string skill;  ///< TransferTo, EstablishContact, ReleaseContact, LayDown, ...
+  std::string from_state;
+  std::optional<std::string> via_state;
+  std::string to_state;      ///< Expected state after the skill.
+  long demo_sample{-1};      ///< Sample index of the demonstrated transition.
+  double demo_time{0.0};     ///< s
+  geometry::Pose goal{geometry::Pose::Identity()};      ///< TransferTo: goal; else the
+                                                        ///< demonstrated pose at the transition.
+  geometry::Pose approach{geometry::Pose::Identity()};  ///< Pose to start the skill from.
+  bool has_direction{false};
+  Eigen::Vector3d direction_W{Eigen::Vector3d::Zero()};  ///< Motion direction M (world).
+  Eigen::Vector3d direction_F{Eigen::Vector3d::Zero()};  ///< M in the feature frame.
+  bool has_rotation{false};
+  Eigen::Vector3d rotation_axis_W{Eigen::Vector3d::UnitZ()};  ///< For LayDown/LiftUp (unit).
+  double rotation_angle{0.0};                                 ///< rad
+  std::optional<FeatureRef> frame_feature;       ///< Feature that defines frame F.
+  geometry::Pose X_WF{geometry::Pose::Identity()};  ///< Feature frame (at the contact point).
+  std::array<double, 4> orientation_F{1, 0, 0, 0};  ///< Gripper orientation in F, [w,x,y,z].
+  double speed{0.02};        ///< m/s
+  double max_travel{0.04};   ///< m
+  std::vector<FeatureRef> features;  ///< Features involved (before and after).
+  DetectSpec detect;
+  FailureRoutine on_fail;
+  bool valid{true};
+  std::string note;  ///< Validation remarks (inserted intermediate, split, invalid).
+};
+
+/// Where a program came from.
+struct Provenance {
+  std::string scene_name;
+  std::string scene_sha256;
+  std::string demonstration;  ///< File name or archive id.
+  std::string demonstration_sha256;
+  long samples{0};
+  std::string generator{kGeneratorName};
+  std::string generator_version{kGeneratorVersion};
+  std::map<std::string, double> parameters;  ///< Pipeline parameters, SI.
+};
+
+/// The DLO the program is for.
+struct DloInfo {
+  std::string model{"rigid"};
+  double length{0.2};
+  double radius{0.004};
+  double grasp{0.2};
+};
+
+struct Program {
+  std::string name;
+  Provenance provenance;
+  DloInfo dlo;
+  std::vector<Step> steps;
+};
+
+/// Checks the IR's invariants: unit directions, finite poses, positive speeds and travels,
+/// known skill names, consecutive indices.
+/// @returns InvalidArgument naming the step and field.
+Status ValidateProgram(const Program& program);
+
+/// The skill names the IR knows.
+const std::vector<std::string>& KnownSkills();
+
+}  // namespace virep::program

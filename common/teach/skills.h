@@ -1,0 +1,48 @@
+// Mapping validated transitions to skills with parameters derived from the demonstration, and
+// generation of the skill program IR.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/contact/composite.h"
+#include "common/geometry/pose.h"
+#include "common/program/program.h"
+#include "common/teach/runs.h"
+#include "common/teach/transitions.h"
+#include "common/world/scene.h"
+
+namespace virep::teach {
+
+/// What the program generator needs of each demonstration sample.
+struct SampleRecord {
+  double t{0.0};
+  geometry::Pose X_WG{geometry::Pose::Identity()};  ///< Gripper pose.
+  contact::ContactState state;
+};
+
+/// Parameters of skill derivation. SI units.
+struct SkillParams {
+  double motion_window{0.008};     ///< Path length (m) before a transition that defines M.
+  double approach_distance{0.02};  ///< d_app (m): skills start this far before the contact.
+  double transfer_distance{0.01};  ///< N runs moving farther than this get a TransferTo (m).
+  double force_threshold{2.0};     ///< F/T detection threshold (N).
+  double min_speed{0.005};         ///< Guarded-move speed clamp (m/s).
+  double max_speed{0.05};
+};
+
+/// The skill of a transition (`contact-states.md` §4): TransferTo, EstablishContact,
+/// ReleaseContact, LayDown, LiftUp, MoveToEdge, DrawOverEdge, MoveAroundEdge, PullOffEdge,
+/// SlideAlongEdge, or ChangeContact for a valid change no named skill covers.
+std::string SkillFor(const Transition& transition);
+
+/// Builds the program: one step per transition (skill names written back into
+/// `transitions`), TransferTo steps for N runs with motion, and every parameter derived from
+/// the samples (motion direction in world and feature frame, orientation, approach and goal
+/// poses, speed, maximum travel, features, expected states, detection and failure routine).
+/// @pre samples.size() covers every run index.
+program::Program GenerateProgram(const world::Scene& scene, const std::vector<SampleRecord>& samples,
+                                 const std::vector<Run>& runs, std::vector<Transition>* transitions,
+                                 const SkillParams& params);
+
+}  // namespace virep::teach

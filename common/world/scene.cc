@@ -1,0 +1,117 @@
+#include "common/world/scene.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace virep::world {
+
+Result<Scene> Scene::Make(std::string name, Eigen::Vector3d gravity,
+                          std::vector<SceneObject> objects, DloSpec dlo) {
+  if (!gravity.allFinite()) return Status::InvalidArgument("gravity is not finite");
+  std::set<int> ids;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const int id = objects[i].id;
+    if (id <= 0) {
+      return Status::InvalidArgument("objects[" + std::to_string(i) + "].id must be positive, got " +
+                                     std::to_string(id));
+    }
+    if (!ids.insert(id).second) {
+      return Status::InvalidArgument("objects[" + std::to_string(i) + "].id " + std::to_string(id) +
+                                     " is a duplicate");
+    }
+  }
+  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (dlo.model != "rigid" && dlo.model != "elastic") {
+    return Status::InvalidArgument("dlo.model must be \"rigid\" or \"elastic\", got \"" + dlo.model +
+                                   "\"");
+  }
+  if (!positive(dlo.length)) return Status::InvalidArgument("dlo.length must be > 0");
+  if (!positive(dlo.radius) || dlo.radius >= 0.5 * dlo.length) {
+    return Status::InvalidArgument("dlo.radius must be > 0 and below half the length");
+  }
+  if (dlo.segments < 1 || dlo.segments > 1000) {
+    return Status::InvalidArgument("dlo.segments must be in [1, 1000]");
+  }
+  if (dlo.model == "elastic" && dlo.segments < 2) {
+    return Status::InvalidArgument("dlo.segments must be >= 2 for an elastic DLO");
+  }
+  if (!positive(dlo.density)) return Status::InvalidArgument("dlo.density must be > 0");
+  if (!positive(dlo.youngs_modulus)) return Status::InvalidArgument("dlo.youngs_modulus must be > 0");
+  if (!std::isfinite(dlo.poisson) || dlo.poisson <= -1.0 || dlo.poisson >= 0.5) {
+    return Status::InvalidArgument("dlo.poisson must be in (-1, 0.5)");
+  }
+  if (!std::isfinite(dlo.grasp) || dlo.grasp < 0 || dlo.grasp > dlo.length) {
+    return Status::InvalidArgument("dlo.grasp must be in [0, length]");
+  }
+  if (!dlo.initial_gripper.matrix().allFinite()) {
+    return Status::InvalidArgument("dlo.initial_gripper is not finite");
+  }
+
+  Scene scene;
+  scene.name_ = std::move(name);
+  scene.gravity_ = gravity;
+  scene.objects_ = std::move(objects);
+  scene.dlo_ = std::move(dlo);
+  if (!scene.objects_.empty()) {
+    geometry::Aabb all = scene.objects_[0].shape.aabb();
+    for (const auto& o : scene.objects_) {
+      all.lo = all.lo.cwiseMin(o.shape.aabb().lo);
+      all.hi = all.hi.cwiseMax(o.shape.aabb().hi);
+    }
+    scene.diagonal_ = std::max(1e-3, (all.hi - all.lo).norm());
+  }
+  scene.IndexGroups();
+  return scene;
+}
+
+void Scene::IndexGroups() {
+  // Faces of two parts of one group are coincident when they are opposite (n_a = -n_b) and lie
+  // in one plane; where their polygons overlap the surface is internal to the group.
+  const double plane_tol = 1e-7 * std::max(1.0, diagonal_);
+  coincident_.assign(objects_.size(), {});
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    coincident_[i].assign(objects_[i].shape.faces().size(), {});
+  }
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    if (objects_[i].group.empty()) continue;
+    for (size_t j = 0; j < objects_.size(); ++j) {
+      if (i == j || objects_[j].group != objects_[i].group) continue;
+      const auto& fi = objects_[i].shape.faces();
+      const auto& fj = objects_[j].shape.faces();
+      for (size_t a = 0; a < fi.size(); ++a) {
+        for (size_t b = 0; b < fj.size(); ++b) {
+          if (fi[a].normal.dot(fj[b].normal) < -1.0 + 1e-9 &&
+              std::abs(fi[a].offset + fj[b].offset) < plane_tol) {
+            coincident_[i][a].push_back({static_cast<int>(j), static_cast<int>(b)});
+          }
+        }
+      }
+    }
+  }
+}
+
+int Scene::IndexOfId(int id) const {
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    if (objects_[i].id == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+bool Scene::IsFaceInternalAt(int object_index, int face, const Eigen::Vector3d& p_W,
+                             double tolerance) const {
+  for (const auto& [other, other_face] : coincident_.at(object_index).at(face)) {
+    if (objects_[other].shape.FaceContainsProjection(other_face, p_W, tolerance)) return true;
+  }
+  return false;
+}
+
+Scene Scene::Transformed(const geometry::Pose& X_AW) const {
+  Scene out = *this;
+  for (auto& o : out.objects_) o.shape = o.shape.Transformed(X_AW);
+  out.dlo_.initial_gripper = X_AW * dlo_.initial_gripper;
+  out.IndexGroups();
+  return out;
+}
+
+}  // namespace virep::world

@@ -1,0 +1,83 @@
+// The world model of a teaching cell: posed convex objects, composed objects, and the DLO spec.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/base/check.h"
+#include "common/base/status.h"
+#include "common/geometry/convex_polyhedron.h"
+#include "common/geometry/pose.h"
+
+namespace virep::world {
+
+/// One rigid convex object. `shape` is in world coordinates.
+struct SceneObject {
+  int id{0};                ///< Positive, unique; printed in states (`E/F,7`).
+  std::string name;
+  std::string group;        ///< Composed-object name, or empty.
+  geometry::ConvexPolyhedron shape;
+};
+
+/// How the DLO is modelled and gripped. SI units.
+struct DloSpec {
+  std::string model{"rigid"};  ///< "rigid" (one-piece RLO) or "elastic".
+  double length{0.2};          ///< m
+  double radius{0.004};        ///< m
+  int segments{1};
+  double density{1100.0};        ///< kg/m^3
+  double youngs_modulus{5e7};    ///< Pa
+  double poisson{0.45};
+  double grasp{0.2};             ///< Arc length (m) held by the gripper.
+  geometry::Pose initial_gripper{geometry::Pose::Identity()};  ///< X_WG at scene open.
+};
+
+/// Immutable scene. Thread safety: immutable after Make(); safe to share.
+class Scene {
+ public:
+  VIREP_DEFAULT_COPY_AND_MOVE_AND_ASSIGN(Scene)
+
+  /// Validates and builds a scene: ids positive and unique, DLO parameters physical.
+  /// @returns InvalidArgument naming the offending object or parameter.
+  static Result<Scene> Make(std::string name, Eigen::Vector3d gravity,
+                            std::vector<SceneObject> objects, DloSpec dlo);
+
+  const std::string& name() const { return name_; }
+  const Eigen::Vector3d& gravity() const { return gravity_; }
+  const std::vector<SceneObject>& objects() const { return objects_; }
+  const DloSpec& dlo() const { return dlo_; }
+  /// Index into objects() of object `id`, or -1.
+  int IndexOfId(int id) const;
+  /// Diagonal of the bounding box of all objects (m); scales numerical tolerances.
+  double diagonal() const { return diagonal_; }
+
+  /// True if face `face` of object `object_index` is internal to its composed object at point
+  /// p_W: another part of the same group has a coincident, opposite face whose polygon covers
+  /// p_W (within `tolerance`, m). Internal features never produce contacts.
+  bool IsFaceInternalAt(int object_index, int face, const Eigen::Vector3d& p_W,
+                        double tolerance) const;
+  /// True if any part of the face is covered by another part of the group.
+  bool HasInternalRegion(int object_index, int face) const {
+    return !coincident_[object_index][face].empty();
+  }
+
+  /// The same scene moved rigidly by X_AW (objects and initial gripper); for tests and for
+  /// re-placing a cell.
+  Scene Transformed(const geometry::Pose& X_AW) const;
+
+ private:
+  Scene() = default;
+  void IndexGroups();
+
+  std::string name_;
+  Eigen::Vector3d gravity_{0, 0, -9.81};
+  std::vector<SceneObject> objects_;
+  DloSpec dlo_;
+  double diagonal_{1.0};
+  // coincident_[object][face] = (other object index, other face) pairs of the same group.
+  std::vector<std::vector<std::vector<std::pair<int, int>>>> coincident_;
+};
+
+}  // namespace virep::world

@@ -1,0 +1,2 @@
+add_executable(make_paper_demo make_paper_demo.cc)
+target_link_libraries(make_paper_demo PRIVATE virep_test_utilities virep::warnings)
