@@ -10,7 +10,8 @@ function(virep_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-add_library(virep_test_utilities utilities/paper_demo.cc utilities/compare.cc)
+add_library(virep_test_utilities utilities/paper_demo.cc utilities/compare.cc utilities/scenes.cc)
+target_compile_definitions(virep_test_utilities PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(virep_test_utilities PUBLIC virep::teach virep::io GTest::gtest
                       PRIVATE virep::warnings)
 

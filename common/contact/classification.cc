@@ -49,16 +49,28 @@ std::optional<SingleContact> Classify(const world::Scene& scene, const Proximity
     c.n_W = poly.faces()[f].normal;
   }
 
-  // Active faces at y, without those internal to a composed object.
-  std::vector<int> active;
+  // Active faces at y. Faces covered by another part of the same composed object are internal:
+  // at a seam (y on the boundary of the covered region) the contact belongs to the remaining
+  // outer face; a point covered deeper than the DLO radius cannot be touched without passing
+  // through the other part and is dropped; a shallow one (the DLO pressing slightly into the
+  // neighbouring part) still counts.
+  std::vector<int> active, covered;
   for (int f = 0; f < static_cast<int>(poly.faces().size()); ++f) {
     const geometry::Face& face = poly.faces()[f];
     if (face.normal.dot(cp.p_WY) - face.offset < -eps_pos) continue;
     if (scene.HasInternalRegion(proximity.object_index, f) &&
         scene.IsFaceInternalAt(proximity.object_index, f, cp.p_WY, eps_pos)) {
-      continue;
+      covered.push_back(f);
+    } else {
+      active.push_back(f);
     }
-    active.push_back(f);
+  }
+  if (active.empty()) {
+    for (int f : covered) {
+      if (!scene.IsFaceInternalAt(proximity.object_index, f, cp.p_WY, -model.radius())) {
+        active.push_back(f);
+      }
+    }
   }
   if (active.empty()) return std::nullopt;
 

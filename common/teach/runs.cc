@@ -24,15 +24,63 @@ std::vector<Run> RemoveFlicker(std::vector<Run> runs, const std::vector<double>&
     const size_t end = static_cast<size_t>(r.last + 1) < t.size() ? r.last + 1 : r.last;
     return t.at(end) - t.at(r.first);
   };
+
+  // 1. Chatter between two lasting runs P and Q: a stretch of short runs whose states are all
+  //    P's or Q's is tremor around one change (or none). It becomes P up to the first short run
+  //    in Q's state and Q from there on (the first touch, or the first loss), or all P if P and
+  //    Q are equal. A short run in a third state is a real state and keeps the stretch as is.
+  std::vector<Run> out;
+  size_t i = 0;
+  while (i < runs.size()) {
+    out.push_back(runs[i]);
+    if (duration(runs[i]) < window && i != 0) {
+      ++i;
+      continue;
+    }
+    size_t q = i + 1;
+    while (q < runs.size() && duration(runs[q]) < window) ++q;
+    if (q >= runs.size() || q == i + 1) {
+      ++i;
+      continue;
+    }
+    const std::string& a = runs[i].state;
+    const std::string& b = runs[q].state;
+    bool two_states = true;
+    for (size_t k = i + 1; k < q; ++k) two_states &= runs[k].state == a || runs[k].state == b;
+    if (!two_states) {
+      ++i;
+      continue;
+    }
+    size_t first_b = q;
+    if (a != b) {
+      for (size_t k = i + 1; k < q; ++k) {
+        if (runs[k].state == b) {
+          first_b = k;
+          break;
+        }
+      }
+    }
+    out.back().last = runs[first_b].first - 1;
+    if (a == b) out.back().last = runs[q].last;
+    Run next = runs[q];
+    next.first = runs[first_b].first;
+    if (a != b) {
+      runs[q] = next;
+    }
+    i = a == b ? q + 1 : q;
+  }
+  runs.swap(out);
+
+  // 2. Remaining A, B, A with a short B: delete the shortest B first and merge.
   for (;;) {
     size_t best = 0;
     double best_duration = std::numeric_limits<double>::infinity();
-    for (size_t i = 1; i + 1 < runs.size(); ++i) {
-      if (runs[i - 1].state != runs[i + 1].state) continue;
-      const double d = duration(runs[i]);
+    for (size_t k = 1; k + 1 < runs.size(); ++k) {
+      if (runs[k - 1].state != runs[k + 1].state) continue;
+      const double d = duration(runs[k]);
       if (d < window && d < best_duration) {
         best_duration = d;
-        best = i;
+        best = k;
       }
     }
     if (best == 0) break;

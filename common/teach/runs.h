@@ -18,9 +18,13 @@ struct Run {
 /// Run-length encodes per-sample states. `stable[i]` tells whether states[i] is stable.
 std::vector<Run> BuildRuns(const std::vector<std::string>& states, const std::vector<bool>& stable);
 
-/// Removes flicker: repeatedly deletes the shortest run B lasting less than `window` seconds
-/// whose neighbours are equal (A, B, A -> A), merging the three. Never deletes the first or last
-/// run, and never a short run between different states (a real short state survives).
+/// Removes flicker in two passes. (1) A stretch of runs shorter than `window` seconds between
+/// two lasting runs P and Q, whose states are all P's or Q's, is tremor around one change: it
+/// becomes P up to the first short run in Q's state (the first touch or first loss) and Q from
+/// there, or all P when P and Q are equal. (2) Then, repeatedly, the shortest remaining run B
+/// lasting less than `window` between equal neighbours (A, B, A -> A) is merged away. A short
+/// run in a third state between different states is a real state and survives (Table 1's
+/// E/F,4 lasts two samples); the first and last runs are never removed.
 /// `t` holds the sample times (s); a run lasts t[last + 1] - t[first] (the last run to t[last]).
 std::vector<Run> RemoveFlicker(std::vector<Run> runs, const std::vector<double>& t, double window);
 

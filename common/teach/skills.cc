@@ -119,22 +119,38 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
     const long run_start = runs[t.from_run].first;
     s.goal = samples[t.to_first].X_WG;
 
-    // Motion direction M: mean gripper displacement over the last motion_window of path.
+    // Motion direction M: mean gripper displacement over the last motion_window of path. The
+    // window stops at a pause (the operator's intent starts with the motion after it) and at
+    // the start of the from run; speed is path over moving time.
+    constexpr double kStill = 1e-6;    // m per sample: below this the hand is at rest.
+    constexpr double kPause = 0.05;    // s of rest that separates two motions.
     long back = ti;
-    double travelled = 0;
+    double travelled = 0, moving_time = 0, resting = 0;
     while (back > run_start && travelled < params.motion_window) {
-      travelled += (position(back) - position(back - 1)).norm();
+      const double step = (position(back) - position(back - 1)).norm();
+      const double dt = samples[back].t - samples[back - 1].t;
+      if (step < kStill) {
+        resting += dt;
+        if (resting >= kPause && travelled > 0) break;
+      } else {
+        resting = 0;
+        travelled += step;
+        moving_time += dt;
+      }
       --back;
     }
     const Vector3d disp = position(ti) - position(back);
-    const double dt = samples[ti].t - samples[back].t;
+    const bool from_free = t.from == "N";
     if (disp.norm() > 5e-4) {
       s.has_direction = true;
       s.direction_W = disp.normalized();
-      s.speed = std::clamp(dt > 0 ? travelled / dt : params.min_speed, params.min_speed,
-                           params.max_speed);
+      s.speed = std::clamp(moving_time > 0 ? travelled / moving_time : params.min_speed,
+                           params.min_speed, params.max_speed);
+      // From free space a TransferTo brings the gripper to the approach pose first, so the
+      // search is 2 d_app; in contact the skill may need the demonstrated travel and more.
       const double along = (position(ti) - position(run_start)).dot(s.direction_W);
-      s.max_travel = std::max(2.0 * params.approach_distance, 1.5 * along);
+      s.max_travel = from_free ? 2.0 * params.approach_distance
+                               : std::max(2.0 * params.approach_distance, 1.5 * along);
       s.approach = samples[ti].X_WG;
       s.approach.translation() -= params.approach_distance * s.direction_W;
     } else {
@@ -143,13 +159,15 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
       s.approach = samples[run_start].X_WG;
     }
 
-    // Rotation over the from run (LayDown / LiftUp are mostly rotations).
-    const Eigen::AngleAxisd rot(samples[ti].X_WG.linear() *
-                                samples[run_start].X_WG.linear().transpose());
-    if (std::abs(rot.angle()) > 1.0 * M_PI / 180.0) {
-      s.has_rotation = true;
-      s.rotation_axis_W = rot.axis().normalized();
-      s.rotation_angle = rot.angle();
+    // LayDown / LiftUp are rotations: their axis and angle over the from run.
+    if (s.skill == "LayDown" || s.skill == "LiftUp") {
+      const Eigen::AngleAxisd rot(samples[ti].X_WG.linear() *
+                                  samples[run_start].X_WG.linear().transpose());
+      if (std::abs(rot.angle()) > 1.0 * M_PI / 180.0) {
+        s.has_rotation = true;
+        s.rotation_axis_W = rot.axis().normalized();
+        s.rotation_angle = rot.angle();
+      }
     }
 
     // Feature frame, features, detection: from the changing contact, after (or before) it.

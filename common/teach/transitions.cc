@@ -22,7 +22,7 @@ const std::set<Edge>& Graph() {
         {"E/F", "E/E-2"}, {"V/F", "V/E"},   {"V/E", "N"},     {"V/E", "E/E-2"},
         {"V/E", "E/E-1"}, {"V/E", "V/V"},   {"V/V", "E/V"},   {"E/E-2", "E/V"},
         {"E/V", "N"},     {"E/F", "E/E-1"}, {"E/E-1", "N"},   {"E/E-1", "E/V"},
-        {"N", "V/V"},     {"E/E-2", "E/E-1"}, {"V/V", "V/F"}, {"E/V", "E/F"}};
+        {"N", "V/V"},     {"E/E-2", "E/E-1"}};
     std::set<Edge> g;
     for (const auto& [a, b] : edges) {
       g.insert({a, b});
@@ -91,6 +91,12 @@ std::vector<Step> Diff(const std::string& from, const std::string& to) {
       ++it;
     }
   }
+  // Additions in canonical order: V contacts first, then by object id.
+  std::sort(added.begin(), added.end(), [](const auto& x, const auto& y) {
+    const bool xv = x.first[0] == 'V', yv = y.first[0] == 'V';
+    if (xv != yv) return xv;
+    return x.second < y.second;
+  });
   std::vector<ContactChange> ordered;
   for (const auto& r : removed) ordered.push_back({r.second, r.first, ""});
   for (const auto& c : changes) ordered.push_back(c);

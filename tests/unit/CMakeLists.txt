@@ -1,1 +1,21 @@
-
+virep_add_test(base_tests
+  SRCS common/base/status_test.cc common/base/sha256_test.cc
+  DEPS virep::base)
+virep_add_test(geometry_tests
+  SRCS common/geometry/pose_test.cc common/geometry/convex_polyhedron_test.cc
+       common/geometry/segment_distance_test.cc
+  DEPS virep::geometry)
+virep_add_test(world_tests SRCS common/world/scene_test.cc DEPS virep::world)
+virep_add_test(dlo_tests SRCS common/dlo/dlo_test.cc DEPS virep::dlo)
+virep_add_test(contact_tests
+  SRCS common/contact/classification_test.cc common/contact/composite_test.cc
+       common/contact/selection_test.cc
+  DEPS virep::contact)
+virep_add_test(teach_tests
+  SRCS common/teach/runs_test.cc common/teach/transitions_test.cc common/teach/skills_test.cc
+       common/teach/tremor_test.cc common/teach/pipeline_test.cc
+  DEPS virep::teach)
+virep_add_test(program_tests SRCS common/program/program_test.cc DEPS virep::program)
+virep_add_test(io_tests
+  SRCS common/io/scene_io_test.cc common/io/demo_csv_test.cc common/io/analysis_json_test.cc
+  DEPS virep::io)

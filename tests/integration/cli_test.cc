@@ -1,0 +1,94 @@
+// The `virep` executable through its real entry point: outputs, JSON contract and exit codes.
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include "tests/utilities/paper_demo.h"
+
+namespace {
+
+struct Output {
+  int code{-1};
+  std::string out;
+};
+
+Output RunCli(const std::string& args) {
+  Output o;
+  const std::string cmd = std::string(VIREP_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return o;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) o.out.append(buf, n);
+  const int status = pclose(pipe);
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+std::string Write(const std::string& name, const std::string& content) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path, std::ios::binary) << content;
+  return path;
+}
+
+const std::string kScene = virep::testing::SourcePath("deploy/scenes/paper-fig4.json");
+const std::string kDemo = virep::testing::SourcePath("deploy/demos/paper-fig4.csv");
+
+GTEST_TEST(CliTest, AnalyzePrintsTable1TransitionsAndProgram) {
+  const Output o = RunCli("analyze --scene " + kScene + " --demo " + kDemo);
+  ASSERT_EQ(o.code, 0) << o.out;
+  EXPECT_NE(o.out.find("V/F,1 & E/F,2 & E/F,5"), std::string::npos);
+  EXPECT_NE(o.out.find("Transitions (9)"), std::string::npos);
+  EXPECT_NE(o.out.find("LayDown"), std::string::npos);
+  EXPECT_NE(o.out.find("TransferTo"), std::string::npos);
+}
+
+GTEST_TEST(CliTest, AnalyzeJsonFollowsTheContract) {
+  const Output o = RunCli("analyze --scene " + kScene + " --demo " + kDemo + " --json --per-sample");
+  ASSERT_EQ(o.code, 0) << o.out.substr(0, 500);
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j["format"], "virep-analysis/1");
+  EXPECT_EQ(j["runs"].size(), 10u);
+  EXPECT_EQ(j["runs"][9]["state"], "V/F,1 & E/F,2 & E/F,5");
+  EXPECT_EQ(j["states"].size(), j["samples"].get<size_t>());
+  EXPECT_EQ(j["program"]["format"], "virep-program/1");
+}
+
+GTEST_TEST(CliTest, SceneValidateAndHelp) {
+  EXPECT_EQ(RunCli("scene validate " + kScene).code, 0);
+  EXPECT_EQ(RunCli("--help").code, 0);
+  EXPECT_EQ(RunCli("analyze --help").code, 0);
+  EXPECT_EQ(RunCli("scene validate --help").code, 0);
+  EXPECT_EQ(RunCli("demo tremor --help").code, 0);
+  const Output bad = RunCli("scene validate " + Write("bad.json", "{\"format\": \"virep-scene/1\", \"objects\": 3}"));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("bad.json"), std::string::npos);
+  EXPECT_NE(bad.out.find("$.objects"), std::string::npos);
+}
+
+GTEST_TEST(CliTest, BadUsageAndBadInputExitTwo) {
+  EXPECT_EQ(RunCli("").code, 2);
+  EXPECT_EQ(RunCli("frobnicate").code, 2);
+  EXPECT_EQ(RunCli("analyze --scene " + kScene).code, 2);
+  EXPECT_EQ(RunCli("analyze --scene " + kScene + " --demo /nonexistent.csv").code, 2);
+  const Output nan = RunCli("analyze --scene " + kScene + " --demo " +
+                         Write("nan.csv", "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n0.001,nan,0,0,1,0,0,0\n"));
+  EXPECT_EQ(nan.code, 2);
+  EXPECT_NE(nan.out.find("nan.csv:3"), std::string::npos) << nan.out;
+  EXPECT_EQ(RunCli("analyze --scene " + Write("empty.json", "") + " --demo " + kDemo).code, 2);
+}
+
+GTEST_TEST(CliTest, TremorToolWritesAnAnalysableDemo) {
+  const std::string out = ::testing::TempDir() + "/shaky.csv";
+  ASSERT_EQ(RunCli("demo tremor --in " + kDemo + " --out " + out + " --seed 3").code, 0);
+  const Output o = RunCli("analyze --scene " + kScene + " --demo " + out + " --json");
+  ASSERT_EQ(o.code, 0);
+  EXPECT_EQ(nlohmann::json::parse(o.out)["runs"].size(), 10u);
+  EXPECT_EQ(RunCli("demo tremor --in " + kDemo + " --out " + out + " --amplitude-mm 5").code, 2);
+}
+
+}  // namespace

@@ -1,0 +1,96 @@
+#include "common/io/scene_io.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/utilities/paper_demo.h"
+
+namespace virep::io {
+namespace {
+
+const char* kGood = R"({
+  "format": "virep-scene/1", "name": "t",
+  "objects": [
+    {"id": 1, "name": "a", "box": {"size": [0.1, 0.1, 0.1], "pose": {"p": [0, 0, 0.05], "q": [1, 0, 0, 0]}}},
+    {"id": 8, "name": "wedge", "convex": {"vertices": [[0,0,0], [0.1,0,0], [0,0.1,0], [0,0,0.1]],
+                                          "pose": {"p": [1, 0, 0]}}}
+  ],
+  "dlo": {"model": "rigid", "length": 0.2, "radius": 0.004, "grasp": 0.2,
+          "initial_gripper": {"p": [0.6, 0.0, 0.105]}}
+})";
+
+// Replaces the first occurrence of `from` in kGood by `to`.
+std::string Edit(const std::string& from, const std::string& to) {
+  std::string s = kGood;
+  const size_t pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+GTEST_TEST(SceneIoTest, ParsesShapesPosesAndDlo) {
+  Result<LoadedScene> r = ParseScene(kGood, "good.json");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const world::Scene& s = r->scene;
+  ASSERT_EQ(s.objects().size(), 2u);
+  EXPECT_EQ(s.objects()[1].id, 8);
+  EXPECT_EQ(s.objects()[1].shape.faces().size(), 4u);
+  EXPECT_NEAR(s.objects()[1].shape.aabb().lo.x(), 1.0, 1e-12);  // Pose applied.
+  EXPECT_NEAR(s.objects()[0].shape.aabb().hi.z(), 0.1, 1e-12);
+  EXPECT_NEAR(s.dlo().initial_gripper.translation().z(), 0.105, 1e-12);
+  EXPECT_EQ(r->sha256.size(), 64u);
+  // Content address: whitespace does not change the hash, content does.
+  std::string spaced = kGood;
+  spaced.insert(1, "\n   ");
+  EXPECT_EQ(ParseScene(spaced, "x").value().sha256, r->sha256);
+  EXPECT_NE(ParseScene(Edit("\"t\"", "\"u\""), "x").value().sha256, r->sha256);
+}
+
+GTEST_TEST(SceneIoTest, BadInputNamesFileAndJsonPath) {
+  struct Case {
+    std::string text;
+    std::string expect;
+  };
+  const std::vector<Case> cases = {
+      {"", "malformed JSON"},
+      {"{", "malformed JSON"},
+      {"[1, 2]", "$: expected an object"},
+      {Edit("\"name\": \"t\"", "\"name\": \"t\", \"colour\": 1"), "$.colour: unknown key"},
+      {Edit("virep-scene/1", "virep-scene/2"), "$.format"},
+      {Edit("\"id\": 8", "\"id\": 1"), "duplicate"},
+      {Edit("\"id\": 8", "\"id\": \"8\""), "$.objects[1].id: expected an integer"},
+      {Edit("\"id\": 8", "\"id\": -8"), "must be positive"},
+      {Edit("[0.1, 0.1, 0.1]", "[0.1, 0.1]"), "$.objects[0].box.size: expected an array of 3"},
+      {Edit("[0.1, 0.1, 0.1]", "[0.1, 0.0, 0.1]"), "$.objects[0].box"},
+      {Edit("[0.1, 0.1, 0.1]", "[0.1, 1e999, 0.1]"), "number overflow"},
+      {Edit("\"q\": [1, 0, 0, 0]", "\"q\": [2, 0, 0, 0]"), "$.objects[0].box.pose: quaternion"},
+      {Edit("[0,0,0], [0.1,0,0], [0,0.1,0], [0,0,0.1]", "[0,0,0], [0.1,0,0], [0,0.1,0], [0.1,0.1,0]"),
+       "$.objects[1].convex: convex hull failed"},
+      {Edit("[0,0,0], [0.1,0,0], [0,0.1,0], [0,0,0.1]", "[0,0,0], [0.1,0,0], [0,0.1,0], [0,0,0.1], [0.01,0.01,0.01]"),
+       "not convex"},
+      {Edit("\"box\": {\"size\"", "\"convex\": {\"vertices\": []}, \"box\": {\"size\""), "exactly one shape"},
+      {Edit("\"radius\": 0.004", "\"radius\": \"thick\""), "$.dlo.radius: expected a number"},
+      {Edit("\"grasp\": 0.2", "\"grasp\": 0.5"), "dlo.grasp"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"jelly\""), "dlo.model"},
+      {Edit("\"initial_gripper\": {\"p\": [0.6, 0.0, 0.105]}", "\"initial_gripper\": {\"p\": [0.6, 0.0]}"),
+       "$.dlo.initial_gripper.p"},
+  };
+  for (const Case& c : cases) {
+    Result<LoadedScene> r = ParseScene(c.text, "bad.json");
+    ASSERT_FALSE(r.ok()) << c.text;
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find("bad.json"), std::string::npos) << r.status().message();
+    EXPECT_NE(r.status().message().find(c.expect), std::string::npos)
+        << "expected \"" << c.expect << "\" in: " << r.status().message();
+  }
+}
+
+GTEST_TEST(SceneIoTest, ReadsThePaperSceneAndReportsMissingFiles) {
+  Result<LoadedScene> r = ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json"));
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->scene.objects().size(), 7u);
+  Result<LoadedScene> missing = ReadSceneFile("/nonexistent/scene.json");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("/nonexistent/scene.json"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace virep::io

@@ -1,0 +1,103 @@
+#include "common/teach/pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/utilities/compare.h"
+#include "tests/utilities/scenes.h"
+
+namespace virep::teach {
+namespace {
+
+using Eigen::Vector3d;
+using testing::CompareVectors;
+
+// A scene with one block (id 7, top at z = 0.05) and a 0.2 m RLO gripped at V1, r = 4 mm.
+world::Scene BlockScene() {
+  world::Scene s = testing::MakeScene({testing::Box(7, {0.3, 0.2, 0.1}, {0, 0, 0})}, 0.2, 0.004);
+  return s;
+}
+
+// The RLO, held level, waits, is lowered at 2 cm/s until it lies on the block, and waits.
+Demonstration LowerOntoBlock(const geometry::Pose& X_AW = geometry::Pose::Identity()) {
+  Demonstration d;
+  const double z0 = 0.10, z1 = 0.054 - 0.0003;
+  const double t_move = (z0 - z1) / 0.02;
+  for (int i = 0;; ++i) {
+    const double t = i * 1e-3;
+    if (t > 0.5 + t_move + 0.5) break;
+    const double s = std::clamp((t - 0.5) / t_move, 0.0, 1.0);
+    d.samples.push_back(DemoSample{t, X_AW * geometry::MakePose({0.1, 0, z0 + s * (z1 - z0)}), true});
+  }
+  return d;
+}
+
+GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
+  world::Scene scene = BlockScene();
+  Demonstration demo = LowerOntoBlock();
+  Result<AnalysisResult> r = Analyze(scene, "sha", demo, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->runs.size(), 2u);
+  EXPECT_EQ(r->runs[0].state, "N");
+  EXPECT_EQ(r->runs[1].state, "E/F,7");
+  ASSERT_EQ(r->transitions.size(), 1u);
+  EXPECT_EQ(r->transitions[0].skill, "EstablishContact");
+  // The contact appears when the gap drops below delta_on = 0.5 mm: 46 mm - 0.5 mm of travel.
+  const double t_contact = demo.samples[r->transitions[0].first].t;
+  EXPECT_NEAR(t_contact, 0.5 + (0.10 - 0.054 - 0.0005) / 0.02, 2e-3);
+
+  // Program: TransferTo the approach pose, then EstablishContact downwards.
+  const auto& steps = r->program.steps;
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_EQ(steps[0].skill, "TransferTo");
+  const program::Step& s = steps[1];
+  EXPECT_EQ(s.skill, "EstablishContact");
+  EXPECT_EQ(s.to_state, "E/F,7");
+  ASSERT_TRUE(s.has_direction);
+  EXPECT_TRUE(CompareVectors(s.direction_W, {0, 0, -1}, 1e-9));
+  EXPECT_TRUE(CompareVectors(s.direction_F, {0, 0, -1}, 1e-9));  // Against the face normal.
+  EXPECT_NEAR(s.speed, 0.02, 1e-6);
+  EXPECT_TRUE(CompareVectors(steps[0].goal.translation(), s.approach.translation(), 1e-12));
+  EXPECT_NEAR(s.approach.translation().z() - demo.samples[r->transitions[0].first].X_WD.translation().z(),
+              0.02, 1e-9);
+  // Detection: the new contact pushes the gripper along +z (tool frame = world here).
+  EXPECT_GT(s.detect.alpha[2], 0.5);
+  ASSERT_TRUE(s.frame_feature.has_value());
+  EXPECT_EQ(s.frame_feature->object_id, 7);
+  EXPECT_EQ(s.frame_feature->kind, "face");
+  EXPECT_EQ(r->program.provenance.scene_sha256, "sha");
+  EXPECT_EQ(r->program.provenance.samples, static_cast<long>(demo.samples.size()));
+}
+
+// Moving the whole cell (scene and demonstration) changes world directions but neither the
+// states nor the feature-frame parameters.
+GTEST_TEST(AnalyzeTest, InvariantUnderRigidMotionOfTheCell) {
+  const geometry::Pose X_AW = testing::ArbitraryPose_AW();
+  world::Scene moved = BlockScene().Transformed(X_AW);
+  Result<AnalysisResult> a = Analyze(BlockScene(), "", LowerOntoBlock(), {});
+  Result<AnalysisResult> b = Analyze(moved, "", LowerOntoBlock(X_AW), {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->runs.size(), b->runs.size());
+  for (size_t i = 0; i < a->runs.size(); ++i) {
+    EXPECT_EQ(a->runs[i].state, b->runs[i].state);
+    EXPECT_NEAR(a->runs[i].first, b->runs[i].first, 1);
+  }
+  EXPECT_TRUE(CompareVectors(b->program.steps[1].direction_W,
+                             X_AW.linear() * a->program.steps[1].direction_W, 1e-9));
+  EXPECT_TRUE(CompareVectors(b->program.steps[1].direction_F, a->program.steps[1].direction_F, 1e-9));
+}
+
+GTEST_TEST(AnalyzeTest, RejectsBadDemonstrations) {
+  world::Scene scene = BlockScene();
+  EXPECT_FALSE(Analyze(scene, "", Demonstration{}, {}).ok());
+  Demonstration back_in_time = LowerOntoBlock();
+  back_in_time.samples[10].t = back_in_time.samples[9].t;
+  Result<AnalysisResult> r = Analyze(scene, "", back_in_time, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("sample 10"), std::string::npos);
+  Demonstration nan_pose = LowerOntoBlock();
+  nan_pose.samples[5].X_WD.translation().y() = NAN;
+  EXPECT_FALSE(Analyze(scene, "", nan_pose, {}).ok());
+}
+
+}  // namespace
+}  // namespace virep::teach

@@ -1,0 +1,22 @@
+// Small inline scenes for unit tests.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/world/scene.h"
+
+namespace virep::testing {
+
+/// A box object.
+world::SceneObject Box(int id, const Eigen::Vector3d& size, const Eigen::Vector3d& center,
+                       const std::string& group = "");
+
+/// A scene of the given objects and a rigid DLO (length, radius, grasp at V1).
+world::Scene MakeScene(std::vector<world::SceneObject> objects, double length = 0.06,
+                       double radius = 0.002, int segments = 1);
+
+/// A deliberately non-trivial pose for "rotated and off-origin copies".
+geometry::Pose ArbitraryPose_AW();
+
+}  // namespace virep::testing
