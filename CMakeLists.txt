@@ -28,6 +28,11 @@ add_library(virep::warnings ALIAS virep_warnings)
 target_compile_options(virep_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${VIREP_WERROR}>:-Werror>)
 
+if(VIREP_BUILD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(VIREP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
@@ -48,4 +53,7 @@ add_subdirectory(client)
 if(VIREP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VIREP_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

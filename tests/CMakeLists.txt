@@ -21,9 +21,6 @@ add_subdirectory(tools)
 if(VIREP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-if(VIREP_BUILD_FUZZ)
-  add_subdirectory(fuzz)
-endif()
 
 add_test(NAME lint.core_include_rules
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_includes.sh ${PROJECT_SOURCE_DIR})

@@ -1,1 +1,8 @@
-
+find_package(benchmark REQUIRED)
+add_executable(virep-bench virep_bench.cc)
+target_link_libraries(virep-bench PRIVATE virep::io virep::teach virep_test_utilities
+                      benchmark::benchmark virep::warnings)
+target_compile_definitions(virep-bench PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# A smoke run keeps the benchmark building and running; figures come from manual runs.
+add_test(NAME bench.smoke COMMAND virep-bench --benchmark_min_time=0.01
+         --benchmark_filter=BM_ContactFrame/|BM_AnalyzePaperDemo)

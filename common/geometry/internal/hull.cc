@@ -28,6 +28,7 @@ Result<std::vector<std::vector<int>>> ConvexHullFaces(const std::vector<Eigen::V
   qh_zero(qh, nullptr);
   // Qhull reports errors to a FILE*; keep them off stderr and return our own message instead.
   FILE* sink = std::fopen("/dev/null", "w");
+  if (sink == nullptr) return Status::Internal("convex hull: cannot open /dev/null for Qhull");
   // Default options merge coplanar facets (C-0); "Qt" is deliberately absent so faces stay
   // polygons rather than triangles.
   char options[] = "qhull";
