@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "client/cli/archive_cmd.h"
 #include "common/io/analysis_json.h"
 #include "common/io/demo_csv.h"
 #include "common/io/scene_io.h"
@@ -30,6 +31,9 @@ Commands:
   analyze          run the off-line pipeline on a scene and a demonstration
   scene validate   check a scene file
   demo tremor      add synthetic hand tremor and sensor noise to a demonstration
+  archive          the demonstration and program archive (list, show, export, import,
+                   reanalyze, delete, program ...); see virep archive --help
+  program          program versions: list, show, status (= virep archive program)
   help             show this help (also: virep <command> --help)
   version          print the version
 
@@ -314,6 +318,8 @@ int Main(int argc, char** argv) {
     return kOk;
   }
   if (cmd == "analyze") return Analyze(rest);
+  if (cmd == "archive") return virep::cli::ArchiveMain(rest);
+  if (cmd == "program") return virep::cli::ProgramMain(rest);
   if (cmd == "scene") {
     if (rest.empty() || rest[0] == "--help" || rest[0] == "-h") {
       if (rest.empty()) return Usage("scene needs a subcommand", kSceneHelp);

@@ -15,17 +15,44 @@ namespace {
 // Demonstrations are an hour at 1 kHz at most in practice (~300 MB); refuse beyond 1 GiB.
 constexpr size_t kMaxDemoBytes = 1u << 30;
 
-std::vector<std::string_view> Split(std::string_view line) {
-  std::vector<std::string_view> out;
-  size_t start = 0;
-  for (;;) {
-    const size_t comma = line.find(',', start);
-    out.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                    : comma - start));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
+// Splits a CSV line; fields may be quoted (RFC 4180: "a,b" and "" for a quote), as exported
+// state strings are. Returns false on an unterminated quote.
+bool Split(std::string_view line, std::vector<std::string>* out) {
+  out->clear();
+  if (line.find('"') == std::string_view::npos) {
+    size_t start = 0;
+    for (;;) {
+      const size_t comma = line.find(',', start);
+      out->emplace_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
+                                                                           : comma - start));
+      if (comma == std::string_view::npos) return true;
+      start = comma + 1;
+    }
   }
-  return out;
+  std::string field;
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out->push_back(std::move(field));
+      field.clear();
+    } else {
+      field += c;
+    }
+  }
+  out->push_back(std::move(field));
+  return !quoted;
 }
 
 std::string_view Trim(std::string_view s) {
@@ -57,6 +84,7 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
   bool have_header = false;
   long line_number = 0;
   size_t pos = 0;
+  std::vector<std::string> fields;
   auto error = [&](const std::string& what) {
     return Status::InvalidArgument(source + ":" + std::to_string(line_number) + ": " + what);
   };
@@ -67,7 +95,7 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
     pos = end + 1;
     ++line_number;
     if (line.empty() || line.front() == '#') continue;
-    const std::vector<std::string_view> fields = Split(line);
+    if (!Split(line, &fields)) return error("unterminated quoted field");
     if (!have_header) {
       if (fields.size() < 8) return error("header must start with t,x,y,z,qw,qx,qy,qz");
       for (size_t i = 0; i < 8; ++i) {

@@ -165,7 +165,9 @@ Result<LoadedScene> ParseSceneJson(const Json& root) {
   if (!dlo.ok()) return dlo.status();
   Result<world::Scene> scene = world::Scene::Make(name, gravity, std::move(objects), *dlo);
   if (!scene.ok()) return Status::InvalidArgument("$." + scene.status().message());
-  return LoadedScene{*std::move(scene), Sha256Hex(root.dump())};
+  std::string canonical = root.dump();
+  std::string sha = Sha256Hex(canonical);
+  return LoadedScene{*std::move(scene), std::move(sha), std::move(canonical)};
 }
 
 }  // namespace

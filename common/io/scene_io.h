@@ -12,6 +12,7 @@ namespace virep::io {
 struct LoadedScene {
   world::Scene scene;
   std::string sha256;  ///< Of the canonical JSON (key-sorted, no whitespace): content address.
+  std::string canonical_json;  ///< The document as hashed; ParseScene() reads it back.
 };
 
 /// Parses a scene document. Unknown keys and bad values are errors naming the JSON path

@@ -1,0 +1,174 @@
+#include "storage/archive.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "common/io/analysis_json.h"
+
+namespace virep::storage {
+
+namespace {
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::array<double, 7> PoseArray(const geometry::Pose& X) {
+  const auto q = geometry::QuaternionWxyz(X);
+  const Eigen::Vector3d& p = X.translation();
+  return {p.x(), p.y(), p.z(), q[0], q[1], q[2], q[3]};
+}
+
+std::string CsvQuote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// Stores runs and a new program version for an analysis.
+Result<std::int64_t> StoreAnalysis(Store& store, std::int64_t demo, const teach::AnalysisResult& r,
+                                   const teach::PipelineParams& params,
+                                   std::optional<std::int64_t> parent) {
+  std::vector<RunRow> runs;
+  for (const auto& run : r.runs) runs.push_back(RunRow{run.first, run.last, run.state, run.stable});
+  VIREP_RETURN_IF_ERROR(store.PutRuns(demo, runs));
+  NewProgram p;
+  p.demonstration_id = demo;
+  p.parent_id = parent;
+  p.ir_json = io::ProgramToJson(r.program, 2);
+  p.generator_version = r.program.provenance.generator_version;
+  p.parameters = ParamsToJson(params);
+  p.created = Now();
+  return store.AddProgram(p);
+}
+
+}  // namespace
+
+std::string ParamsToJson(const teach::PipelineParams& p) {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "{\"delta_on\": %.9g, \"delta_off\": %.9g, \"theta_n\": %.9g, \"theta_par\": %.9g, "
+                "\"mu\": %.9g, \"flicker_window\": %.9g, \"motion_window\": %.9g, "
+                "\"approach_distance\": %.9g, \"transfer_distance\": %.9g, \"force_threshold\": %.9g}",
+                p.contact.delta_on, p.contact.delta_off, p.contact.theta_n, p.contact.theta_par,
+                p.contact.mu, p.flicker_window, p.skill.motion_window, p.skill.approach_distance,
+                p.skill.transfer_distance, p.skill.force_threshold);
+  return buf;
+}
+
+Result<ImportResult> ImportDemonstration(Store& store, const io::LoadedScene& scene,
+                                         const teach::Demonstration& demo, const ImportOptions& options,
+                                         const teach::PipelineParams& params, const Progress& progress) {
+  Result<teach::AnalysisResult> analysis = teach::Analyze(scene.scene, scene.sha256, demo, params);
+  if (!analysis.ok()) return analysis.status();
+  Result<std::int64_t> scene_id = store.PutScene(scene.scene.name(), scene.canonical_json, scene.sha256);
+  if (!scene_id.ok()) return scene_id.status();
+  NewDemonstration nd;
+  nd.scene_id = *scene_id;
+  nd.operator_name = options.operator_name;
+  nd.started = Now();
+  nd.parameters = ParamsToJson(params);
+  nd.notes = options.notes;
+  nd.source = options.source;
+  nd.tags = options.tags;
+  nd.status = DemoStatus::kRecording;
+  Result<std::int64_t> id = store.CreateDemonstration(nd);
+  if (!id.ok()) return id.status();
+
+  auto fail = [&](const Status& s) -> Status {
+    // All or nothing: remove the partial demonstration (the original error is what matters).
+    (void)store.FinishDemonstration(*id, DemoStatus::kInterrupted, Now());
+    (void)store.DeleteDemonstration(*id);
+    return s;
+  };
+  constexpr std::size_t kChunk = 10000;
+  std::vector<SampleRow> rows;
+  rows.reserve(kChunk);
+  for (std::size_t i = 0; i < demo.samples.size(); ++i) {
+    const auto& s = demo.samples[i];
+    SampleRow row;
+    row.seq = static_cast<std::int64_t>(i);
+    row.t = s.t;
+    row.device = PoseArray(s.X_WD);
+    row.proxy = row.device;  // The rigid RLO follows the device exactly.
+    row.buttons = s.grip ? 1u : 0u;
+    row.state = analysis->states[i];
+    rows.push_back(std::move(row));
+    if (rows.size() == kChunk || i + 1 == demo.samples.size()) {
+      if (Status st = store.AppendSamples(*id, rows); !st.ok()) return fail(st);
+      rows.clear();
+      if (progress) progress(static_cast<std::int64_t>(i + 1), static_cast<std::int64_t>(demo.samples.size()));
+    }
+  }
+  Result<std::int64_t> program = StoreAnalysis(store, *id, *analysis, params, std::nullopt);
+  if (!program.ok()) return fail(program.status());
+  const double duration = demo.samples.back().t - demo.samples.front().t;
+  if (Status st = store.FinishDemonstration(*id, DemoStatus::kComplete, nd.started + duration); !st.ok()) {
+    return fail(st);
+  }
+  return ImportResult{*id, *program, *std::move(analysis)};
+}
+
+Result<teach::Demonstration> LoadDemonstration(Store& store, std::int64_t id, const Progress& progress) {
+  Result<std::vector<SampleRow>> rows = store.GetSamples(id, progress);
+  if (!rows.ok()) return rows.status();
+  teach::Demonstration demo;
+  demo.name = "archive:" + std::to_string(id);
+  for (const auto& r : *rows) {
+    Result<geometry::Pose> X = geometry::PoseFromPositionQuaternion(
+        {r.device[0], r.device[1], r.device[2]}, {r.device[3], r.device[4], r.device[5], r.device[6]});
+    if (!X.ok()) return Status::Corruption("demonstration " + std::to_string(id) + " sample " +
+                                           std::to_string(r.seq) + ": " + X.status().message());
+    demo.samples.push_back(teach::DemoSample{r.t, *X, (r.buttons & 1u) != 0});
+  }
+  return demo;
+}
+
+Result<ImportResult> Reanalyze(Store& store, std::int64_t id, const teach::PipelineParams& params,
+                               const Progress& progress) {
+  Result<DemoInfo> info = store.GetDemonstration(id);
+  if (!info.ok()) return info.status();
+  Result<SceneRecord> scene_rec = store.GetScene(info->scene_id);
+  if (!scene_rec.ok()) return scene_rec.status();
+  Result<io::LoadedScene> scene = io::ParseScene(scene_rec->json, "archive scene " + std::to_string(info->scene_id));
+  if (!scene.ok()) return scene.status();
+  Result<teach::Demonstration> demo = LoadDemonstration(store, id, progress);
+  if (!demo.ok()) return demo.status();
+  if (demo->samples.empty()) return Status::InvalidArgument("demonstration " + std::to_string(id) + " has no samples");
+  Result<teach::AnalysisResult> analysis = teach::Analyze(scene->scene, scene->sha256, *demo, params);
+  if (!analysis.ok()) return analysis.status();
+  Result<std::vector<ProgramRecord>> programs = store.ListPrograms(id);
+  if (!programs.ok()) return programs.status();
+  std::optional<std::int64_t> parent;
+  if (!programs->empty()) parent = programs->back().id;
+  Result<std::int64_t> program = StoreAnalysis(store, id, *analysis, params, parent);
+  if (!program.ok()) return program.status();
+  return ImportResult{id, *program, *std::move(analysis)};
+}
+
+Result<std::string> ExportCsv(Store& store, std::int64_t id, const Progress& progress) {
+  Result<std::vector<SampleRow>> rows = store.GetSamples(id, progress);
+  if (!rows.ok()) return rows.status();
+  std::string out = "t,x,y,z,qw,qx,qy,qz,grip,px,py,pz,pqw,pqx,pqy,pqz,fx,fy,fz,mx,my,mz,state\n";
+  char buf[640];
+  for (const auto& r : *rows) {
+    const auto& d = r.device;
+    const auto& p = r.proxy;
+    const auto& w = r.wrench;
+    std::snprintf(buf, sizeof(buf),
+                  "%.6f,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f,%u,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f,"
+                  "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,",
+                  r.t, d[0], d[1], d[2], d[3], d[4], d[5], d[6], r.buttons & 1u, p[0], p[1], p[2], p[3],
+                  p[4], p[5], p[6], w[0], w[1], w[2], w[3], w[4], w[5]);
+    out += buf;
+    out += CsvQuote(r.state);
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace virep::storage

@@ -1,0 +1,78 @@
+#include "storage/archive_json.h"
+
+#include <nlohmann/json.hpp>
+
+namespace virep::storage {
+
+namespace {
+using Json = nlohmann::json;
+
+// Text from the archive is stored verbatim; JSON needs UTF-8, so invalid bytes are replaced
+// when dumping (the human output prints them as stored).
+std::string Dump(const Json& j) { return j.dump(2, ' ', false, Json::error_handler_t::replace); }
+
+Json DemoJson(const DemoInfo& d) {
+  return Json{{"id", d.id},
+              {"scene", {{"id", d.scene_id}, {"name", d.scene_name}, {"sha256", d.scene_sha256}}},
+              {"operator", d.operator_name},
+              {"started", d.started},
+              {"ended", d.ended ? Json(*d.ended) : Json(nullptr)},
+              {"status", ToString(d.status)},
+              {"samples", d.num_samples},
+              {"notes", d.notes},
+              {"source", d.source},
+              {"tags", d.tags},
+              {"parameters", Json::parse(d.parameters, nullptr, false).is_discarded()
+                                 ? Json(d.parameters)
+                                 : Json::parse(d.parameters, nullptr, false)}};
+}
+
+Json ProgramMeta(const ProgramRecord& p) {
+  return Json{{"id", p.id},
+              {"demonstration", p.demonstration_id},
+              {"version", p.version},
+              {"status", ToString(p.status)},
+              {"parent", p.parent_id ? Json(*p.parent_id) : Json(nullptr)},
+              {"sha256", p.sha256},
+              {"generator_version", p.generator_version},
+              {"created", p.created},
+              {"parameters", Json::parse(p.parameters, nullptr, false).is_discarded()
+                                 ? Json(p.parameters)
+                                 : Json::parse(p.parameters, nullptr, false)}};
+}
+}  // namespace
+
+std::string DemoListToJson(const std::vector<DemoInfo>& demos) {
+  Json a = Json::array();
+  for (const auto& d : demos) a.push_back(DemoJson(d));
+  return Dump(Json{{"format", "virep-archive-list/1"}, {"demonstrations", a}});
+}
+
+std::string DemoShowToJson(const DemoInfo& demo, const std::vector<RunRow>& runs,
+                           const std::vector<ProgramRecord>& programs) {
+  Json j = DemoJson(demo);
+  Json r = Json::array();
+  for (const auto& run : runs) {
+    r.push_back({{"first", run.first}, {"last", run.last}, {"state", run.state}, {"stable", run.stable}});
+  }
+  j["runs"] = r;
+  Json p = Json::array();
+  for (const auto& prog : programs) p.push_back(ProgramMeta(prog));
+  j["programs"] = p;
+  return Dump(j);
+}
+
+std::string ProgramListToJson(const std::vector<ProgramRecord>& programs) {
+  Json a = Json::array();
+  for (const auto& p : programs) a.push_back(ProgramMeta(p));
+  return Dump(Json{{"format", "virep-program-list/1"}, {"programs", a}});
+}
+
+std::string ProgramShowToJson(const ProgramRecord& program) {
+  Json j = ProgramMeta(program);
+  const Json ir = Json::parse(program.ir_json, nullptr, false);
+  j["ir"] = ir.is_discarded() ? Json(program.ir_json) : ir;
+  return Dump(j);
+}
+
+}  // namespace virep::storage

@@ -1,0 +1,703 @@
+// SQLite archive. Every statement is prepared with bound parameters (names and notes with
+// quotes, ';', '--', NUL bytes or invalid UTF-8 are stored as blobs-in-text verbatim); the
+// database runs in WAL mode with foreign keys on; writes that meet a lock retry for
+// busy_timeout_ms and then fail with Unavailable.
+#include "storage/sqlite/sqlite_store.h"
+
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <map>
+#include <sstream>
+
+#include "common/base/sha256.h"
+
+namespace virep::storage {
+
+const char* ToString(DemoStatus s) {
+  switch (s) {
+    case DemoStatus::kRecording: return "recording";
+    case DemoStatus::kComplete: return "complete";
+    case DemoStatus::kInterrupted: return "interrupted";
+  }
+  return "?";
+}
+const char* ToString(ProgramStatus s) {
+  switch (s) {
+    case ProgramStatus::kDraft: return "draft";
+    case ProgramStatus::kValidated: return "validated";
+    case ProgramStatus::kApproved: return "approved";
+    case ProgramStatus::kReleased: return "released";
+    case ProgramStatus::kRetired: return "retired";
+  }
+  return "?";
+}
+std::optional<DemoStatus> ParseDemoStatus(const std::string& s) {
+  for (auto v : {DemoStatus::kRecording, DemoStatus::kComplete, DemoStatus::kInterrupted}) {
+    if (s == ToString(v)) return v;
+  }
+  return std::nullopt;
+}
+std::optional<ProgramStatus> ParseProgramStatus(const std::string& s) {
+  for (auto v : {ProgramStatus::kDraft, ProgramStatus::kValidated, ProgramStatus::kApproved,
+                 ProgramStatus::kReleased, ProgramStatus::kRetired}) {
+    if (s == ToString(v)) return v;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+constexpr const char* kMigrations[] = {
+    // 0 -> 1
+    R"sql(
+CREATE TABLE scenes (
+  id INTEGER PRIMARY KEY, name TEXT NOT NULL, sha256 TEXT NOT NULL UNIQUE, json TEXT NOT NULL);
+CREATE TABLE demonstrations (
+  id INTEGER PRIMARY KEY,
+  scene_id INTEGER NOT NULL REFERENCES scenes(id),
+  operator TEXT NOT NULL, started REAL NOT NULL, ended REAL,
+  status TEXT NOT NULL CHECK (status IN ('recording', 'complete', 'interrupted')),
+  parameters TEXT NOT NULL DEFAULT '{}', notes TEXT NOT NULL DEFAULT '',
+  source TEXT NOT NULL DEFAULT '');
+CREATE TABLE samples (
+  demonstration_id INTEGER NOT NULL REFERENCES demonstrations(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL, t REAL NOT NULL,
+  dx REAL, dy REAL, dz REAL, dqw REAL, dqx REAL, dqy REAL, dqz REAL,
+  px REAL, py REAL, pz REAL, pqw REAL, pqx REAL, pqy REAL, pqz REAL,
+  fx REAL, fy REAL, fz REAL, mx REAL, my REAL, mz REAL,
+  buttons INTEGER NOT NULL, state TEXT NOT NULL,
+  PRIMARY KEY (demonstration_id, seq)) WITHOUT ROWID;
+CREATE TABLE runs (
+  demonstration_id INTEGER NOT NULL REFERENCES demonstrations(id) ON DELETE CASCADE,
+  idx INTEGER NOT NULL, first INTEGER NOT NULL, last INTEGER NOT NULL, state TEXT NOT NULL,
+  stable INTEGER NOT NULL, PRIMARY KEY (demonstration_id, idx)) WITHOUT ROWID;
+CREATE TABLE programs (
+  id INTEGER PRIMARY KEY,
+  demonstration_id INTEGER NOT NULL REFERENCES demonstrations(id) ON DELETE CASCADE,
+  version INTEGER NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('draft', 'validated', 'approved', 'released', 'retired')),
+  ir TEXT NOT NULL, sha256 TEXT NOT NULL, generator_version TEXT NOT NULL,
+  parameters TEXT NOT NULL, created REAL NOT NULL,
+  UNIQUE (demonstration_id, version));
+)sql",
+    // 1 -> 2
+    R"sql(
+CREATE TABLE tags (
+  demonstration_id INTEGER NOT NULL REFERENCES demonstrations(id) ON DELETE CASCADE,
+  tag TEXT NOT NULL, PRIMARY KEY (demonstration_id, tag)) WITHOUT ROWID;
+ALTER TABLE programs ADD COLUMN parent_id INTEGER REFERENCES programs(id) ON DELETE SET NULL;
+CREATE TABLE dlo_frames (
+  demonstration_id INTEGER NOT NULL REFERENCES demonstrations(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL, t REAL NOT NULL, nodes BLOB NOT NULL,
+  PRIMARY KEY (demonstration_id, seq)) WITHOUT ROWID;
+CREATE TABLE artifacts (
+  id INTEGER PRIMARY KEY,
+  program_id INTEGER NOT NULL REFERENCES programs(id) ON DELETE CASCADE,
+  target TEXT NOT NULL, controller_version TEXT NOT NULL DEFAULT '',
+  skill_lib_version TEXT NOT NULL DEFAULT '', code TEXT NOT NULL, sha256 TEXT NOT NULL);
+CREATE TABLE robots (
+  id TEXT PRIMARY KEY, model TEXT NOT NULL, controller TEXT NOT NULL, cell TEXT NOT NULL DEFAULT '',
+  last_seen REAL);
+CREATE TABLE deliveries (
+  id INTEGER PRIMARY KEY,
+  program_id INTEGER NOT NULL REFERENCES programs(id),
+  robot_id TEXT NOT NULL REFERENCES robots(id), delivered REAL NOT NULL, sha256 TEXT NOT NULL);
+CREATE TABLE executions (
+  id INTEGER PRIMARY KEY,
+  delivery_id INTEGER NOT NULL REFERENCES deliveries(id) ON DELETE CASCADE,
+  step INTEGER NOT NULL, outcome TEXT NOT NULL, t REAL NOT NULL, detail TEXT NOT NULL DEFAULT '');
+CREATE INDEX demonstrations_by_start ON demonstrations(started);
+)sql",
+};
+static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// RAII prepared statement.
+class Stmt {
+ public:
+  Stmt(sqlite3* db, const char* sql) { rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
+  ~Stmt() { sqlite3_finalize(stmt_); }
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+  bool ok() const { return rc_ == SQLITE_OK; }
+  int prepare_rc() const { return rc_; }
+  sqlite3_stmt* get() { return stmt_; }
+  Stmt& Bind(int i, std::int64_t v) { sqlite3_bind_int64(stmt_, i, v); return *this; }
+  Stmt& Bind(int i, int v) { sqlite3_bind_int(stmt_, i, v); return *this; }
+  Stmt& Bind(int i, double v) { sqlite3_bind_double(stmt_, i, v); return *this; }
+  // Text is bound with its byte length, so embedded NUL bytes and invalid UTF-8 are kept.
+  Stmt& Bind(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Stmt& BindNull(int i) { sqlite3_bind_null(stmt_, i); return *this; }
+  int Step() { return sqlite3_step(stmt_); }
+  void Reset() {
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
+  }
+  std::int64_t Int(int c) { return sqlite3_column_int64(stmt_, c); }
+  double Real(int c) { return sqlite3_column_double(stmt_, c); }
+  bool IsNull(int c) { return sqlite3_column_type(stmt_, c) == SQLITE_NULL; }
+  std::string Text(int c) {
+    const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt_, c));
+    return p ? std::string(p, sqlite3_column_bytes(stmt_, c)) : std::string();
+  }
+
+ private:
+  sqlite3_stmt* stmt_{nullptr};
+  int rc_{SQLITE_ERROR};
+};
+
+class SqliteStore final : public Store {
+ public:
+  SqliteStore(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  ~SqliteStore() override {
+    for (auto& [id, fd] : leases_) {
+      ::close(fd);
+      ::unlink(LeasePath(id).c_str());
+    }
+    sqlite3_close_v2(db_);
+  }
+
+  Status Init(const SqliteOptions& options);
+
+  Result<std::int64_t> PutScene(const std::string& name, const std::string& json,
+                                const std::string& sha256) override;
+  Result<SceneRecord> GetScene(std::int64_t id) override;
+  Result<std::int64_t> CreateDemonstration(const NewDemonstration& demo) override;
+  Status AppendSamples(std::int64_t demo, const std::vector<SampleRow>& samples) override;
+  Status FinishDemonstration(std::int64_t demo, DemoStatus status, double ended) override;
+  Result<DemoInfo> GetDemonstration(std::int64_t id) override;
+  Result<std::vector<DemoInfo>> ListDemonstrations(const DemoFilter& filter) override;
+  Result<std::vector<SampleRow>> GetSamples(std::int64_t demo, const Progress& progress) override;
+  Status PutRuns(std::int64_t demo, const std::vector<RunRow>& runs) override;
+  Result<std::vector<RunRow>> GetRuns(std::int64_t demo) override;
+  Status DeleteDemonstration(std::int64_t id) override;
+  Result<std::int64_t> AddProgram(const NewProgram& program) override;
+  Result<ProgramRecord> GetProgram(std::int64_t id) override;
+  Result<std::vector<ProgramRecord>> ListPrograms(std::optional<std::int64_t> demo) override;
+  Status SetProgramStatus(std::int64_t id, ProgramStatus status) override;
+  Result<int> RecoverInterrupted() override;
+  Status CheckIntegrity() override;
+  int schema_version() const override { return schema_version_; }
+
+ private:
+  Status Error(const std::string& op, int rc) const {
+    std::string msg = path_ + ": " + op + ": " + sqlite3_errstr(rc);
+    const char* detail = sqlite3_errmsg(db_);
+    if (detail && std::strcmp(detail, sqlite3_errstr(rc)) != 0) msg += std::string(" (") + detail + ")";
+    switch (rc & 0xff) {
+      case SQLITE_BUSY:
+      case SQLITE_LOCKED:
+        return Status::Unavailable(msg + " after retrying for " + std::to_string(busy_timeout_ms_) + " ms");
+      case SQLITE_CORRUPT:
+      case SQLITE_NOTADB:
+        return Status::Corruption(msg);
+      case SQLITE_FULL:
+      case SQLITE_IOERR:
+      case SQLITE_CANTOPEN:
+      case SQLITE_READONLY:
+        return Status::IoError(msg);
+      case SQLITE_CONSTRAINT:
+        return Status::InvalidArgument(msg);
+      default:
+        return Status::Internal(msg);
+    }
+  }
+  Status Exec(const char* sql, const std::string& op) {
+    char* err = nullptr;
+    const int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &err);
+    sqlite3_free(err);
+    return rc == SQLITE_OK ? Status::Ok() : Error(op, rc);
+  }
+  Status Done(Stmt& s, const std::string& op) {
+    if (!s.ok()) return Error(op + " (prepare)", s.prepare_rc());
+    const int rc = s.Step();
+    return rc == SQLITE_DONE || rc == SQLITE_ROW ? Status::Ok() : Error(op, rc);
+  }
+  std::string LeasePath(std::int64_t id) const { return path_ + ".recording-" + std::to_string(id) + ".lock"; }
+  bool in_memory() const { return path_ == ":memory:" || path_.empty(); }
+  Result<std::vector<std::string>> Tags(std::int64_t demo);
+  Result<DemoInfo> ReadDemo(Stmt& s);
+
+  sqlite3* db_;
+  std::string path_;
+  int busy_timeout_ms_{2000};
+  int schema_version_{0};
+  std::map<std::int64_t, int> leases_;  // Recording locks held by this process (fd per demo).
+};
+
+// A transaction that rolls back unless committed.
+class Txn {
+ public:
+  explicit Txn(sqlite3* db) : db_(db) {}
+  ~Txn() {
+    if (open_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  }
+  int Begin() {
+    // IMMEDIATE takes the write lock up front, so a busy database fails here, with the retry,
+    // instead of half-way through.
+    const int rc = sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    open_ = rc == SQLITE_OK;
+    return rc;
+  }
+  int Commit() {
+    const int rc = sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+    if (rc == SQLITE_OK) open_ = false;
+    return rc;
+  }
+
+ private:
+  sqlite3* db_;
+  bool open_{false};
+};
+
+Status SqliteStore::Init(const SqliteOptions& options) {
+  busy_timeout_ms_ = options.busy_timeout_ms;
+  sqlite3_busy_timeout(db_, options.busy_timeout_ms);
+  sqlite3_extended_result_codes(db_, 1);
+  // Reading the schema version first detects a file that is not SQLite before anything is
+  // written to it.
+  {
+    Stmt s(db_, "PRAGMA user_version");
+    if (!s.ok()) return Error("open (is this a ViRep archive?)", s.prepare_rc());
+    const int rc = s.Step();
+    if (rc != SQLITE_ROW) return Error("open (is this a ViRep archive?)", rc);
+    schema_version_ = static_cast<int>(s.Int(0));
+  }
+  if (schema_version_ > kSchemaVersion) {
+    return Status::InvalidArgument(path_ + ": the archive has schema version " +
+                                   std::to_string(schema_version_) + ", newer than this virep (" +
+                                   std::to_string(kSchemaVersion) + "); upgrade virep to open it");
+  }
+  if (schema_version_ == 0) {
+    // A version-0 database must be empty: refuse to take over somebody else's SQLite file.
+    Stmt s(db_, "SELECT count(*) FROM sqlite_master");
+    if (!s.ok() || s.Step() != SQLITE_ROW) return Error("open", SQLITE_ERROR);
+    if (s.Int(0) != 0) {
+      return Status::InvalidArgument(path_ + ": an SQLite database that is not a ViRep archive");
+    }
+  }
+  if (!in_memory()) VIREP_RETURN_IF_ERROR(Exec("PRAGMA journal_mode=WAL", "enable WAL"));
+  // NORMAL in WAL mode: a power loss may drop the last commits but never corrupts the file;
+  // a process crash (kill -9) loses nothing that was committed.
+  VIREP_RETURN_IF_ERROR(Exec("PRAGMA synchronous=NORMAL", "set synchronous"));
+  VIREP_RETURN_IF_ERROR(Exec("PRAGMA foreign_keys=ON", "enable foreign keys"));
+  while (schema_version_ < kSchemaVersion) {
+    Txn txn(db_);
+    if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("migrate: begin", rc);
+    VIREP_RETURN_IF_ERROR(Exec(kMigrations[schema_version_],
+                               "migrate " + std::to_string(schema_version_) + " -> " +
+                                   std::to_string(schema_version_ + 1)));
+    const std::string set = "PRAGMA user_version=" + std::to_string(schema_version_ + 1);
+    VIREP_RETURN_IF_ERROR(Exec(set.c_str(), "migrate: set version"));
+    if (int rc = txn.Commit(); rc != SQLITE_OK) return Error("migrate: commit", rc);
+    ++schema_version_;
+  }
+  if (options.recover) {
+    Result<int> r = RecoverInterrupted();
+    if (!r.ok()) return r.status();
+  }
+  return Status::Ok();
+}
+
+Result<std::int64_t> SqliteStore::PutScene(const std::string& name, const std::string& json,
+                                           const std::string& sha256) {
+  Stmt ins(db_, "INSERT INTO scenes(name, sha256, json) VALUES(?, ?, ?) ON CONFLICT(sha256) DO NOTHING");
+  ins.Bind(1, name).Bind(2, sha256).Bind(3, json);
+  VIREP_RETURN_IF_ERROR(Done(ins, "store scene"));
+  Stmt sel(db_, "SELECT id FROM scenes WHERE sha256 = ?");
+  sel.Bind(1, sha256);
+  if (!sel.ok() || sel.Step() != SQLITE_ROW) return Error("store scene", SQLITE_ERROR);
+  return sel.Int(0);
+}
+
+Result<SceneRecord> SqliteStore::GetScene(std::int64_t id) {
+  Stmt s(db_, "SELECT id, name, sha256, json FROM scenes WHERE id = ?");
+  s.Bind(1, id);
+  if (!s.ok()) return Error("get scene", s.prepare_rc());
+  const int rc = s.Step();
+  if (rc == SQLITE_DONE) return Status::NotFound("no scene " + std::to_string(id));
+  if (rc != SQLITE_ROW) return Error("get scene", rc);
+  return SceneRecord{s.Int(0), s.Text(1), s.Text(2), s.Text(3)};
+}
+
+Result<std::int64_t> SqliteStore::CreateDemonstration(const NewDemonstration& d) {
+  Txn txn(db_);
+  if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("create demonstration", rc);
+  Stmt s(db_,
+         "INSERT INTO demonstrations(scene_id, operator, started, status, parameters, notes, source) "
+         "VALUES(?, ?, ?, ?, ?, ?, ?)");
+  s.Bind(1, d.scene_id).Bind(2, d.operator_name).Bind(3, d.started).Bind(4, std::string(ToString(d.status)));
+  s.Bind(5, d.parameters).Bind(6, d.notes).Bind(7, d.source);
+  if (Status st = Done(s, "create demonstration"); !st.ok()) {
+    if (st.code() == StatusCode::kInvalidArgument) return Status::NotFound("no scene " + std::to_string(d.scene_id));
+    return st;
+  }
+  const std::int64_t id = sqlite3_last_insert_rowid(db_);
+  for (const auto& tag : d.tags) {
+    Stmt t(db_, "INSERT OR IGNORE INTO tags(demonstration_id, tag) VALUES(?, ?)");
+    t.Bind(1, id).Bind(2, tag);
+    VIREP_RETURN_IF_ERROR(Done(t, "tag demonstration"));
+  }
+  // A recording is leased to this process by an flock held until it finishes or the process
+  // dies; taken before the commit so no other process can see the row without the lease.
+  if (d.status == DemoStatus::kRecording && !in_memory()) {
+    const int fd = ::open(LeasePath(id).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      if (fd >= 0) ::close(fd);
+      return Status::IoError(LeasePath(id) + ": cannot lock the recording lease");
+    }
+    leases_[id] = fd;
+  }
+  if (int rc = txn.Commit(); rc != SQLITE_OK) return Error("create demonstration", rc);
+  return id;
+}
+
+Status SqliteStore::AppendSamples(std::int64_t demo, const std::vector<SampleRow>& samples) {
+  Txn txn(db_);
+  if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("append samples", rc);
+  Stmt s(db_,
+         "INSERT INTO samples VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+         "?, ?, ?)");
+  if (!s.ok()) return Error("append samples (prepare)", s.prepare_rc());
+  for (const SampleRow& r : samples) {
+    int i = 1;
+    s.Bind(i++, demo).Bind(i++, r.seq).Bind(i++, r.t);
+    for (double v : r.device) s.Bind(i++, v);
+    for (double v : r.proxy) s.Bind(i++, v);
+    for (double v : r.wrench) s.Bind(i++, v);
+    s.Bind(i++, static_cast<std::int64_t>(r.buttons)).Bind(i++, r.state);
+    const int rc = s.Step();
+    if (rc != SQLITE_DONE) {
+      if ((rc & 0xff) == SQLITE_CONSTRAINT) {
+        return Status::InvalidArgument(path_ + ": append samples: demonstration " + std::to_string(demo) +
+                                       " does not exist or sample " + std::to_string(r.seq) + " is a duplicate");
+      }
+      return Error("append samples", rc);
+    }
+    s.Reset();
+  }
+  if (int rc = txn.Commit(); rc != SQLITE_OK) return Error("append samples: commit", rc);
+  return Status::Ok();
+}
+
+Status SqliteStore::FinishDemonstration(std::int64_t demo, DemoStatus status, double ended) {
+  Stmt s(db_, "UPDATE demonstrations SET status = ?, ended = ? WHERE id = ?");
+  s.Bind(1, std::string(ToString(status))).Bind(2, ended).Bind(3, demo);
+  VIREP_RETURN_IF_ERROR(Done(s, "finish demonstration"));
+  if (sqlite3_changes(db_) == 0) return Status::NotFound("no demonstration " + std::to_string(demo));
+  if (auto it = leases_.find(demo); it != leases_.end()) {
+    ::unlink(LeasePath(demo).c_str());
+    ::close(it->second);
+    leases_.erase(it);
+  }
+  return Status::Ok();
+}
+
+Result<std::vector<std::string>> SqliteStore::Tags(std::int64_t demo) {
+  Stmt s(db_, "SELECT tag FROM tags WHERE demonstration_id = ? ORDER BY tag");
+  s.Bind(1, demo);
+  std::vector<std::string> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(s.Text(0));
+  if (rc != SQLITE_DONE) return Error("read tags", rc);
+  return out;
+}
+
+constexpr const char* kDemoColumns =
+    "SELECT d.id, d.scene_id, sc.name, sc.sha256, d.operator, d.started, d.ended, d.status, "
+    "d.parameters, d.notes, d.source, "
+    "(SELECT count(*) FROM samples s WHERE s.demonstration_id = d.id) "
+    "FROM demonstrations d JOIN scenes sc ON sc.id = d.scene_id ";
+
+Result<DemoInfo> SqliteStore::ReadDemo(Stmt& s) {
+  DemoInfo d;
+  d.id = s.Int(0);
+  d.scene_id = s.Int(1);
+  d.scene_name = s.Text(2);
+  d.scene_sha256 = s.Text(3);
+  d.operator_name = s.Text(4);
+  d.started = s.Real(5);
+  if (!s.IsNull(6)) d.ended = s.Real(6);
+  d.status = ParseDemoStatus(s.Text(7)).value_or(DemoStatus::kInterrupted);
+  d.parameters = s.Text(8);
+  d.notes = s.Text(9);
+  d.source = s.Text(10);
+  d.num_samples = s.Int(11);
+  Result<std::vector<std::string>> tags = Tags(d.id);
+  if (!tags.ok()) return tags.status();
+  d.tags = *tags;
+  return d;
+}
+
+Result<DemoInfo> SqliteStore::GetDemonstration(std::int64_t id) {
+  const std::string sql = std::string(kDemoColumns) + "WHERE d.id = ?";
+  Stmt s(db_, sql.c_str());
+  s.Bind(1, id);
+  if (!s.ok()) return Error("get demonstration", s.prepare_rc());
+  const int rc = s.Step();
+  if (rc == SQLITE_DONE) return Status::NotFound("no demonstration " + std::to_string(id));
+  if (rc != SQLITE_ROW) return Error("get demonstration", rc);
+  return ReadDemo(s);
+}
+
+Result<std::vector<DemoInfo>> SqliteStore::ListDemonstrations(const DemoFilter& f) {
+  // Every filter is a bound parameter; an absent one is NULL and matches everything.
+  const std::string sql = std::string(kDemoColumns) +
+                          "WHERE (?1 IS NULL OR sc.name = ?1 OR sc.sha256 LIKE ?1 || '%') "
+                          "AND (?2 IS NULL OR d.operator = ?2) AND (?3 IS NULL OR d.status = ?3) "
+                          "AND (?4 IS NULL OR EXISTS (SELECT 1 FROM tags t WHERE t.demonstration_id = d.id AND t.tag = ?4)) "
+                          "AND (?5 IS NULL OR d.started >= ?5) AND (?6 IS NULL OR d.started < ?6) "
+                          "ORDER BY d.id";
+  Stmt s(db_, sql.c_str());
+  if (!s.ok()) return Error("list demonstrations", s.prepare_rc());
+  if (f.scene) s.Bind(1, *f.scene); else s.BindNull(1);
+  if (f.operator_name) s.Bind(2, *f.operator_name); else s.BindNull(2);
+  if (f.status) s.Bind(3, std::string(ToString(*f.status))); else s.BindNull(3);
+  if (f.tag) s.Bind(4, *f.tag); else s.BindNull(4);
+  if (f.since) s.Bind(5, *f.since); else s.BindNull(5);
+  if (f.until) s.Bind(6, *f.until); else s.BindNull(6);
+  std::vector<DemoInfo> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    Result<DemoInfo> d = ReadDemo(s);
+    if (!d.ok()) return d.status();
+    out.push_back(*std::move(d));
+  }
+  if (rc != SQLITE_DONE) return Error("list demonstrations", rc);
+  return out;
+}
+
+Result<std::vector<SampleRow>> SqliteStore::GetSamples(std::int64_t demo, const Progress& progress) {
+  Result<DemoInfo> info = GetDemonstration(demo);
+  if (!info.ok()) return info.status();
+  Stmt s(db_, "SELECT * FROM samples WHERE demonstration_id = ? ORDER BY seq");
+  s.Bind(1, demo);
+  std::vector<SampleRow> out;
+  out.reserve(info->num_samples);
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    SampleRow r;
+    int c = 1;
+    r.seq = s.Int(c++);
+    r.t = s.Real(c++);
+    for (double& v : r.device) v = s.Real(c++);
+    for (double& v : r.proxy) v = s.Real(c++);
+    for (double& v : r.wrench) v = s.Real(c++);
+    r.buttons = static_cast<std::uint32_t>(s.Int(c++));
+    r.state = s.Text(c++);
+    out.push_back(std::move(r));
+    if (progress && out.size() % 100000 == 0) progress(out.size(), info->num_samples);
+  }
+  if (rc != SQLITE_DONE) return Error("read samples", rc);
+  if (progress) progress(out.size(), info->num_samples);
+  return out;
+}
+
+Status SqliteStore::PutRuns(std::int64_t demo, const std::vector<RunRow>& runs) {
+  Txn txn(db_);
+  if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("store runs", rc);
+  Stmt del(db_, "DELETE FROM runs WHERE demonstration_id = ?");
+  del.Bind(1, demo);
+  VIREP_RETURN_IF_ERROR(Done(del, "store runs"));
+  Stmt s(db_, "INSERT INTO runs VALUES(?, ?, ?, ?, ?, ?)");
+  for (size_t i = 0; i < runs.size(); ++i) {
+    s.Bind(1, demo).Bind(2, static_cast<std::int64_t>(i)).Bind(3, runs[i].first).Bind(4, runs[i].last);
+    s.Bind(5, runs[i].state).Bind(6, runs[i].stable ? 1 : 0);
+    const int rc = s.Step();
+    if (rc != SQLITE_DONE) return Error("store runs", rc);
+    s.Reset();
+  }
+  if (int rc = txn.Commit(); rc != SQLITE_OK) return Error("store runs", rc);
+  return Status::Ok();
+}
+
+Result<std::vector<RunRow>> SqliteStore::GetRuns(std::int64_t demo) {
+  Stmt s(db_, "SELECT first, last, state, stable FROM runs WHERE demonstration_id = ? ORDER BY idx");
+  s.Bind(1, demo);
+  std::vector<RunRow> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(RunRow{s.Int(0), s.Int(1), s.Text(2), s.Int(3) != 0});
+  if (rc != SQLITE_DONE) return Error("read runs", rc);
+  return out;
+}
+
+Status SqliteStore::DeleteDemonstration(std::int64_t id) {
+  Txn txn(db_);
+  if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("delete demonstration", rc);
+  {
+    Stmt s(db_, "SELECT status FROM demonstrations WHERE id = ?");
+    s.Bind(1, id);
+    if (s.Step() != SQLITE_ROW) return Status::NotFound("no demonstration " + std::to_string(id));
+    if (s.Text(0) == "recording" && leases_.count(id)) {
+      return Status::InvalidArgument("demonstration " + std::to_string(id) + " is being recorded");
+    }
+  }
+  {
+    Stmt s(db_,
+           "SELECT p.version FROM programs p WHERE p.demonstration_id = ? AND (p.status = 'released' "
+           "OR EXISTS (SELECT 1 FROM deliveries dl WHERE dl.program_id = p.id))");
+    s.Bind(1, id);
+    if (s.Step() == SQLITE_ROW) {
+      return Status::InvalidArgument("demonstration " + std::to_string(id) + " has program version " +
+                                     std::to_string(s.Int(0)) +
+                                     " released to robots; retire it before deleting");
+    }
+  }
+  Stmt del(db_, "DELETE FROM demonstrations WHERE id = ?");
+  del.Bind(1, id);
+  VIREP_RETURN_IF_ERROR(Done(del, "delete demonstration"));
+  if (int rc = txn.Commit(); rc != SQLITE_OK) return Error("delete demonstration", rc);
+  return Status::Ok();
+}
+
+Result<std::int64_t> SqliteStore::AddProgram(const NewProgram& p) {
+  Txn txn(db_);
+  if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("add program", rc);
+  Stmt v(db_, "SELECT coalesce(max(version), 0) + 1 FROM programs WHERE demonstration_id = ?");
+  v.Bind(1, p.demonstration_id);
+  if (v.Step() != SQLITE_ROW) return Error("add program", SQLITE_ERROR);
+  const std::int64_t version = v.Int(0);
+  Stmt s(db_,
+         "INSERT INTO programs(demonstration_id, version, status, ir, sha256, generator_version, "
+         "parameters, created, parent_id) VALUES(?, ?, 'draft', ?, ?, ?, ?, ?, ?)");
+  s.Bind(1, p.demonstration_id).Bind(2, version).Bind(3, p.ir_json).Bind(4, Sha256Hex(p.ir_json));
+  s.Bind(5, p.generator_version).Bind(6, p.parameters).Bind(7, p.created > 0 ? p.created : Now());
+  if (p.parent_id) s.Bind(8, *p.parent_id); else s.BindNull(8);
+  if (Status st = Done(s, "add program"); !st.ok()) {
+    if (st.code() == StatusCode::kInvalidArgument) {
+      return Status::NotFound("no demonstration " + std::to_string(p.demonstration_id) + " or parent program");
+    }
+    return st;
+  }
+  const std::int64_t id = sqlite3_last_insert_rowid(db_);
+  if (int rc = txn.Commit(); rc != SQLITE_OK) return Error("add program", rc);
+  return id;
+}
+
+constexpr const char* kProgramColumns =
+    "SELECT id, demonstration_id, version, status, parent_id, ir, sha256, generator_version, "
+    "parameters, created FROM programs ";
+
+ProgramRecord ReadProgram(Stmt& s) {
+  ProgramRecord p;
+  p.id = s.Int(0);
+  p.demonstration_id = s.Int(1);
+  p.version = static_cast<int>(s.Int(2));
+  p.status = ParseProgramStatus(s.Text(3)).value_or(ProgramStatus::kDraft);
+  if (!s.IsNull(4)) p.parent_id = s.Int(4);
+  p.ir_json = s.Text(5);
+  p.sha256 = s.Text(6);
+  p.generator_version = s.Text(7);
+  p.parameters = s.Text(8);
+  p.created = s.Real(9);
+  return p;
+}
+
+Result<ProgramRecord> SqliteStore::GetProgram(std::int64_t id) {
+  const std::string sql = std::string(kProgramColumns) + "WHERE id = ?";
+  Stmt s(db_, sql.c_str());
+  s.Bind(1, id);
+  const int rc = s.Step();
+  if (rc == SQLITE_DONE) return Status::NotFound("no program " + std::to_string(id));
+  if (rc != SQLITE_ROW) return Error("get program", rc);
+  return ReadProgram(s);
+}
+
+Result<std::vector<ProgramRecord>> SqliteStore::ListPrograms(std::optional<std::int64_t> demo) {
+  const std::string sql = std::string(kProgramColumns) +
+                          "WHERE (?1 IS NULL OR demonstration_id = ?1) ORDER BY demonstration_id, version";
+  Stmt s(db_, sql.c_str());
+  if (demo) s.Bind(1, *demo); else s.BindNull(1);
+  std::vector<ProgramRecord> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(ReadProgram(s));
+  if (rc != SQLITE_DONE) return Error("list programs", rc);
+  return out;
+}
+
+Status SqliteStore::SetProgramStatus(std::int64_t id, ProgramStatus status) {
+  Stmt s(db_, "UPDATE programs SET status = ? WHERE id = ?");
+  s.Bind(1, std::string(ToString(status))).Bind(2, id);
+  VIREP_RETURN_IF_ERROR(Done(s, "set program status"));
+  if (sqlite3_changes(db_) == 0) return Status::NotFound("no program " + std::to_string(id));
+  return Status::Ok();
+}
+
+Result<int> SqliteStore::RecoverInterrupted() {
+  Stmt s(db_, "SELECT id FROM demonstrations WHERE status = 'recording'");
+  std::vector<std::int64_t> dead;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    const std::int64_t id = s.Int(0);
+    if (leases_.count(id)) continue;
+    if (!in_memory()) {
+      // The lease is free (or gone) only if its recording process no longer runs.
+      const int fd = ::open(LeasePath(id).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+      if (fd < 0) continue;
+      const bool alive = ::flock(fd, LOCK_EX | LOCK_NB) != 0;
+      if (!alive) ::unlink(LeasePath(id).c_str());
+      ::close(fd);
+      if (alive) continue;
+    }
+    dead.push_back(id);
+  }
+  if (rc != SQLITE_DONE) return Error("recover interrupted recordings", rc);
+  for (std::int64_t id : dead) {
+    Stmt u(db_,
+           "UPDATE demonstrations SET status = 'interrupted', ended = "
+           "(SELECT max(t) FROM samples WHERE demonstration_id = ?1) + started WHERE id = ?1 AND "
+           "status = 'recording'");
+    u.Bind(1, id);
+    VIREP_RETURN_IF_ERROR(Done(u, "mark interrupted"));
+  }
+  return static_cast<int>(dead.size());
+}
+
+Status SqliteStore::CheckIntegrity() {
+  Stmt s(db_, "PRAGMA integrity_check");
+  if (!s.ok()) return Error("integrity check", s.prepare_rc());
+  std::string report;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) report += s.Text(0) + "\n";
+  if (rc != SQLITE_DONE) return Error("integrity check", rc);
+  if (report != "ok\n") return Status::Corruption(path_ + ": integrity check: " + report);
+  Stmt fk(db_, "PRAGMA foreign_key_check");
+  if (fk.Step() == SQLITE_ROW) return Status::Corruption(path_ + ": foreign key violations");
+  return Status::Ok();
+}
+
+}  // namespace
+
+const char* MigrationSql(int from_version) {
+  if (from_version < 0 || from_version >= kSchemaVersion) return nullptr;
+  return kMigrations[from_version];
+}
+
+Result<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path, const SqliteOptions& options) {
+  sqlite3* db = nullptr;
+  const int flags = SQLITE_OPEN_READWRITE | (options.create ? SQLITE_OPEN_CREATE : 0) |
+                    SQLITE_OPEN_NOMUTEX;
+  const int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+  if (rc != SQLITE_OK) {
+    // sqlite3_open_v2 allocates a handle even on failure; it must still be closed.
+    Status error = Status::IoError(path + ": cannot open archive: " + sqlite3_errstr(rc));
+    sqlite3_close_v2(db);
+    return error;
+  }
+  auto store = std::make_unique<SqliteStore>(db, path);
+  if (Status s = store->Init(options); !s.ok()) return s;
+  return std::unique_ptr<Store>(std::move(store));
+}
+
+}  // namespace virep::storage

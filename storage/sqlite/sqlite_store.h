@@ -1,0 +1,35 @@
+// SQLite implementation of the archive (WAL, foreign keys, prepared statements, versioned
+// schema migrations). The only place that includes sqlite3.h is sqlite_store.cc.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "storage/store.h"
+
+namespace virep::storage {
+
+/// Schema version written by this build (PRAGMA user_version). Version history:
+///   1: scenes, demonstrations, samples, runs, programs.
+///   2: tags, program lineage (parent_id), dlo_frames, artifacts, robots, deliveries, executions.
+inline constexpr int kSchemaVersion = 2;
+
+struct SqliteOptions {
+  /// How long a locked database is retried before Unavailable (ms).
+  int busy_timeout_ms{2000};
+  /// Create the file if it does not exist.
+  bool create{true};
+  /// Mark recordings whose process is gone as interrupted when opening.
+  bool recover{true};
+};
+
+/// Opens (creating or upgrading) an archive at `path` (":memory:" for a private in-memory one).
+/// A file that is not SQLite, is corrupt, or has a newer schema is refused with a clear error
+/// and left untouched.
+Result<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path, const SqliteOptions& options = {});
+
+/// SQL of each migration step (index i upgrades from version i to i + 1); exposed for tests
+/// that build older databases.
+const char* MigrationSql(int from_version);
+
+}  // namespace virep::storage
