@@ -1,5 +1,5 @@
 # The archive: Store interface, SQLite implementation, 1 kHz recorder. SQLite stays PRIVATE.
-find_package(SQLite3 REQUIRED)
+
 find_package(Threads REQUIRED)
 add_library(virep_storage sqlite/sqlite_store.cc recorder.cc archive.cc archive_json.cc)
 add_library(virep::storage ALIAS virep_storage)

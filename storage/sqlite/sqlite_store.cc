@@ -292,6 +292,10 @@ Status SqliteStore::Init(const SqliteOptions& options) {
   // a process crash (kill -9) loses nothing that was committed.
   VIREP_RETURN_IF_ERROR(Exec("PRAGMA synchronous=NORMAL", "set synchronous"));
   VIREP_RETURN_IF_ERROR(Exec("PRAGMA foreign_keys=ON", "enable foreign keys"));
+  if (options.max_page_count > 0) {
+    const std::string cap = "PRAGMA max_page_count=" + std::to_string(options.max_page_count);
+    VIREP_RETURN_IF_ERROR(Exec(cap.c_str(), "set size cap"));
+  }
   while (schema_version_ < kSchemaVersion) {
     Txn txn(db_);
     if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("migrate: begin", rc);

@@ -21,6 +21,8 @@ struct SqliteOptions {
   bool create{true};
   /// Mark recordings whose process is gone as interrupted when opening.
   bool recover{true};
+  /// Size cap of the database in pages (0: none); writes beyond it fail like a full disk.
+  int max_page_count{0};
 };
 
 /// Opens (creating or upgrading) an archive at `path` (":memory:" for a private in-memory one).

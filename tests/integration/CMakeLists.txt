@@ -2,3 +2,6 @@ virep_add_test(paper_table1_test SRCS paper_table1_test.cc DEPS virep::io virep:
 virep_add_test(cli_test SRCS cli_test.cc DEPS virep::io)
 target_compile_definitions(cli_test PRIVATE VIREP_CLI="$<TARGET_FILE:virep>")
 add_dependencies(cli_test virep)
+virep_add_test(crash_test SRCS crash_test.cc DEPS virep::storage)
+target_compile_definitions(crash_test PRIVATE VIREP_RECORD_STREAM="$<TARGET_FILE:record_stream>")
+add_dependencies(crash_test record_stream)

@@ -19,3 +19,6 @@ virep_add_test(program_tests SRCS common/program/program_test.cc DEPS virep::pro
 virep_add_test(io_tests
   SRCS common/io/scene_io_test.cc common/io/demo_csv_test.cc common/io/analysis_json_test.cc
   DEPS virep::io)
+virep_add_test(storage_tests
+  SRCS storage/sqlite_store_test.cc storage/recorder_test.cc storage/archive_test.cc
+  DEPS virep::storage SQLite::SQLite3)

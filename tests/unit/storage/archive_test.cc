@@ -1,0 +1,87 @@
+// Archive round trip: import -> show -> export gives back the same samples, and reanalysing
+// the stored samples gives the runs that `virep analyze` gives on the exported file.
+#include "storage/archive.h"
+
+#include <gtest/gtest.h>
+
+#include "common/io/demo_csv.h"
+#include "common/io/scene_io.h"
+#include "common/teach/tremor.h"
+#include "storage/sqlite/sqlite_store.h"
+#include "tests/utilities/paper_demo.h"
+
+namespace virep::storage {
+namespace {
+
+std::vector<std::string> States(const std::vector<teach::Run>& runs) {
+  std::vector<std::string> out;
+  for (const auto& r : runs) out.push_back(r.state + "@" + std::to_string(r.first));
+  return out;
+}
+
+GTEST_TEST(ArchiveTest, ImportExportReanalyzeRoundTrip) {
+  auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  teach::TremorParams tremor;
+  tremor.seed = 4;
+  const teach::Demonstration demo = teach::AddTremor(testing::MakePaperDemo(), tremor);
+  auto store = OpenSqliteStore(":memory:").value();
+  std::int64_t last_progress = 0;
+  ImportOptions o;
+  o.operator_name = "ada";
+  o.tags = {"paper"};
+  auto imported = ImportDemonstration(*store, scene, demo, o, {},
+                                      [&](std::int64_t done, std::int64_t) { last_progress = done; });
+  ASSERT_TRUE(imported.ok()) << imported.status().ToString();
+  EXPECT_EQ(last_progress, static_cast<std::int64_t>(demo.samples.size()));
+  const DemoInfo info = store->GetDemonstration(imported->demonstration_id).value();
+  EXPECT_EQ(info.status, DemoStatus::kComplete);
+  EXPECT_EQ(info.num_samples, static_cast<std::int64_t>(demo.samples.size()));
+  EXPECT_EQ(info.scene_sha256, scene.sha256);
+  EXPECT_EQ(store->GetRuns(info.id).value().size(), 10u);
+
+  // Export, read back with the ordinary demonstration reader.
+  const std::string csv = ExportCsv(*store, info.id).value();
+  auto back = io::ParseDemoCsv(csv, "export.csv");
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->samples.size(), demo.samples.size());
+  for (size_t i = 0; i < demo.samples.size(); ++i) {
+    ASSERT_NEAR(back->samples[i].t, demo.samples[i].t, 1e-9);
+    ASSERT_LT((back->samples[i].X_WD.matrix() - demo.samples[i].X_WD.matrix()).norm(), 1e-8) << i;
+  }
+  // Per-sample states survive the quoting of "V/F,1 & E/F,5" in CSV.
+  EXPECT_NE(csv.find("\"V/F,1 & E/F,2 & E/F,5\""), std::string::npos);
+
+  // Reanalyze = analyze on the exported file; the new version's parent is version 1.
+  auto re = Reanalyze(*store, info.id, {});
+  ASSERT_TRUE(re.ok()) << re.status().ToString();
+  auto direct = teach::Analyze(scene.scene, scene.sha256, *back, {});
+  ASSERT_TRUE(direct.ok());
+  EXPECT_EQ(States(re->analysis.runs), States(direct->runs));
+  const ProgramRecord v2 = store->GetProgram(re->program_id).value();
+  EXPECT_EQ(v2.version, 2);
+  EXPECT_EQ(v2.parent_id.value_or(-1), imported->program_id);
+
+  // Reanalysis with other parameters records them (lineage).
+  teach::PipelineParams wide;
+  wide.contact.delta_on = 0.0009;
+  wide.contact.delta_off = 0.0012;
+  auto v3 = Reanalyze(*store, info.id, wide).value();
+  EXPECT_NE(store->GetProgram(v3.program_id).value().parameters.find("0.0009"), std::string::npos);
+  EXPECT_EQ(Reanalyze(*store, 999, {}).status().code(), StatusCode::kNotFound);
+}
+
+GTEST_TEST(ArchiveTest, FailedImportLeavesNothingBehind) {
+  auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  const std::string path = ::testing::TempDir() + "/import-full-" + std::to_string(::getpid()) + ".db";
+  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((path + suffix).c_str());
+  SqliteOptions capped;
+  capped.max_page_count = 60;
+  auto store = OpenSqliteStore(path, capped).value();
+  auto r = ImportDemonstration(*store, scene, testing::MakePaperDemo(), {}, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(store->ListDemonstrations({}).value().empty());
+  EXPECT_TRUE(store->CheckIntegrity().ok());
+}
+
+}  // namespace
+}  // namespace virep::storage

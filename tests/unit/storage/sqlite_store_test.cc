@@ -1,0 +1,263 @@
+// The SQLite archive on temporary files: round trips, migrations from a v1 fixture, hostile
+// text stored verbatim, files that are not archives, locks, a full disk.
+#include "storage/sqlite/sqlite_store.h"
+
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "tests/utilities/paper_demo.h"
+
+namespace virep::storage {
+namespace {
+
+std::string TempDb(const std::string& name) {
+  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".db";
+  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((path + suffix).c_str());
+  return path;
+}
+
+std::unique_ptr<Store> OpenOrDie(const std::string& path, SqliteOptions o = {}) {
+  auto s = OpenSqliteStore(path, o);
+  EXPECT_TRUE(s.ok()) << s.status().ToString();
+  return s.ok() ? *std::move(s) : nullptr;
+}
+
+SampleRow Row(std::int64_t seq, const std::string& state = "N") {
+  SampleRow r;
+  r.seq = seq;
+  r.t = seq * 1e-3;
+  r.device = {0.1 * seq, 0.2, 0.3, 1, 0, 0, 0};
+  r.wrench = {1, 2, 3, 4, 5, 6};
+  r.state = state;
+  return r;
+}
+
+std::int64_t NewDemo(Store& s, DemoStatus status = DemoStatus::kComplete, const std::string& op = "ada") {
+  const std::int64_t scene = s.PutScene("scene", "{}", "sha-1").value();
+  NewDemonstration d;
+  d.scene_id = scene;
+  d.operator_name = op;
+  d.started = 1.7e9;
+  d.status = status;
+  d.tags = {"paper", "table1"};
+  return s.CreateDemonstration(d).value();
+}
+
+GTEST_TEST(SqliteStoreTest, RoundTripOfScenesDemonstrationsSamplesRunsPrograms) {
+  const std::string path = TempDb("roundtrip");
+  auto s = OpenOrDie(path);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->schema_version(), kSchemaVersion);
+  const std::int64_t scene = s->PutScene("scene", "{}", "sha-1").value();
+  EXPECT_EQ(s->PutScene("other name", "{}", "sha-1").value(), scene);  // content-addressed
+  const std::int64_t demo = NewDemo(*s);
+  ASSERT_TRUE(s->AppendSamples(demo, {Row(0), Row(1, "E/F,7"), Row(2, "V/F,1 & E/F,5")}).ok());
+  ASSERT_TRUE(s->PutRuns(demo, {{0, 0, "N", true}, {1, 2, "E/F,7", true}}).ok());
+  const std::int64_t p1 = s->AddProgram({demo, std::nullopt, "{\"a\":1}", "0.1.0", "{}", 0}).value();
+  const std::int64_t p2 = s->AddProgram({demo, p1, "{\"a\":2}", "0.1.0", "{\"delta_on\":1}", 0}).value();
+  s.reset();
+
+  auto again = OpenOrDie(path);
+  const DemoInfo info = again->GetDemonstration(demo).value();
+  EXPECT_EQ(info.num_samples, 3);
+  EXPECT_EQ(info.tags, (std::vector<std::string>{"paper", "table1"}));
+  const auto rows = again->GetSamples(demo).value();
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[2].state, "V/F,1 & E/F,5");
+  EXPECT_DOUBLE_EQ(rows[2].device[0], 0.2);
+  EXPECT_DOUBLE_EQ(rows[1].wrench[5], 6.0);
+  EXPECT_EQ(again->GetRuns(demo).value().size(), 2u);
+  const ProgramRecord prog = again->GetProgram(p2).value();
+  EXPECT_EQ(prog.version, 2);
+  EXPECT_EQ(prog.parent_id.value_or(-1), p1);
+  EXPECT_EQ(prog.status, ProgramStatus::kDraft);
+  EXPECT_EQ(prog.sha256.size(), 64u);
+  EXPECT_TRUE(again->CheckIntegrity().ok());
+}
+
+GTEST_TEST(SqliteStoreTest, FiltersAndUnknownIds) {
+  auto s = OpenOrDie(":memory:");
+  const std::int64_t a = NewDemo(*s, DemoStatus::kComplete, "ada");
+  NewDemo(*s, DemoStatus::kComplete, "bob");
+  EXPECT_EQ(s->ListDemonstrations({}).value().size(), 2u);
+  DemoFilter f;
+  f.operator_name = "ada";
+  EXPECT_EQ(s->ListDemonstrations(f).value().at(0).id, a);
+  f = {};
+  f.tag = "nope";
+  EXPECT_TRUE(s->ListDemonstrations(f).value().empty());
+  f = {};
+  f.since = 1.8e9;
+  EXPECT_TRUE(s->ListDemonstrations(f).value().empty());
+  f = {};
+  f.scene = "sha";  // Hash prefix.
+  EXPECT_EQ(s->ListDemonstrations(f).value().size(), 2u);
+  EXPECT_EQ(s->GetDemonstration(999).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(s->GetProgram(999).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(s->DeleteDemonstration(999).code(), StatusCode::kNotFound);
+  EXPECT_EQ(s->GetSamples(999).status().code(), StatusCode::kNotFound);
+  EXPECT_FALSE(s->AppendSamples(999, {Row(0)}).ok());
+  EXPECT_EQ(s->SetProgramStatus(999, ProgramStatus::kReleased).code(), StatusCode::kNotFound);
+  // Duplicate sequence numbers are refused, the earlier rows stay.
+  ASSERT_TRUE(s->AppendSamples(a, {Row(0)}).ok());
+  EXPECT_FALSE(s->AppendSamples(a, {Row(1), Row(0)}).ok());
+  EXPECT_EQ(s->GetDemonstration(a).value().num_samples, 1);
+}
+
+GTEST_TEST(SqliteStoreTest, HostileTextIsStoredAndReturnedVerbatim) {
+  auto s = OpenOrDie(":memory:");
+  const std::string evil = std::string("O'Brien\"; DROP TABLE samples; --") + std::string(1, '\0') +
+                           "\xff\xfe not utf-8 \xc3";
+  const std::int64_t scene = s->PutScene(evil, "{}", "sha-x").value();
+  NewDemonstration d;
+  d.scene_id = scene;
+  d.operator_name = evil;
+  d.notes = evil;
+  d.tags = {evil};
+  const std::int64_t id = s->CreateDemonstration(d).value();
+  const DemoInfo info = s->GetDemonstration(id).value();
+  EXPECT_EQ(info.operator_name, evil);
+  EXPECT_EQ(info.notes, evil);
+  EXPECT_EQ(info.scene_name, evil);
+  EXPECT_EQ(info.tags.at(0), evil);
+  DemoFilter f;
+  f.operator_name = evil;
+  EXPECT_EQ(s->ListDemonstrations(f).value().size(), 1u);
+  EXPECT_TRUE(s->CheckIntegrity().ok());
+}
+
+GTEST_TEST(SqliteStoreTest, ReleasedProgramsProtectTheirDemonstration) {
+  auto s = OpenOrDie(":memory:");
+  const std::int64_t demo = NewDemo(*s);
+  const std::int64_t p = s->AddProgram({demo, std::nullopt, "{}", "0.1.0", "{}", 0}).value();
+  ASSERT_TRUE(s->SetProgramStatus(p, ProgramStatus::kReleased).ok());
+  const Status refused = s->DeleteDemonstration(demo);
+  EXPECT_EQ(refused.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find("released"), std::string::npos);
+  EXPECT_TRUE(s->GetDemonstration(demo).ok());
+  ASSERT_TRUE(s->SetProgramStatus(p, ProgramStatus::kRetired).ok());
+  EXPECT_TRUE(s->DeleteDemonstration(demo).ok());
+  EXPECT_EQ(s->GetProgram(p).status().code(), StatusCode::kNotFound);  // Cascaded.
+}
+
+// A database written by schema version 1 (fixture) opens, is upgraded, keeps its data, and
+// its dangling `recording` is marked interrupted.
+GTEST_TEST(SqliteStoreTest, UpgradesAVersion1Archive) {
+  const std::string path = TempDb("v1");
+  std::ifstream in(testing::SourcePath("tests/data/archive-v1.sql"));
+  const std::string sql((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(sql.empty());
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(raw);
+  sqlite3_close(raw);
+
+  auto s = OpenOrDie(path);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->schema_version(), kSchemaVersion);
+  const DemoInfo ada = s->GetDemonstration(1).value();
+  EXPECT_EQ(ada.operator_name, "Ada");
+  EXPECT_EQ(ada.num_samples, 2);
+  EXPECT_TRUE(ada.tags.empty());
+  EXPECT_EQ(s->GetDemonstration(2).value().status, DemoStatus::kInterrupted);
+  const ProgramRecord p = s->GetProgram(1).value();
+  EXPECT_EQ(p.status, ProgramStatus::kReleased);
+  EXPECT_FALSE(p.parent_id.has_value());
+  // New features work on the upgraded file.
+  EXPECT_TRUE(s->AddProgram({1, 1, "{}", "0.1.0", "{}", 0}).ok());
+  EXPECT_EQ(s->DeleteDemonstration(1).code(), StatusCode::kInvalidArgument);
+  EXPECT_TRUE(s->CheckIntegrity().ok());
+}
+
+GTEST_TEST(SqliteStoreTest, NewerSchemaIsRefusedUntouched) {
+  const std::string path = TempDb("newer");
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "CREATE TABLE x(a); PRAGMA user_version = 99;", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+  auto s = OpenSqliteStore(path);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.status().message().find("newer"), std::string::npos);
+  // A foreign SQLite database (version 0 with tables) is not taken over either.
+  const std::string foreign = TempDb("foreign");
+  ASSERT_EQ(sqlite3_open(foreign.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "CREATE TABLE mine(a);", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+  auto f = OpenSqliteStore(foreign);
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.status().message().find("not a ViRep archive"), std::string::npos);
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+GTEST_TEST(SqliteStoreTest, NotSqliteAndCorruptFilesAreRefusedAndNotOverwritten) {
+  const std::string text = TempDb("text");
+  std::ofstream(text) << "this is a CSV file, not a database\n1,2,3\n";
+  const std::string before = ReadAll(text);
+  auto s = OpenSqliteStore(text);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.status().message().find(text), std::string::npos);
+  EXPECT_EQ(ReadAll(text), before);
+
+  // A real archive whose header was damaged.
+  const std::string path = TempDb("corrupt");
+  {
+    auto good = OpenOrDie(path);
+    NewDemo(*good);
+  }
+  std::string bytes = ReadAll(path);
+  ASSERT_GT(bytes.size(), 100u);
+  for (int i = 0; i < 16; ++i) bytes[i] = 'X';
+  std::ofstream(path, std::ios::binary) << bytes;
+  auto broken = OpenSqliteStore(path);
+  ASSERT_FALSE(broken.ok());
+  EXPECT_EQ(ReadAll(path), bytes);
+}
+
+GTEST_TEST(SqliteStoreTest, LockedDatabaseRetriesThenFailsClearly) {
+  const std::string path = TempDb("locked");
+  SqliteOptions o;
+  o.busy_timeout_ms = 200;
+  auto s = OpenOrDie(path, o);
+  const std::int64_t demo = NewDemo(*s);
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const Status st = s->AppendSamples(demo, {Row(0)});
+  EXPECT_EQ(st.code(), StatusCode::kUnavailable) << st.ToString();
+  EXPECT_NE(st.message().find("200 ms"), std::string::npos);
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  EXPECT_TRUE(s->AppendSamples(demo, {Row(0)}).ok());  // Works once the lock is gone.
+}
+
+GTEST_TEST(SqliteStoreTest, FullDiskFailsTheWriteAndKeepsEarlierData) {
+  const std::string path = TempDb("full");
+  SqliteOptions o;
+  o.max_page_count = 40;  // ~160 kB
+  auto s = OpenOrDie(path, o);
+  const std::int64_t demo = NewDemo(*s);
+  std::int64_t seq = 0;
+  Status st;
+  std::int64_t committed = 0;
+  for (int batch = 0; batch < 1000 && st.ok(); ++batch) {
+    std::vector<SampleRow> rows;
+    for (int i = 0; i < 50; ++i) rows.push_back(Row(seq++));
+    st = s->AppendSamples(demo, rows);
+    if (st.ok()) committed += 50;
+  }
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.code(), StatusCode::kIoError) << st.ToString();
+  EXPECT_EQ(s->GetDemonstration(demo).value().num_samples, committed);
+  EXPECT_TRUE(s->CheckIntegrity().ok());
+}
+
+}  // namespace
+}  // namespace virep::storage
