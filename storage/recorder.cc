@@ -98,23 +98,25 @@ void Recorder::Drain(RecorderStream* s) {
   const std::size_t head = s->head_.load(std::memory_order_acquire);
   std::size_t tail = s->tail_.load(std::memory_order_relaxed);
   if (head == tail) return;
-  batch_.clear();
-  for (; tail != head; ++tail) {
+  // batch_ keeps its elements (and their string capacity) between drains: no allocation in
+  // steady state.
+  const std::size_t n = head - tail;
+  if (batch_.size() < n) batch_.resize(n);
+  for (std::size_t k = 0; tail != head; ++tail, ++k) {
     const RecordedSample& r = s->ring_[tail & s->mask_];
-    SampleRow row;
+    SampleRow& row = batch_[k];
     row.seq = r.seq;
     row.t = r.t;
     std::copy(std::begin(r.device), std::end(r.device), row.device.begin());
     std::copy(std::begin(r.proxy), std::end(r.proxy), row.proxy.begin());
     std::copy(std::begin(r.wrench), std::end(r.wrench), row.wrench.begin());
     row.buttons = r.buttons;
-    row.state = r.state;
-    batch_.push_back(std::move(row));
+    row.state.assign(r.state);
   }
   // Slots are released only after they were copied; the commit happens outside the ring.
   s->tail_.store(tail, std::memory_order_release);
   const double t0 = Seconds();
-  const Status st = store_->AppendSamples(s->demo_, batch_);
+  const Status st = store_->AppendSamples(s->demo_, std::span<const SampleRow>(batch_.data(), n));
   const double latency = Seconds() - t0;
   if (!st.ok()) {
     // Disk full or I/O error: stop this recording cleanly; what was committed stays.
@@ -122,16 +124,25 @@ void Recorder::Drain(RecorderStream* s) {
     s->failed_.store(true, std::memory_order_release);
     return;
   }
-  s->committed_ += batch_.size();
+  s->committed_ += n;
   ++s->batches_;
   s->latencies_.push_back(latency);
 }
 
 void Recorder::WriterLoop() {
   std::unique_lock<std::mutex> lock(mu_);
+  bool busy = false;
   while (!stop_) {
-    cv_.wait_for(lock, std::chrono::duration<double>(options_.batch_period), [this] { return stop_; });
-    for (auto& s : streams_) Drain(s.get());
+    // A stream that filled a quarter of its ring since the last drain is drained again at
+    // once: a fast producer then costs commits, not dropped samples.
+    if (!busy) {
+      cv_.wait_for(lock, std::chrono::duration<double>(options_.batch_period), [this] { return stop_; });
+    }
+    busy = false;
+    for (auto& s : streams_) {
+      busy |= s->Size() > (s->mask_ + 1) / 4;
+      Drain(s.get());
+    }
   }
   for (auto& s : streams_) Drain(s.get());
 }

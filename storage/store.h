@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -126,7 +127,7 @@ class Store {
 
   virtual Result<std::int64_t> CreateDemonstration(const NewDemonstration& demo) = 0;
   /// Appends samples in one transaction (all or nothing).
-  virtual Status AppendSamples(std::int64_t demo, const std::vector<SampleRow>& samples) = 0;
+  virtual Status AppendSamples(std::int64_t demo, std::span<const SampleRow> samples) = 0;
   virtual Status FinishDemonstration(std::int64_t demo, DemoStatus status, double ended) = 0;
   virtual Result<DemoInfo> GetDemonstration(std::int64_t id) = 0;
   virtual Result<std::vector<DemoInfo>> ListDemonstrations(const DemoFilter& filter) = 0;

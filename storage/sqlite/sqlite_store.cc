@@ -138,6 +138,11 @@ class Stmt {
     sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
     return *this;
   }
+  // For hot loops: `v` must outlive the next Step().
+  Stmt& BindStatic(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_STATIC);
+    return *this;
+  }
   Stmt& BindNull(int i) { sqlite3_bind_null(stmt_, i); return *this; }
   int Step() { return sqlite3_step(stmt_); }
   void Reset() {
@@ -165,6 +170,7 @@ class SqliteStore final : public Store {
       ::close(fd);
       ::unlink(LeasePath(id).c_str());
     }
+    insert_sample_.reset();
     sqlite3_close_v2(db_);
   }
 
@@ -174,7 +180,7 @@ class SqliteStore final : public Store {
                                 const std::string& sha256) override;
   Result<SceneRecord> GetScene(std::int64_t id) override;
   Result<std::int64_t> CreateDemonstration(const NewDemonstration& demo) override;
-  Status AppendSamples(std::int64_t demo, const std::vector<SampleRow>& samples) override;
+  Status AppendSamples(std::int64_t demo, std::span<const SampleRow> samples) override;
   Status FinishDemonstration(std::int64_t demo, DemoStatus status, double ended) override;
   Result<DemoInfo> GetDemonstration(std::int64_t id) override;
   Result<std::vector<DemoInfo>> ListDemonstrations(const DemoFilter& filter) override;
@@ -234,6 +240,7 @@ class SqliteStore final : public Store {
   int busy_timeout_ms_{2000};
   int schema_version_{0};
   std::map<std::int64_t, int> leases_;  // Recording locks held by this process (fd per demo).
+  std::unique_ptr<Stmt> insert_sample_;  // Cached; finalized before the connection closes.
 };
 
 // A transaction that rolls back unless committed.
@@ -367,22 +374,31 @@ Result<std::int64_t> SqliteStore::CreateDemonstration(const NewDemonstration& d)
   return id;
 }
 
-Status SqliteStore::AppendSamples(std::int64_t demo, const std::vector<SampleRow>& samples) {
+Status SqliteStore::AppendSamples(std::int64_t demo, std::span<const SampleRow> samples) {
   Txn txn(db_);
   if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("append samples", rc);
-  Stmt s(db_,
-         "INSERT INTO samples VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-         "?, ?, ?)");
-  if (!s.ok()) return Error("append samples (prepare)", s.prepare_rc());
+  // The recorder appends every 50 ms for hours: prepare the insert once per connection.
+  if (!insert_sample_) {
+    insert_sample_ = std::make_unique<Stmt>(
+        db_, "INSERT INTO samples VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+             "?, ?, ?)");
+  }
+  Stmt& s = *insert_sample_;
+  if (!s.ok()) {
+    const int prc = s.prepare_rc();
+    insert_sample_.reset();
+    return Error("append samples (prepare)", prc);
+  }
   for (const SampleRow& r : samples) {
     int i = 1;
     s.Bind(i++, demo).Bind(i++, r.seq).Bind(i++, r.t);
     for (double v : r.device) s.Bind(i++, v);
     for (double v : r.proxy) s.Bind(i++, v);
     for (double v : r.wrench) s.Bind(i++, v);
-    s.Bind(i++, static_cast<std::int64_t>(r.buttons)).Bind(i++, r.state);
+    s.Bind(i++, static_cast<std::int64_t>(r.buttons)).BindStatic(i++, r.state);
     const int rc = s.Step();
     if (rc != SQLITE_DONE) {
+      s.Reset();
       if ((rc & 0xff) == SQLITE_CONSTRAINT) {
         return Status::InvalidArgument(path_ + ": append samples: demonstration " + std::to_string(demo) +
                                        " does not exist or sample " + std::to_string(r.seq) + " is a duplicate");

@@ -14,7 +14,15 @@
 #include "common/io/demo_csv.h"
 #include "common/io/scene_io.h"
 #include "common/teach/pipeline.h"
+#include "storage/recorder.h"
+#include "storage/sqlite/sqlite_store.h"
 #include "tests/utilities/paper_demo.h"
+
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <thread>
 
 namespace {
 
@@ -96,6 +104,145 @@ void BM_ContactFrameExhaustive(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_ContactFrameExhaustive)->Unit(benchmark::kMicrosecond);
+
+// ---- Recorder ----------------------------------------------------------------------------
+
+std::string FreshDb(const char* name) {
+  const std::string path = std::string("/tmp/virep-bench-") + name + "-" + std::to_string(::getpid()) + ".db";
+  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((path + suffix).c_str());
+  return path;
+}
+
+storage::RecordedSample BenchSample(std::int64_t seq) {
+  storage::RecordedSample r;
+  r.seq = seq;
+  r.t = seq * 1e-3;
+  for (int i = 0; i < 7; ++i) r.device[i] = r.proxy[i] = 0.1 * i + 1e-6 * seq;
+  for (int i = 0; i < 6; ++i) r.wrench[i] = 0.01 * i;
+  r.SetState("V/F,1 & E/F,5 & E/F,6");
+  return r;
+}
+
+constexpr int kIngestSamples = 200000;
+
+// Sustained samples/s through ring + writer thread into a WAL database on disk. Counters: p99
+// commit latency (s) and ring high-water mark (samples).
+void BM_RecorderIngest(benchmark::State& st) {
+  double p99 = 0, high = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    const std::string path = FreshDb("ingest");
+    auto control = storage::OpenSqliteStore(path).value();
+    storage::NewDemonstration d;
+    d.scene_id = control->PutScene("bench", "{}", "bench").value();
+    d.status = storage::DemoStatus::kRecording;
+    const auto demo = control->CreateDemonstration(d).value();
+    auto recorder = storage::Recorder::Start(storage::OpenSqliteStore(path).value(), {8192, 0.05}).value();
+    storage::RecorderStream* stream = recorder->AddStream(demo).value();
+    st.ResumeTiming();
+    for (int i = 0; i < kIngestSamples; ++i) {
+      const auto sample = BenchSample(i);
+      while (!stream->Push(sample)) std::this_thread::yield();
+    }
+    storage::StreamStats stats;
+    (void)recorder->Finish(stream, storage::DemoStatus::kComplete, 0, &stats);
+    st.PauseTiming();
+    p99 = std::max(p99, stats.commit_p99);
+    high = std::max(high, static_cast<double>(stats.ring_high_water));
+    recorder.reset();
+    st.ResumeTiming();
+  }
+  st.SetItemsProcessed(st.iterations() * kIngestSamples);
+  st.counters["commit_p99_s"] = p99;
+  st.counters["ring_high_water"] = high;
+}
+BENCHMARK(BM_RecorderIngest)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Baseline: plain SQLite, the same 25-column row, prepared insert, one transaction per 50 rows,
+// WAL and synchronous=NORMAL like the archive.
+void BM_RawSqliteIngest(benchmark::State& st) {
+  for (auto _ : st) {
+    st.PauseTiming();
+    const std::string path = FreshDb("raw");
+    sqlite3* db = nullptr;
+    sqlite3_open(path.c_str(), &db);
+    sqlite3_exec(db, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
+                     "CREATE TABLE samples (demonstration_id INTEGER, seq INTEGER, t REAL,"
+                     "dx REAL, dy REAL, dz REAL, dqw REAL, dqx REAL, dqy REAL, dqz REAL,"
+                     "px REAL, py REAL, pz REAL, pqw REAL, pqx REAL, pqy REAL, pqz REAL,"
+                     "fx REAL, fy REAL, fz REAL, mx REAL, my REAL, mz REAL, buttons INTEGER, state TEXT,"
+                     "PRIMARY KEY (demonstration_id, seq)) WITHOUT ROWID;",
+                 nullptr, nullptr, nullptr);
+    sqlite3_stmt* ins = nullptr;
+    sqlite3_prepare_v2(db, "INSERT INTO samples VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", -1, &ins, nullptr);
+    st.ResumeTiming();
+    for (int i = 0; i < kIngestSamples; i += 50) {
+      sqlite3_exec(db, "BEGIN", nullptr, nullptr, nullptr);
+      for (int k = i; k < i + 50; ++k) {
+        const auto r = BenchSample(k);
+        int c = 1;
+        sqlite3_bind_int64(ins, c++, 1);
+        sqlite3_bind_int64(ins, c++, r.seq);
+        sqlite3_bind_double(ins, c++, r.t);
+        for (double v : r.device) sqlite3_bind_double(ins, c++, v);
+        for (double v : r.proxy) sqlite3_bind_double(ins, c++, v);
+        for (double v : r.wrench) sqlite3_bind_double(ins, c++, v);
+        sqlite3_bind_int64(ins, c++, r.buttons);
+        sqlite3_bind_text(ins, c++, r.state, -1, SQLITE_TRANSIENT);
+        sqlite3_step(ins);
+        sqlite3_reset(ins);
+      }
+      sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
+    }
+    st.PauseTiming();
+    sqlite3_finalize(ins);
+    sqlite3_close(db);
+    st.ResumeTiming();
+  }
+  st.SetItemsProcessed(st.iterations() * kIngestSamples);
+}
+BENCHMARK(BM_RawSqliteIngest)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// N concurrent 1 kHz streams for one second, paced by two producer threads (as haptic loops
+// would be), into one archive. Counters: dropped samples (must be 0), worst p99 commit latency.
+void BM_RecorderStreams(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  double dropped = 0, p99 = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    const std::string path = FreshDb("streams");
+    auto control = storage::OpenSqliteStore(path).value();
+    storage::NewDemonstration d;
+    d.scene_id = control->PutScene("bench", "{}", "bench").value();
+    d.status = storage::DemoStatus::kRecording;
+    auto recorder = storage::Recorder::Start(storage::OpenSqliteStore(path).value(), {1024, 0.05}).value();
+    std::vector<storage::RecorderStream*> streams;
+    for (int i = 0; i < n; ++i) streams.push_back(recorder->AddStream(control->CreateDemonstration(d).value()).value());
+    st.ResumeTiming();
+    auto producer = [&](int first, int step) {
+      auto next = std::chrono::steady_clock::now();
+      for (int tick = 0; tick < 1000; ++tick) {
+        const auto sample = BenchSample(tick);
+        for (int i = first; i < n; i += step) streams[i]->Push(sample);
+        next += std::chrono::milliseconds(1);
+        std::this_thread::sleep_until(next);
+      }
+    };
+    std::thread a(producer, 0, 2), b(producer, 1, 2);
+    a.join();
+    b.join();
+    for (auto* s : streams) {
+      storage::StreamStats stats;
+      (void)recorder->Finish(s, storage::DemoStatus::kComplete, 0, &stats);
+      dropped += static_cast<double>(stats.dropped);
+      p99 = std::max(p99, stats.commit_p99);
+    }
+  }
+  st.SetItemsProcessed(st.iterations() * n * 1000);
+  st.counters["dropped"] = dropped;
+  st.counters["commit_p99_s"] = p99;
+}
+BENCHMARK(BM_RecorderStreams)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 }  // namespace
 

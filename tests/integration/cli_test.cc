@@ -92,3 +92,72 @@ GTEST_TEST(CliTest, TremorToolWritesAnAnalysableDemo) {
 }
 
 }  // namespace
+
+namespace {
+
+// The archive through the CLI, on a local database file.
+GTEST_TEST(CliArchiveTest, ImportShowExportReanalyzeDelete) {
+  const std::string db = ::testing::TempDir() + "/cli-archive-" + std::to_string(::getpid()) + ".db";
+  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((db + suffix).c_str());
+  const std::string A = "archive --db " + db + " ";
+  const Output imp = RunCli(A + "import " + kDemo + " --scene " + kScene +
+                            " --operator 'O'\\''Brien; --' --tag paper --json");
+  ASSERT_EQ(imp.code, 0) << imp.out;
+  const auto j = nlohmann::json::parse(imp.out);
+  EXPECT_EQ(j["runs"], 10);
+  const std::string id = std::to_string(j["demonstration"].get<long>());
+
+  const Output list = RunCli(A + "list --tag paper --json");
+  ASSERT_EQ(list.code, 0) << list.out;
+  const auto lj = nlohmann::json::parse(list.out);
+  ASSERT_EQ(lj["demonstrations"].size(), 1u);
+  EXPECT_EQ(lj["demonstrations"][0]["operator"], "O'Brien; --");
+  EXPECT_EQ(nlohmann::json::parse(RunCli(A + "list --operator nobody --json").out)["demonstrations"].size(), 0u);
+
+  const Output show = RunCli(A + "show " + id);
+  ASSERT_EQ(show.code, 0);
+  EXPECT_NE(show.out.find("V/F,1 & E/F,2 & E/F,5"), std::string::npos);
+  EXPECT_NE(show.out.find("O'Brien; --"), std::string::npos);
+
+  const std::string exported = ::testing::TempDir() + "/cli-export.csv";
+  ASSERT_EQ(RunCli(A + "export " + id + " --out " + exported).code, 0);
+  const Output analyzed = RunCli("analyze --scene " + kScene + " --demo " + exported + " --json");
+  ASSERT_EQ(analyzed.code, 0) << analyzed.out.substr(0, 300);
+  const Output re = RunCli(A + "reanalyze " + id);
+  ASSERT_EQ(re.code, 0) << re.out;
+  EXPECT_NE(re.out.find("version 2, parent 1"), std::string::npos);
+  const auto runs = nlohmann::json::parse(analyzed.out)["runs"];
+  for (const auto& run : runs) {
+    EXPECT_NE(re.out.find(std::to_string(run["first"].get<long>())), std::string::npos);
+  }
+
+  // Programs: list, show, release; a released program protects the demonstration.
+  const auto programs = nlohmann::json::parse(RunCli(A + "program list --json").out)["programs"];
+  ASSERT_EQ(programs.size(), 2u);
+  const std::string pid = std::to_string(programs[0]["id"].get<long>());
+  EXPECT_EQ(nlohmann::json::parse(RunCli("program --db " + db + " show " + pid).out)["ir"]["format"],
+            "virep-program/1");
+  ASSERT_EQ(RunCli(A + "program status " + pid + " released").code, 0);
+  const Output refused = RunCli(A + "delete " + id + " --yes");
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.out.find("released"), std::string::npos);
+  EXPECT_EQ(RunCli(A + "delete " + id + " < /dev/null").code, 2);  // No confirmation possible.
+  ASSERT_EQ(RunCli(A + "program status " + pid + " retired").code, 0);
+  EXPECT_EQ(RunCli(A + "delete " + id + " --yes").code, 0);
+  EXPECT_EQ(RunCli(A + "show " + id).code, 2);
+}
+
+GTEST_TEST(CliArchiveTest, BadIdsAndBadDatabasesExitTwo) {
+  const std::string db = ::testing::TempDir() + "/cli-empty-" + std::to_string(::getpid()) + ".db";
+  EXPECT_EQ(RunCli("archive --db " + db + " show 42").code, 2);
+  EXPECT_EQ(RunCli("archive --db " + db + " show abc").code, 2);
+  EXPECT_EQ(RunCli("archive --db " + db + " frobnicate").code, 2);
+  EXPECT_EQ(RunCli("archive --db " + db + " list --status sleeping").code, 2);
+  EXPECT_EQ(RunCli("archive --help").code, 0);
+  const std::string not_db = Write("not-a-db.sqlite", "hello, I am text\n");
+  const Output o = RunCli("archive --db " + not_db + " list");
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.out.find("not-a-db.sqlite"), std::string::npos) << o.out;
+}
+
+}  // namespace

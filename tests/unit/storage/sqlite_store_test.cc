@@ -55,7 +55,7 @@ GTEST_TEST(SqliteStoreTest, RoundTripOfScenesDemonstrationsSamplesRunsPrograms) 
   const std::int64_t scene = s->PutScene("scene", "{}", "sha-1").value();
   EXPECT_EQ(s->PutScene("other name", "{}", "sha-1").value(), scene);  // content-addressed
   const std::int64_t demo = NewDemo(*s);
-  ASSERT_TRUE(s->AppendSamples(demo, {Row(0), Row(1, "E/F,7"), Row(2, "V/F,1 & E/F,5")}).ok());
+  ASSERT_TRUE(s->AppendSamples(demo, std::vector<SampleRow>{Row(0), Row(1, "E/F,7"), Row(2, "V/F,1 & E/F,5")}).ok());
   ASSERT_TRUE(s->PutRuns(demo, {{0, 0, "N", true}, {1, 2, "E/F,7", true}}).ok());
   const std::int64_t p1 = s->AddProgram({demo, std::nullopt, "{\"a\":1}", "0.1.0", "{}", 0}).value();
   const std::int64_t p2 = s->AddProgram({demo, p1, "{\"a\":2}", "0.1.0", "{\"delta_on\":1}", 0}).value();
@@ -100,11 +100,11 @@ GTEST_TEST(SqliteStoreTest, FiltersAndUnknownIds) {
   EXPECT_EQ(s->GetProgram(999).status().code(), StatusCode::kNotFound);
   EXPECT_EQ(s->DeleteDemonstration(999).code(), StatusCode::kNotFound);
   EXPECT_EQ(s->GetSamples(999).status().code(), StatusCode::kNotFound);
-  EXPECT_FALSE(s->AppendSamples(999, {Row(0)}).ok());
+  EXPECT_FALSE(s->AppendSamples(999, std::vector<SampleRow>{Row(0)}).ok());
   EXPECT_EQ(s->SetProgramStatus(999, ProgramStatus::kReleased).code(), StatusCode::kNotFound);
   // Duplicate sequence numbers are refused, the earlier rows stay.
-  ASSERT_TRUE(s->AppendSamples(a, {Row(0)}).ok());
-  EXPECT_FALSE(s->AppendSamples(a, {Row(1), Row(0)}).ok());
+  ASSERT_TRUE(s->AppendSamples(a, std::vector<SampleRow>{Row(0)}).ok());
+  EXPECT_FALSE(s->AppendSamples(a, std::vector<SampleRow>{Row(1), Row(0)}).ok());
   EXPECT_EQ(s->GetDemonstration(a).value().num_samples, 1);
 }
 
@@ -230,12 +230,12 @@ GTEST_TEST(SqliteStoreTest, LockedDatabaseRetriesThenFailsClearly) {
   sqlite3* other = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
-  const Status st = s->AppendSamples(demo, {Row(0)});
+  const Status st = s->AppendSamples(demo, std::vector<SampleRow>{Row(0)});
   EXPECT_EQ(st.code(), StatusCode::kUnavailable) << st.ToString();
   EXPECT_NE(st.message().find("200 ms"), std::string::npos);
   sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
   sqlite3_close(other);
-  EXPECT_TRUE(s->AppendSamples(demo, {Row(0)}).ok());  // Works once the lock is gone.
+  EXPECT_TRUE(s->AppendSamples(demo, std::vector<SampleRow>{Row(0)}).ok());  // Works once the lock is gone.
 }
 
 GTEST_TEST(SqliteStoreTest, FullDiskFailsTheWriteAndKeepsEarlierData) {
