@@ -50,6 +50,24 @@ struct RunRow {
   bool stable{true};
 };
 
+/// A lower-rate DLO shape (centre-line nodes, world frame, m).
+struct DloFrameRow {
+  std::int64_t seq{0};
+  double t{0.0};
+  std::vector<std::array<double, 3>> nodes;
+};
+
+/// Generated code of a program version for one target (lineage: program -> code per target).
+struct ArtifactRecord {
+  std::int64_t id{0};
+  std::int64_t program_id{0};
+  std::string target;  ///< "urscript", "rapid", "krl", "json", ...
+  std::string controller_version;
+  std::string skill_lib_version;
+  std::string code;
+  std::string sha256;
+};
+
 struct NewDemonstration {
   std::int64_t scene_id{0};
   std::string operator_name;
@@ -144,6 +162,14 @@ class Store {
   virtual Result<ProgramRecord> GetProgram(std::int64_t id) = 0;
   virtual Result<std::vector<ProgramRecord>> ListPrograms(std::optional<std::int64_t> demo) = 0;
   virtual Status SetProgramStatus(std::int64_t id, ProgramStatus status) = 0;
+
+  /// DLO shapes recorded at a lower rate than the samples.
+  virtual Status AppendDloFrames(std::int64_t demo, std::span<const DloFrameRow> frames) = 0;
+  virtual Result<std::vector<DloFrameRow>> GetDloFrames(std::int64_t demo) = 0;
+
+  /// Stores generated code for a program version (sha256 computed here).
+  virtual Result<std::int64_t> AddArtifact(const ArtifactRecord& artifact) = 0;
+  virtual Result<std::vector<ArtifactRecord>> ListArtifacts(std::int64_t program_id) = 0;
 
   /// Marks demonstrations left `recording` by a process that is gone as `interrupted`; returns
   /// how many.

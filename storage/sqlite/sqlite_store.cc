@@ -192,6 +192,10 @@ class SqliteStore final : public Store {
   Result<ProgramRecord> GetProgram(std::int64_t id) override;
   Result<std::vector<ProgramRecord>> ListPrograms(std::optional<std::int64_t> demo) override;
   Status SetProgramStatus(std::int64_t id, ProgramStatus status) override;
+  Status AppendDloFrames(std::int64_t demo, std::span<const DloFrameRow> frames) override;
+  Result<std::vector<DloFrameRow>> GetDloFrames(std::int64_t demo) override;
+  Result<std::int64_t> AddArtifact(const ArtifactRecord& artifact) override;
+  Result<std::vector<ArtifactRecord>> ListArtifacts(std::int64_t program_id) override;
   Result<int> RecoverInterrupted() override;
   Status CheckIntegrity() override;
   int schema_version() const override { return schema_version_; }
@@ -390,12 +394,12 @@ Status SqliteStore::AppendSamples(std::int64_t demo, std::span<const SampleRow> 
     return Error("append samples (prepare)", prc);
   }
   for (const SampleRow& r : samples) {
-    int i = 1;
-    s.Bind(i++, demo).Bind(i++, r.seq).Bind(i++, r.t);
+    s.Bind(1, demo).Bind(2, r.seq).Bind(3, r.t);
+    int i = 4;
     for (double v : r.device) s.Bind(i++, v);
     for (double v : r.proxy) s.Bind(i++, v);
     for (double v : r.wrench) s.Bind(i++, v);
-    s.Bind(i++, static_cast<std::int64_t>(r.buttons)).BindStatic(i++, r.state);
+    s.Bind(24, static_cast<std::int64_t>(r.buttons)).BindStatic(25, r.state);
     const int rc = s.Step();
     if (rc != SQLITE_DONE) {
       s.Reset();
@@ -652,6 +656,77 @@ Status SqliteStore::SetProgramStatus(std::int64_t id, ProgramStatus status) {
   VIREP_RETURN_IF_ERROR(Done(s, "set program status"));
   if (sqlite3_changes(db_) == 0) return Status::NotFound("no program " + std::to_string(id));
   return Status::Ok();
+}
+
+Status SqliteStore::AppendDloFrames(std::int64_t demo, std::span<const DloFrameRow> frames) {
+  Txn txn(db_);
+  if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("append DLO frames", rc);
+  Stmt s(db_, "INSERT INTO dlo_frames VALUES(?, ?, ?, ?)");
+  for (const DloFrameRow& f : frames) {
+    // Nodes as a blob of little-endian doubles (x, y, z per node): compact and exact.
+    const std::string blob(reinterpret_cast<const char*>(f.nodes.data()), f.nodes.size() * sizeof(f.nodes[0]));
+    s.Bind(1, demo).Bind(2, f.seq).Bind(3, f.t);
+    sqlite3_bind_blob(s.get(), 4, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+    const int rc = s.Step();
+    s.Reset();
+    if (rc != SQLITE_DONE) {
+      if ((rc & 0xff) == SQLITE_CONSTRAINT) {
+        return Status::InvalidArgument(path_ + ": DLO frame " + std::to_string(f.seq) + " of demonstration " +
+                                       std::to_string(demo) + " is a duplicate or the demonstration does not exist");
+      }
+      return Error("append DLO frames", rc);
+    }
+  }
+  if (int rc = txn.Commit(); rc != SQLITE_OK) return Error("append DLO frames", rc);
+  return Status::Ok();
+}
+
+Result<std::vector<DloFrameRow>> SqliteStore::GetDloFrames(std::int64_t demo) {
+  Stmt s(db_, "SELECT seq, t, nodes FROM dlo_frames WHERE demonstration_id = ? ORDER BY seq");
+  s.Bind(1, demo);
+  std::vector<DloFrameRow> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    DloFrameRow f;
+    f.seq = s.Int(0);
+    f.t = s.Real(1);
+    const std::string blob = s.Text(2);
+    if (blob.size() % sizeof(std::array<double, 3>) != 0) {
+      return Status::Corruption(path_ + ": DLO frame " + std::to_string(f.seq) + " has a malformed node blob");
+    }
+    f.nodes.resize(blob.size() / sizeof(std::array<double, 3>));
+    std::memcpy(f.nodes.data(), blob.data(), blob.size());
+    out.push_back(std::move(f));
+  }
+  if (rc != SQLITE_DONE) return Error("read DLO frames", rc);
+  return out;
+}
+
+Result<std::int64_t> SqliteStore::AddArtifact(const ArtifactRecord& a) {
+  Stmt s(db_,
+         "INSERT INTO artifacts(program_id, target, controller_version, skill_lib_version, code, sha256) "
+         "VALUES(?, ?, ?, ?, ?, ?)");
+  s.Bind(1, a.program_id).Bind(2, a.target).Bind(3, a.controller_version).Bind(4, a.skill_lib_version);
+  s.Bind(5, a.code).Bind(6, Sha256Hex(a.code));
+  if (Status st = Done(s, "add artifact"); !st.ok()) {
+    if (st.code() == StatusCode::kInvalidArgument) return Status::NotFound("no program " + std::to_string(a.program_id));
+    return st;
+  }
+  return static_cast<std::int64_t>(sqlite3_last_insert_rowid(db_));
+}
+
+Result<std::vector<ArtifactRecord>> SqliteStore::ListArtifacts(std::int64_t program_id) {
+  Stmt s(db_,
+         "SELECT id, program_id, target, controller_version, skill_lib_version, code, sha256 FROM artifacts "
+         "WHERE program_id = ? ORDER BY id");
+  s.Bind(1, program_id);
+  std::vector<ArtifactRecord> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    out.push_back(ArtifactRecord{s.Int(0), s.Int(1), s.Text(2), s.Text(3), s.Text(4), s.Text(5), s.Text(6)});
+  }
+  if (rc != SQLITE_DONE) return Error("list artifacts", rc);
+  return out;
 }
 
 Result<int> SqliteStore::RecoverInterrupted() {

@@ -79,6 +79,32 @@ GTEST_TEST(SqliteStoreTest, RoundTripOfScenesDemonstrationsSamplesRunsPrograms) 
   EXPECT_TRUE(again->CheckIntegrity().ok());
 }
 
+GTEST_TEST(SqliteStoreTest, DloFramesAndArtifactsRoundTrip) {
+  auto s = OpenOrDie(":memory:");
+  const std::int64_t demo = NewDemo(*s);
+  DloFrameRow f;
+  f.seq = 16;
+  f.t = 0.016;
+  f.nodes = {{0.1, 0.2, 0.3}, {0.4, 0.5, 0.6}};
+  ASSERT_TRUE(s->AppendDloFrames(demo, std::vector<DloFrameRow>{f}).ok());
+  EXPECT_FALSE(s->AppendDloFrames(demo, std::vector<DloFrameRow>{f}).ok());  // Duplicate seq.
+  const auto frames = s->GetDloFrames(demo).value();
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].nodes[1][2], 0.6);
+  const std::int64_t prog = s->AddProgram({demo, std::nullopt, "{}", "0.1.0", "{}", 0}).value();
+  ArtifactRecord a;
+  a.program_id = prog;
+  a.target = "urscript";
+  a.code = "def skill():\n  pass\nend\n";
+  ASSERT_TRUE(s->AddArtifact(a).ok());
+  const auto arts = s->ListArtifacts(prog).value();
+  ASSERT_EQ(arts.size(), 1u);
+  EXPECT_EQ(arts[0].code, a.code);
+  EXPECT_EQ(arts[0].sha256.size(), 64u);
+  a.program_id = 999;
+  EXPECT_EQ(s->AddArtifact(a).status().code(), StatusCode::kNotFound);
+}
+
 GTEST_TEST(SqliteStoreTest, FiltersAndUnknownIds) {
   auto s = OpenOrDie(":memory:");
   const std::int64_t a = NewDemo(*s, DemoStatus::kComplete, "ada");
