@@ -4,18 +4,32 @@
 
 namespace virep::dlo {
 
-Result<DloModel> DloModel::FromSpec(const world::DloSpec& spec) {
+Result<DloModel> DloModel::FromSpec(const world::DloSpec& spec, const ElasticOptions& options) {
   DloModel m;
-  if (spec.model == "elastic") {
-    return Status::InvalidArgument(
-        "dlo.model \"elastic\" is not simulated by this version; use \"rigid\"");
-  }
-  m.kind_ = DloKind::kRigid;
+  m.kind_ = spec.model == "elastic" ? DloKind::kElastic : DloKind::kRigid;
   m.length_ = spec.length;
   m.radius_ = spec.radius;
   m.grasp_ = spec.grasp;
   m.num_segments_ = spec.segments;
+  m.density_ = spec.density;
+  m.youngs_ = spec.youngs_modulus;
+  m.shear_ = spec.youngs_modulus / (2.0 * (1.0 + spec.poisson));
   m.mass_ = spec.density * M_PI * spec.radius * spec.radius * spec.length;
+  m.options_ = options;
+  if (m.kind_ == DloKind::kElastic) {
+    if (spec.segments < 2) return Status::InvalidArgument("an elastic DLO needs segments >= 2");
+    if (options.substeps < 1 || options.iterations < 1) {
+      return Status::InvalidArgument("elastic solver needs substeps >= 1 and iterations >= 1");
+    }
+    // The gripper holds the node nearest to the grasp arc length and the frame of its edge.
+    m.grasp_node_ = static_cast<int>(std::lround(spec.grasp / m.segment_length()));
+    m.grasp_frame_ = m.grasp_node_ == spec.segments ? spec.segments - 1 : m.grasp_node_;
+    for (int p : options.pinned_nodes) {
+      if (p < 0 || p > spec.segments || p == m.grasp_node_) {
+        return Status::InvalidArgument("pinned node " + std::to_string(p) + " is not a free node");
+      }
+    }
+  }
   return m;
 }
 
@@ -27,26 +41,43 @@ void PlaceRigid(const DloModel& model, const geometry::Pose& X_WG, DloState* sta
     state->p_WN[i] = X_WG * p_GN;
   }
 }
+
+// Weight and moment of a rigid RLO held at rest (what it exerts on the gripper).
+Wrench RigidWrench(const DloModel& model, const DloState& state, const Eigen::Vector3d& gravity) {
+  Wrench w;
+  const Eigen::Vector3d com = 0.5 * (state.p_WN.front() + state.p_WN.back());
+  w.force = model.mass() * gravity;
+  w.torque = (com - state.X_WG.translation()).cross(w.force);
+  return w;
+}
 }  // namespace
 
 DloState MakeInitialState(const DloModel& model, const geometry::Pose& X_WG) {
   DloState state;
   state.p_WN.resize(model.num_nodes());
   state.X_WG = X_WG;
+  state.X_WD_last = X_WG;
   PlaceRigid(model, X_WG, &state);
+  if (model.kind() == DloKind::kElastic) internal::InitElastic(model, X_WG, &state);
   return state;
 }
 
-void Step(const DloModel& model, const StepInput& input, DloState* state) {
+StepOutput Step(const DloModel& model, const StepInput& input, DloState* state) {
   VIREP_THROW_UNLESS(state != nullptr);
-  VIREP_THROW_UNLESS(input.X_WD.matrix().allFinite(), "device pose is not finite");
   VIREP_THROW_UNLESS(input.dt > 0 && std::isfinite(input.dt), "dt=" << input.dt);
   VIREP_THROW_UNLESS(static_cast<int>(state->p_WN.size()) == model.num_nodes(),
                      "state has " << state->p_WN.size() << " nodes, model " << model.num_nodes());
+  if (model.kind() == DloKind::kElastic) return internal::StepElastic(model, input, state);
+  VIREP_THROW_UNLESS(input.X_WD.matrix().allFinite(), "device pose is not finite");
   state->time += input.dt;
   state->X_WG = input.X_WD;
   state->gripped = input.grip;
   if (input.grip) PlaceRigid(model, input.X_WD, state);
+  StepOutput out;
+  const Eigen::Vector3d g = input.scene ? input.scene->gravity() : Eigen::Vector3d(0, 0, -9.81);
+  out.clamp = RigidWrench(model, *state, g);
+  out.device = out.clamp;
+  return out;
 }
 
 }  // namespace virep::dlo

@@ -2,12 +2,13 @@
 //
 // The model is built once from the scene's DloSpec and is then read-only; everything that
 // changes lives in DloState (MuJoCo's model/data split). Step() is the one entry point that the
-// teaching pipeline, replay and the haptic loop call; the elastic rod plugs in behind it.
+// teaching pipeline, replay and the haptic loop call, for the rigid RLO and the elastic rod.
 #pragma once
 
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "common/base/check.h"
 #include "common/base/status.h"
@@ -18,14 +19,33 @@ namespace virep::dlo {
 
 enum class DloKind { kRigid, kElastic };
 
+/// Solver and coupling settings of the elastic rod (SI units). Defaults suit a 1 ms haptic
+/// frame (dlo-and-haptics.md §3.8).
+struct ElasticOptions {
+  int substeps{20};           ///< XPBD substeps per Step (h = dt / substeps).
+  int iterations{1};          ///< Gauss-Seidel sweeps per substep.
+  double damping{2.0};        ///< Global velocity damping c (1/s): v <- v (1 - c h).
+  bool inextensible{false};   ///< Stretch compliance 0 instead of 1 / (E A l).
+  bool coupling{true};        ///< Virtual coupling (true) or a kinematic clamp (false).
+  double gripper_mass{0.1};   ///< kg, weight-compensated.
+  double coupling_stiffness{800.0};        ///< N/m.
+  double coupling_damping{8.0};            ///< N s/m.
+  double coupling_rot_stiffness{2.0};      ///< N m/rad.
+  double coupling_rot_damping{0.02};       ///< N m s/rad.
+  double friction_static{0.6};
+  double friction_dynamic{0.4};
+  double max_force{40.0};     ///< N; the rendered force is clamped to this.
+  std::vector<int> pinned_nodes;   ///< Nodes held where they start (tests: second clamp).
+  std::vector<int> pinned_frames;  ///< Edge frames held as they start (tests: twist).
+};
+
 /// Immutable DLO parameters. Thread safety: immutable; safe to share.
 class DloModel {
  public:
   VIREP_DEFAULT_COPY_AND_MOVE_AND_ASSIGN(DloModel)
 
-  /// @returns InvalidArgument if the spec is not supported by this build (elastic rods are
-  ///          not yet simulated: their model is rejected rather than approximated).
-  static Result<DloModel> FromSpec(const world::DloSpec& spec);
+  /// @returns InvalidArgument if the spec is not usable.
+  static Result<DloModel> FromSpec(const world::DloSpec& spec, const ElasticOptions& options = {});
 
   DloKind kind() const { return kind_; }
   double length() const { return length_; }
@@ -38,6 +58,13 @@ class DloModel {
   double NodeArcLength(int i) const { return segment_length() * i; }
   /// Mass of the DLO (kg).
   double mass() const { return mass_; }
+  double density() const { return density_; }
+  double youngs_modulus() const { return youngs_; }
+  double shear_modulus() const { return shear_; }
+  /// Node held by the gripper (elastic) and the edge whose frame the clamp bends against.
+  int grasp_node() const { return grasp_node_; }
+  int grasp_frame() const { return grasp_frame_; }
+  const ElasticOptions& options() const { return options_; }
 
  private:
   DloModel() = default;
@@ -47,14 +74,53 @@ class DloModel {
   double grasp_{0.2};
   int num_segments_{1};
   double mass_{0.0};
+  double density_{1100.0};
+  double youngs_{5e7};
+  double shear_{1.7e7};
+  int grasp_node_{1};
+  int grasp_frame_{0};
+  ElasticOptions options_;
 };
 
-/// Everything that changes while the DLO moves.
+/// A wrench in the world frame: force (N) and torque (N m) about a stated point.
+struct Wrench {
+  Eigen::Vector3d force{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d torque{Eigen::Vector3d::Zero()};
+};
+
+/// A contact the simulation resolved (rod edge against an object).
+struct SimContact {
+  int object_index{-1};
+  int edge{0};
+  double s{0.0};                                   ///< Position on the edge, 0..1.
+  Eigen::Vector3d n_W{Eigen::Vector3d::UnitZ()};   ///< Object -> rod.
+  Eigen::Vector3d p_WY{Eigen::Vector3d::Zero()};   ///< Witness point on the object.
+  double lambda_n{0.0};
+  Eigen::Vector3d x0{Eigen::Vector3d::Zero()};     ///< Contact point at substep start.
+};
+
+/// Everything that changes while the DLO moves. Buffers are sized once (MakeInitialState), so
+/// Step() does not allocate in steady state.
 struct DloState {
   std::vector<Eigen::Vector3d> p_WN;  ///< Centre-line nodes, arc length 0 (V0) to length (V1).
   geometry::Pose X_WG{geometry::Pose::Identity()};  ///< Gripper pose.
   bool gripped{true};
   double time{0.0};  ///< s
+  // Elastic rod (empty for the rigid RLO).
+  std::vector<Eigen::Vector3d> v, x_prev;
+  std::vector<Eigen::Quaterniond> q, q_prev, rest_darboux;
+  std::vector<Eigen::Vector3d> omega;
+  std::vector<double> w, wq;  ///< Inverse masses (0: held) and quaternion inverse masses.
+  std::vector<Eigen::Vector3d> lambda_s, lambda_b;
+  std::vector<SimContact> contacts;
+  Eigen::Quaterniond q_grip{Eigen::Quaterniond::Identity()};  ///< Gripper orientation (edge-frame convention).
+  Eigen::Quaterniond q_grip_prev{Eigen::Quaterniond::Identity()};
+  Eigen::Vector3d omega_grip{Eigen::Vector3d::Zero()};
+  geometry::Pose X_WD_last{geometry::Pose::Identity()};  ///< Last accepted device pose.
+  std::vector<Eigen::Vector3d> pinned_at;
+  // Snapshot for recovery after a diverging step.
+  std::vector<Eigen::Vector3d> safe_x;
+  std::vector<Eigen::Quaterniond> safe_q;
 };
 
 /// Input of one step.
@@ -62,15 +128,35 @@ struct StepInput {
   geometry::Pose X_WD{geometry::Pose::Identity()};  ///< Device (target gripper) pose.
   bool grip{true};  ///< While true the gripper holds the DLO at arc length grasp.
   double dt{1e-3};  ///< s
+  const world::Scene* scene{nullptr};  ///< Objects to collide with (elastic); null: none.
 };
 
-/// The state of a DLO held at rest by a gripper at X_WG (the scene's initial state).
+/// What a step reports.
+struct StepOutput {
+  Wrench device;   ///< Coupling force on the device (to render), frame-averaged, about the gripper.
+  Wrench clamp;    ///< What the DLO exerts on the gripper, frame-averaged, about the gripper point.
+  int contacts{0};
+  bool input_rejected{false};  ///< Non-finite device pose: the last good one was used.
+  bool recovered{false};       ///< The solver diverged: state restored, velocities zeroed.
+  bool force_clamped{false};   ///< |device force| exceeded max_force and was clamped.
+};
+
+/// The state of a DLO held at rest by a gripper at X_WG (the scene's initial state), lying
+/// straight along the gripper's +x axis.
 DloState MakeInitialState(const DloModel& model, const geometry::Pose& X_WG);
 
 /// Advances `state` by input.dt. The rigid RLO follows the device pose kinematically while
-/// gripped (the paper's prototype) and stays where it was released otherwise.
-/// @pre input.X_WD is finite and input.dt > 0; state was made for `model`.
+/// gripped (the paper's prototype). The elastic rod takes `substeps` XPBD substeps with
+/// gravity, contacts and friction against input.scene, its gripper coupled to the device pose.
+/// Deterministic: the same inputs give bit-identical states. A non-finite input pose never
+/// reaches the state; a diverging solve is detected and undone.
+/// @pre input.dt > 0; state was made for `model`.
 /// @throws std::exception if a precondition is violated.
-void Step(const DloModel& model, const StepInput& input, DloState* state);
+StepOutput Step(const DloModel& model, const StepInput& input, DloState* state);
+
+namespace internal {
+StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* state);
+void InitElastic(const DloModel& model, const geometry::Pose& X_WG, DloState* state);
+}  // namespace internal
 
 }  // namespace virep::dlo

@@ -45,7 +45,7 @@ Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& sce
   for (size_t i = 0; i < demo.samples.size(); ++i) {
     const DemoSample& s = demo.samples[i];
     const double dt = i == 0 ? 1e-3 : s.t - demo.samples[i - 1].t;
-    dlo::Step(*model, dlo::StepInput{s.X_WD, s.grip, dt}, &state);
+    dlo::Step(*model, dlo::StepInput{s.X_WD, s.grip, dt, &scene}, &state);
     const contact::ContactState& cs = selector.Update(state.p_WN);
     out.states.push_back(cs.ToString());
     stable.push_back(cs.stable());

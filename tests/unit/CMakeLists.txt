@@ -6,7 +6,7 @@ virep_add_test(geometry_tests
        common/geometry/segment_distance_test.cc
   DEPS virep::geometry)
 virep_add_test(world_tests SRCS common/world/scene_test.cc DEPS virep::world)
-virep_add_test(dlo_tests SRCS common/dlo/dlo_test.cc DEPS virep::dlo)
+virep_add_test(dlo_tests SRCS common/dlo/dlo_test.cc common/dlo/elastic_rod_test.cc DEPS virep::dlo)
 virep_add_test(contact_tests
   SRCS common/contact/classification_test.cc common/contact/composite_test.cc
        common/contact/selection_test.cc

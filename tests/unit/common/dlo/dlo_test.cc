@@ -49,8 +49,16 @@ GTEST_TEST(DloTest, RejectsBadInputAndUnsupportedModels) {
   EXPECT_THROW(Step(*model, StepInput{nan_pose, true, 1e-3}, &state), std::exception);
   EXPECT_THROW(Step(*model, StepInput{geometry::Pose::Identity(), true, 0.0}, &state), std::exception);
   spec.model = "elastic";
+  spec.segments = 1;
+  EXPECT_FALSE(DloModel::FromSpec(spec).ok());  // An elastic rod needs >= 2 segments.
   spec.segments = 10;
-  EXPECT_FALSE(DloModel::FromSpec(spec).ok());
+  ElasticOptions bad;
+  bad.substeps = 0;
+  EXPECT_FALSE(DloModel::FromSpec(spec, bad).ok());
+  bad = ElasticOptions{};
+  bad.pinned_nodes = {99};
+  EXPECT_FALSE(DloModel::FromSpec(spec, bad).ok());
+  EXPECT_TRUE(DloModel::FromSpec(spec).ok());
 }
 
 }  // namespace

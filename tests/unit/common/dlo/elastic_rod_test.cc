@@ -1,0 +1,353 @@
+// The elastic rod against analytic solutions (dlo-and-haptics.md §4). Each test states the
+// physical expectation and its reference; printed figures go into the issue notes.
+#include <cmath>
+#include <functional>
+
+#include <gtest/gtest.h>
+
+#include "common/contact/selection.h"
+#include "common/dlo/dlo.h"
+#include "tests/utilities/scenes.h"
+
+namespace virep::dlo {
+namespace {
+
+using Eigen::Vector3d;
+
+world::DloSpec Steel(int segments) {
+  world::DloSpec s;
+  s.model = "elastic";
+  s.length = 1.0;
+  s.radius = 0.005;
+  s.density = 7850;
+  s.youngs_modulus = 2e11;
+  s.poisson = 0.3;
+  s.segments = segments;
+  s.grasp = 0.0;  // Clamped at V0.
+  return s;
+}
+
+// Soft cable of dlo-and-haptics.md T2: L = 0.5 m, r = 4 mm, E = 1e8 Pa, q L^3 / EI = 4.6.
+world::DloSpec SoftCable(int segments) {
+  world::DloSpec s = Steel(segments);
+  s.length = 0.5;
+  s.radius = 0.004;
+  s.youngs_modulus = 1e8;
+  s.poisson = 0.45;
+  const double EI = s.youngs_modulus * M_PI * std::pow(s.radius, 4) / 4;
+  s.density = 4.6 * EI / std::pow(s.length, 3) / (M_PI * s.radius * s.radius * 9.81);
+  return s;
+}
+
+ElasticOptions Clamped(int substeps, double damping = 20.0) {
+  ElasticOptions o;
+  o.coupling = false;
+  o.substeps = substeps;
+  o.damping = damping;
+  return o;
+}
+
+StepOutput RunFor(const DloModel& m, DloState* s, const std::function<geometry::Pose(double)>& X_WG,
+               double seconds, const world::Scene* scene = nullptr) {
+  StepOutput out;
+  for (int i = 0; i < static_cast<int>(std::lround(seconds * 1000)); ++i) {
+    out = Step(m, StepInput{X_WG(s->time + 1e-3), true, 1e-3, scene}, s);
+  }
+  return out;
+}
+StepOutput Settle(const DloModel& m, DloState* s, double seconds) {
+  return RunFor(m, s, [](double) { return geometry::Pose::Identity(); }, seconds);
+}
+
+double EulerBernoulliTip(const world::DloSpec& s) {
+  const double A = M_PI * s.radius * s.radius, I = M_PI * std::pow(s.radius, 4) / 4;
+  return s.density * A * 9.81 * std::pow(s.length, 4) / (8 * s.youngs_modulus * I);
+}
+
+// T1: small deflection against Euler-Bernoulli, error falling with N.
+GTEST_TEST(ElasticRodTest, CantileverMatchesEulerBernoulliAndConvergesInN) {
+  const double reference = EulerBernoulliTip(Steel(20));
+  EXPECT_NEAR(reference, 0.00770, 0.00002);  // dlo-and-haptics.md T1.
+  // Gauss-Seidel XPBD needs a budget growing with N^2 for a stiff rod to converge (§2.4b).
+  double previous = 1e9;
+  for (auto [n, substeps] : {std::pair{5, 40}, std::pair{10, 100}, std::pair{20, 400}}) {
+    const DloModel m = DloModel::FromSpec(Steel(n), Clamped(substeps)).value();
+    DloState s = MakeInitialState(m, geometry::Pose::Identity());
+    Settle(m, &s, 0.8);
+    const double error = std::abs(-s.p_WN.back().z() / reference - 1.0);
+    std::printf("T1 cantilever N=%d: tip %.5f m vs Euler-Bernoulli %.5f m, error %.2f%%\n", n,
+                -s.p_WN.back().z(), reference, 100 * error);
+    EXPECT_LT(error, previous);
+    previous = error;
+  }
+  EXPECT_LT(previous, 0.02);
+}
+
+// Elastica of a cantilever under its own weight, by shooting on theta'(0):
+// EI theta'' = -q (L - s) cos(theta), theta(0) = 0, theta'(L) = 0; returns (x, drop) of the tip.
+std::pair<double, double> Elastica(const world::DloSpec& sp) {
+  const double EI = sp.youngs_modulus * M_PI * std::pow(sp.radius, 4) / 4;
+  const double q = sp.density * M_PI * sp.radius * sp.radius * 9.81, L = sp.length;
+  auto shoot = [&](double k0, double* x, double* z) {
+    const int steps = 4000;
+    const double ds = L / steps;
+    double th = 0, k = k0;
+    *x = *z = 0;
+    for (int i = 0; i < steps; ++i) {
+      const double s = i * ds;
+      auto f = [&](double ss, double t) { return -q / EI * (L - ss) * std::cos(t); };
+      // RK4 on (theta, kappa); x, z by the midpoint rule.
+      const double k1t = k, k1k = f(s, th);
+      const double k2t = k + 0.5 * ds * k1k, k2k = f(s + 0.5 * ds, th + 0.5 * ds * k1t);
+      const double k3t = k + 0.5 * ds * k2k, k3k = f(s + 0.5 * ds, th + 0.5 * ds * k2t);
+      const double k4t = k + ds * k3k, k4k = f(s + ds, th + ds * k3t);
+      const double th_mid = th + 0.5 * ds * k1t;
+      *x += ds * std::cos(th_mid);
+      *z += ds * std::sin(th_mid);
+      th += ds / 6 * (k1t + 2 * k2t + 2 * k3t + k4t);
+      k += ds / 6 * (k1k + 2 * k2k + 2 * k3k + k4k);
+    }
+    return k;  // theta'(L)
+  };
+  double lo = 0, hi = 100.0, x = 0, z = 0;
+  for (int it = 0; it < 80; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (shoot(mid, &x, &z) > 0 ? hi : lo) = mid;
+  }
+  shoot(0.5 * (lo + hi), &x, &z);
+  return {x, z};
+}
+
+// T2: large deflection against the elastica, converging in N.
+GTEST_TEST(ElasticRodTest, LargeDeflectionMatchesTheElastica) {
+  const auto [x_ref, drop_ref] = Elastica(SoftCable(30));
+  EXPECT_NEAR(drop_ref, 0.2346, 0.003);  // dlo-and-haptics.md T2 reference.
+  EXPECT_NEAR(x_ref, 0.4321, 0.003);
+  double previous = 1e9;
+  for (auto [n, substeps] : {std::pair{10, 20}, std::pair{20, 60}}) {
+    const DloModel m = DloModel::FromSpec(SoftCable(n), Clamped(substeps, 10.0)).value();
+    DloState s = MakeInitialState(m, geometry::Pose::Identity());
+    Settle(m, &s, 3.0);
+    const double drop = -s.p_WN.back().z(), x = s.p_WN.back().x();
+    const double error = std::max(std::abs(drop / drop_ref - 1), std::abs(x / x_ref - 1));
+    std::printf("T2 elastica N=%d: drop %.4f (ref %.4f), x %.4f (ref %.4f), error %.2f%%\n", n, drop,
+                drop_ref, x, x_ref, 100 * error);
+    EXPECT_LT(error, previous + 0.005);
+    previous = error;
+  }
+  EXPECT_LT(previous, 0.05);
+}
+
+// T3: both ends held 0.8 m apart (test-only second clamp), inextensible, almost no bending:
+// the catenary y = a cosh(x / a), 2 a sinh(D / 2a) = L.
+GTEST_TEST(ElasticRodTest, HangingCableIsACatenary) {
+  world::DloSpec sp = Steel(50);
+  sp.youngs_modulus = 1e4;
+  sp.density = 1000;
+  sp.radius = 0.004;
+  ElasticOptions o = Clamped(20, 5.0);
+  o.iterations = 2;
+  o.inextensible = true;
+  o.pinned_nodes = {50};
+  const DloModel m = DloModel::FromSpec(sp, o).value();
+  DloState s = MakeInitialState(m, geometry::Pose::Identity());
+  // Start from a shallow V of the right length so that the far end can sit at x = 0.8.
+  for (int i = 0; i <= 50; ++i) {
+    const double u = i / 50.0;
+    s.p_WN[i] = Vector3d(0.8 * u, 0, -0.3 * (1 - std::abs(2 * u - 1)));
+  }
+  s.pinned_at[50] = Vector3d(0.8, 0, 0);
+  Settle(m, &s, 4.0);
+  double lo = 0.01, hi = 10;
+  for (int it = 0; it < 100; ++it) {
+    const double a = 0.5 * (lo + hi);
+    (2 * a * std::sinh(0.4 / a) > 1.0 ? lo : hi) = a;
+  }
+  const double a = 0.5 * (lo + hi);
+  const double sag_ref = a * std::cosh(0.4 / a) - a;
+  const double sag = -s.p_WN[25].z();
+  std::printf("T3 catenary: mid sag %.4f m vs %.4f m\n", sag, sag_ref);
+  EXPECT_NEAR(sag / sag_ref, 1.0, 0.02);
+  EXPECT_NEAR(sag_ref, 0.2654, 0.001);
+}
+
+// Energy of the rod: kinetic (translation and rigid-segment rotation), gravity, elastic.
+double Energy(const DloModel& m, const DloState& s) {
+  const int n = m.num_segments();
+  const double l = m.segment_length(), r = m.radius();
+  const double A = M_PI * r * r, I = M_PI * r * r * r * r / 4, J = 2 * I;
+  const double me = m.density() * A * l;
+  double e = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double mi = (i == 0 || i == n) ? 0.5 * me : me;
+    e += 0.5 * mi * s.v[i].squaredNorm() + mi * 9.81 * s.p_WN[i].z();
+  }
+  for (int j = 0; j < n; ++j) e += 0.5 * me * (r * r / 4 + l * l / 12) * s.omega[j].squaredNorm();
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Quaterniond& q = s.q[j];
+    const Vector3d d3(2 * (q.x() * q.z() + q.w() * q.y()), 2 * (q.y() * q.z() - q.w() * q.x()),
+                      q.w() * q.w() - q.x() * q.x() - q.y() * q.y() + q.z() * q.z());
+    e += 0.5 * m.youngs_modulus() * A * l * ((s.p_WN[j + 1] - s.p_WN[j]) / l - d3).squaredNorm();
+  }
+  for (int j = 0; j + 1 < n; ++j) {
+    Vector3d C = (s.q[j].conjugate() * s.q[j + 1]).vec();
+    e += 0.5 * (4 * m.youngs_modulus() * I / l) * (C.x() * C.x() + C.y() * C.y()) +
+         0.5 * (4 * m.shear_modulus() * J / l) * C.z() * C.z();
+  }
+  return e;
+}
+
+// T4: an undamped cable released horizontally never gains energy.
+GTEST_TEST(ElasticRodTest, EnergyNeverGrowsWithoutDamping) {
+  world::DloSpec sp = SoftCable(20);
+  sp.youngs_modulus = 1e7;
+  const DloModel m = DloModel::FromSpec(sp, Clamped(20, 0.0)).value();
+  DloState s = MakeInitialState(m, geometry::Pose::Identity());
+  const double e0 = Energy(m, s);
+  const double scale = m.mass() * 9.81 * sp.length / 2;
+  double worst = -1e9;
+  for (int k = 0; k < 8; ++k) {
+    Settle(m, &s, 0.25);
+    worst = std::max(worst, Energy(m, s) - e0);
+  }
+  std::printf("T4 energy: worst gain %.3g J (m g L / 2 = %.3g J)\n", worst, scale);
+  EXPECT_LE(worst, 0.01 * scale);
+}
+
+// T5: the cable does not stretch when the gripper moves at 1 m/s.
+GTEST_TEST(ElasticRodTest, InextensibleUnderFastGripperMotion) {
+  world::DloSpec sp;
+  sp.model = "elastic";
+  sp.length = 0.4;
+  sp.radius = 0.004;
+  sp.density = 1100;
+  sp.youngs_modulus = 5e7;
+  sp.segments = 20;
+  sp.grasp = 0.4;
+  ElasticOptions o = Clamped(20, 2.0);
+  o.inextensible = true;
+  const DloModel m = DloModel::FromSpec(sp, o).value();
+  DloState s = MakeInitialState(m, geometry::Pose::Identity());
+  double worst = 0;
+  for (int i = 0; i < 600; ++i) {
+    // A hand sweeping sideways from rest at up to 1 m/s: y = 0.05 (1 - cos(20 t)).
+    const double t = (i + 1) * 1e-3;
+    const double y = 0.05 * (1.0 - std::cos(20.0 * t));
+    Step(m, StepInput{geometry::MakePose({0, y, 0}), true, 1e-3, nullptr}, &s);
+    for (int j = 0; j < 20; ++j) {
+      worst = std::max(worst, std::abs((s.p_WN[j + 1] - s.p_WN[j]).norm() / m.segment_length() - 1));
+    }
+  }
+  std::printf("T5 max strain at 1 m/s: %.2e\n", worst);
+  EXPECT_LT(worst, 1e-3);
+}
+
+// T6: at rest the clamp wrench balances the weight and its moment about the clamp (0.1%).
+GTEST_TEST(ElasticRodTest, ClampWrenchBalancesWeightAndMoment) {
+  const DloModel m = DloModel::FromSpec(Steel(20), Clamped(50)).value();
+  DloState s = MakeInitialState(m, geometry::Pose::Identity());
+  const StepOutput out = Settle(m, &s, 2.0);
+  const int n = 20;
+  const double me = m.mass() / n;
+  Vector3d weight = Vector3d::Zero(), moment = Vector3d::Zero();
+  for (int i = 1; i <= n; ++i) {  // Node 0 is in the clamp: its weight is not on the rod.
+    const double mi = (i == 0 || i == n) ? 0.5 * me : me;
+    weight += mi * Vector3d(0, 0, -9.81);
+    moment += (s.p_WN[i] - s.p_WN[0]).cross(mi * Vector3d(0, 0, -9.81));
+  }
+  std::printf("T6 clamp: force %.5f N vs weight %.5f N; torque %.5f vs %.5f N m\n", out.clamp.force.z(),
+              weight.z(), out.clamp.torque.y(), moment.y());
+  EXPECT_NEAR(out.clamp.force.z() / weight.z(), 1.0, 1e-3);
+  EXPECT_NEAR(out.clamp.torque.y() / moment.y(), 1.0, 1e-3);
+  EXPECT_LT(out.clamp.force.head<2>().norm(), 1e-3 * weight.norm());
+}
+
+// T7: the static shape does not depend on the solver budget once converged.
+GTEST_TEST(ElasticRodTest, StaticShapeIndependentOfSubsteps) {
+  std::vector<double> tips;
+  for (int sub : {100, 200, 400}) {
+    const DloModel m = DloModel::FromSpec(Steel(10), Clamped(sub)).value();
+    DloState s = MakeInitialState(m, geometry::Pose::Identity());
+    Settle(m, &s, 0.8);
+    tips.push_back(s.p_WN.back().z());
+  }
+  std::printf("T7 tip at 100/200/400 substeps (N = 10): %.6f %.6f %.6f m\n", tips[0], tips[1], tips[2]);
+  EXPECT_NEAR(tips[1] / tips[0], 1.0, 0.01);
+  EXPECT_NEAR(tips[2] / tips[0], 1.0, 0.01);
+}
+
+// T8: twisting one end by phi with the other end's frame held gives the torque G J phi / L.
+GTEST_TEST(ElasticRodTest, TwistTorqueIsGJPhiOverL) {
+  world::DloSpec sp = SoftCable(20);
+  ElasticOptions o = Clamped(20, 20.0);
+  o.pinned_nodes = {20};
+  o.pinned_frames = {19};
+  const DloModel m = DloModel::FromSpec(sp, o).value();
+  DloState s = MakeInitialState(m, geometry::Pose::Identity());
+  const double phi = 0.5;
+  // Gravity off: the scene-less step uses -9.81; hold the rod straight by pinning both ends,
+  // and twist about the rod axis (+x).
+  const geometry::Pose twisted =
+      geometry::MakePose(Vector3d::Zero(), Eigen::AngleAxisd(phi, Vector3d::UnitX()).toRotationMatrix());
+  const StepOutput out = RunFor(m, &s, [&](double) { return twisted; }, 2.0);
+  const double J = M_PI * std::pow(sp.radius, 4) / 2;
+  const double expected = m.shear_modulus() * J * phi / sp.length;
+  // The DLO resists the twist: its torque on the gripper is about -x.
+  std::printf("T8 twist torque %.5f N m vs G J phi / L = %.5f N m\n", -out.clamp.torque.x(), expected);
+  EXPECT_NEAR(-out.clamp.torque.x() / expected, 1.0, 0.05);
+}
+
+// T9: the frame-averaged coupling force does not depend on the substep count.
+GTEST_TEST(ElasticRodTest, FrameAveragedForceIndependentOfSubsteps) {
+  world::DloSpec sp = SoftCable(20);
+  sp.grasp = sp.length;
+  std::vector<Vector3d> mean;
+  for (int sub : {10, 20}) {
+    ElasticOptions o;
+    o.substeps = sub;
+    const DloModel m = DloModel::FromSpec(sp, o).value();
+    DloState s = MakeInitialState(m, geometry::Pose::Identity());
+    Vector3d sum = Vector3d::Zero();
+    for (int i = 0; i < 600; ++i) {
+      const double t = (i + 1) * 1e-3;
+      const StepOutput out = Step(m, StepInput{geometry::MakePose({0, 0.2 * std::sin(10 * t), 0}), true, 1e-3, nullptr}, &s);
+      if (i >= 300) sum += out.device.force;
+    }
+    mean.push_back(sum / 300);
+  }
+  std::printf("T9 mean device force: [%.4f %.4f %.4f] vs [%.4f %.4f %.4f] N\n", mean[0].x(), mean[0].y(),
+              mean[0].z(), mean[1].x(), mean[1].y(), mean[1].z());
+  EXPECT_LT((mean[0] - mean[1]).norm(), 0.05 * mean[1].norm());
+}
+
+GTEST_TEST(ElasticRodTest, NonFiniteInputNeverReachesTheState) {
+  world::DloSpec sp = SoftCable(10);
+  const DloModel m = DloModel::FromSpec(sp, ElasticOptions{}).value();
+  DloState s = MakeInitialState(m, geometry::Pose::Identity());
+  geometry::Pose bad = geometry::Pose::Identity();
+  bad.translation().x() = NAN;
+  const StepOutput out = Step(m, StepInput{bad, true, 1e-3, nullptr}, &s);
+  EXPECT_TRUE(out.input_rejected);
+  EXPECT_TRUE(out.device.force.allFinite());
+  for (const auto& p : s.p_WN) EXPECT_TRUE(p.allFinite());
+  // A wild jump of the device is clamped in force and never diverges.
+  const StepOutput jump = Step(m, StepInput{geometry::MakePose({5, 0, 0}), true, 1e-3, nullptr}, &s);
+  EXPECT_LE(jump.device.force.norm(), m.options().max_force + 1e-9);
+  for (const auto& p : s.p_WN) EXPECT_TRUE(p.allFinite());
+}
+
+GTEST_TEST(ElasticRodTest, DeterministicBitForBit) {
+  world::DloSpec sp = SoftCable(15);
+  const DloModel m = DloModel::FromSpec(sp, ElasticOptions{}).value();
+  DloState a = MakeInitialState(m, geometry::Pose::Identity());
+  DloState b = MakeInitialState(m, geometry::Pose::Identity());
+  for (int i = 0; i < 200; ++i) {
+    const geometry::Pose X = geometry::MakePose({0.001 * i, 0, 0});
+    Step(m, StepInput{X, true, 1e-3, nullptr}, &a);
+    Step(m, StepInput{X, true, 1e-3, nullptr}, &b);
+  }
+  for (size_t i = 0; i < a.p_WN.size(); ++i) EXPECT_EQ(a.p_WN[i], b.p_WN[i]);
+}
+
+}  // namespace
+}  // namespace virep::dlo
