@@ -22,6 +22,7 @@ virep_core_library(contact
   PUBLIC_DEPS virep::world virep::dlo)
 virep_core_library(teach
   SRCS teach/runs.cc teach/transitions.cc teach/skills.cc teach/tremor.cc teach/pipeline.cc
+       teach/simulate.cc
   PUBLIC_DEPS virep::contact virep::program)
 virep_core_library(program SRCS program/program.cc PUBLIC_DEPS virep::world)
 virep_core_library(io

@@ -29,6 +29,7 @@ Usage: virep <command> [options]
 
 Commands:
   analyze          run the off-line pipeline on a scene and a demonstration
+  simulate         run only the DLO simulation on a scene and a demonstration
   scene validate   check a scene file
   demo tremor      add synthetic hand tremor and sensor noise to a demonstration
   archive          the demonstration and program archive (list, show, export, import,
@@ -51,6 +52,13 @@ validated transitions and the generated skill program.
   --json           print one JSON object (virep-analysis/1) instead of tables
   --per-sample     with --json: add the selected state of every sample
   --program FILE   also write the program IR (virep-program/1) to FILE
+)";
+
+const char* kSimulateHelp = R"(Usage: virep simulate --scene SCENE.json --demo DEMO.csv --json [--every N]
+
+Runs only the DLO simulation (rigid RLO or elastic rod, with contacts, gripper coupling and
+the wrench the DLO exerts on the gripper) through the demonstration and prints one JSON object
+(virep-simulation/1) with the last frame, or every N-th frame and the last.
 )";
 
 const char* kSceneHelp = R"(Usage: virep scene validate FILE [--json]
@@ -206,6 +214,43 @@ int Analyze(const std::vector<std::string>& args) {
   return kOk;
 }
 
+int Simulate(const std::vector<std::string>& args) {
+  if (HasHelp(args)) {
+    std::cout << kSimulateHelp;
+    return kOk;
+  }
+  std::vector<std::pair<std::string, std::string>> opts;
+  std::string error;
+  if (!ParseOptions(args, {"--scene", "--demo", "--every"}, {"--json"}, &opts, &error)) {
+    return Usage(error, kSimulateHelp);
+  }
+  if (!Has(opts, "--scene") || !Has(opts, "--demo")) {
+    return Usage("--scene and --demo are required", kSimulateHelp);
+  }
+  long every = 0;
+  if (Has(opts, "--every")) {
+    const std::string v = Get(opts, "--every");
+    char* end = nullptr;
+    every = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end != '\0' || every < 1) return Usage("--every takes a positive integer", kSimulateHelp);
+  }
+  auto scene = virep::io::ReadSceneFile(Get(opts, "--scene"));
+  if (!scene.ok()) return Fail(scene.status());
+  auto demo = virep::io::ReadDemoFile(Get(opts, "--demo"));
+  if (!demo.ok()) return Fail(demo.status());
+  auto frames = virep::teach::Simulate(scene->scene, *demo, every);
+  if (!frames.ok()) return Fail(frames.status());
+  if (Has(opts, "--json")) {
+    std::cout << virep::io::SimulationToJson(*frames) << "\n";
+  } else {
+    const auto& f = frames->back();
+    std::printf("sample %ld (t = %.3f s): %zu nodes, %d contacts, wrench on the gripper F = %s N, tau = %s N m\n",
+                f.index, f.t, f.nodes.size(), f.contacts, Vec(f.wrench.force).c_str(),
+                Vec(f.wrench.torque).c_str());
+  }
+  return kOk;
+}
+
 int SceneValidate(const std::vector<std::string>& args) {
   if (HasHelp(args) || args.empty()) {
     if (args.empty()) return Usage("scene validate needs a FILE", kSceneHelp);
@@ -318,6 +363,7 @@ int Main(int argc, char** argv) {
     return kOk;
   }
   if (cmd == "analyze") return Analyze(rest);
+  if (cmd == "simulate") return Simulate(rest);
   if (cmd == "archive") return virep::cli::ArchiveMain(rest);
   if (cmd == "program") return virep::cli::ProgramMain(rest);
   if (cmd == "scene") {

@@ -30,6 +30,7 @@ struct ElasticOptions {
   double gripper_mass{0.1};   ///< kg, weight-compensated.
   double coupling_stiffness{800.0};        ///< N/m.
   double coupling_damping{8.0};            ///< N s/m.
+  bool coupling_rotation{true};            ///< Couple orientation too (else it follows the device).
   double coupling_rot_stiffness{2.0};      ///< N m/rad.
   double coupling_rot_damping{0.02};       ///< N m s/rad.
   double friction_static{0.6};

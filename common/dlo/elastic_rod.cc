@@ -2,7 +2,7 @@
 // frames, stretch-shear and bend-twist constraints with physical compliances, rigid-segment
 // rotary inertia (cross-section inertia alone does not converge, §2.4a), a gripper coupled to
 // the device by a 6-DOF XPBD spring-damper, contacts with speculative planes found once per
-// frame, Coulomb friction (static positional, dynamic in the velocity pass).
+// frame, Coulomb friction (static and dynamic) in the velocity pass.
 #include <algorithm>
 #include <cmath>
 
@@ -148,23 +148,33 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
     const double margin = model.radius() + 0.002 + 2.0 * vmax * input.dt;
     const auto& objects = input.scene->objects();
-    for (int j = 0; j < n; ++j) {
-      for (size_t ob = 0; ob < objects.size(); ++ob) {
+    auto add = [&](int ob, int edge, double t, const geometry::SegmentClosestPoints& cp) {
+      SimContact sc;
+      sc.object_index = ob;
+      sc.edge = edge;
+      sc.s = t;
+      if (cp.distance > 1e-9 && !cp.penetrating) {
+        sc.n_W = (cp.p_WX - cp.p_WY) / cp.distance;
+      } else {
+        int f = -1;
+        objects[ob].shape.SignedPlaneDistance(cp.p_WX, &f);
+        sc.n_W = objects[ob].shape.faces()[f].normal;
+      }
+      sc.p_WY = cp.p_WY;
+      s->contacts.push_back(sc);
+    };
+    for (size_t ob = 0; ob < objects.size(); ++ob) {
+      const int o_i = static_cast<int>(ob);
+      // Every node is a contact point of its own (a segment lying on a face is held at both
+      // ends, so its closest point cannot flip from one end to the other between frames) ...
+      for (int i = 0; i <= n; ++i) {
+        auto cp = geometry::SegmentToPolyhedron(s->p_WN[i], s->p_WN[i], objects[ob].shape, margin);
+        if (cp) add(o_i, i == n ? n - 1 : i, i == n ? 1.0 : 0.0, *cp);
+      }
+      // ... and a segment crossing an edge or a vertex of the object touches between its nodes.
+      for (int j = 0; j < n; ++j) {
         auto cp = geometry::SegmentToPolyhedron(s->p_WN[j], s->p_WN[j + 1], objects[ob].shape, margin);
-        if (!cp) continue;
-        SimContact sc;
-        sc.object_index = static_cast<int>(ob);
-        sc.edge = j;
-        sc.s = cp->t;
-        if (cp->distance > 1e-9 && !cp->penetrating) {
-          sc.n_W = (cp->p_WX - cp->p_WY) / cp->distance;
-        } else {
-          int f = -1;
-          objects[ob].shape.SignedPlaneDistance(cp->p_WX, &f);
-          sc.n_W = objects[ob].shape.faces()[f].normal;
-        }
-        sc.p_WY = cp->p_WY;
-        s->contacts.push_back(sc);
+        if (cp && cp->t > 0.05 && cp->t < 0.95) add(o_i, j, cp->t, *cp);
       }
     }
   }
@@ -190,9 +200,10 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
       if (s->wq[j] == 0.0) continue;
       s->q[j] = Add(s->q[j], Pure(s->omega[j]) * s->q[j], 0.5 * h).normalized();
     }
-    const double wq_grip = o.coupling ? 1.0 / (4 * GripperInertia(model)) : 0.0;
+    const bool rot_coupled = o.coupling && o.coupling_rotation;
+    const double wq_grip = rot_coupled ? 1.0 / (4 * GripperInertia(model)) : 0.0;
     s->q_grip_prev = s->q_grip;
-    if (input.grip && o.coupling) {
+    if (input.grip && rot_coupled) {
       s->q_grip = Add(s->q_grip, Pure(s->omega_grip) * s->q_grip, 0.5 * h).normalized();
     } else {
       s->q_grip = q_d_frame;
@@ -204,7 +215,8 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     Vector3d lambda_c = Vector3d::Zero(), lambda_cr = Vector3d::Zero();
     for (auto& ct : s->contacts) {
       ct.lambda_n = 0;
-      ct.x0 = (1 - ct.s) * s->p_WN[ct.edge] + ct.s * s->p_WN[ct.edge + 1];
+      // Static friction compares with where the contact point was at the substep start.
+      ct.x0 = (1 - ct.s) * s->x_prev[ct.edge] + ct.s * s->x_prev[ct.edge + 1];
     }
 
     for (int it = 0; it < o.iterations; ++it) {
@@ -258,6 +270,7 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
         lambda_c += dl;
         s->p_WN[k] += wk * dl;
         // Rotation: C = Vec(conj(q_d) q) ~ theta / 2, so the compliance is 1 / (4 K_r).
+        if (rot_coupled) {
         const double ar = 1.0 / (4 * o.coupling_rot_stiffness * h2);
         const double gr = o.coupling_rot_damping / (o.coupling_rot_stiffness * h);
         Quaterniond& q = s->q_grip;
@@ -269,6 +282,7 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
         const Vector3d dr = -(Cr + ar * lambda_cr + gr * dCr) / ((1 + gr) * wq_grip + ar);
         lambda_cr += dr;
         q = Add(q, q_d_frame * Pure(dr), sign * wq_grip).normalized();
+        }
       }
       // Clamp: bend-twist between the gripper orientation and edge kf over half an edge.
       if (input.grip) {
@@ -303,15 +317,6 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
           xa += wa * dl * ct.n_W;
           xb += wb * dl * ct.n_W;
         }
-        if (ct.lambda_n > 0) {
-          const Vector3d xc = (1 - ct.s) * xa + ct.s * xb;
-          Vector3d slip = xc - ct.x0;
-          slip -= slip.dot(ct.n_W) * ct.n_W;
-          if (slip.norm() / W <= o.friction_static * ct.lambda_n) {
-            xa -= wa * slip / W;
-            xb -= wb * slip / W;
-          }
-        }
       }
     }
 
@@ -338,7 +343,16 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
       if (vn < 0) dv -= vn * ct.n_W;  // No restitution.
       const Vector3d vt = vc - vn * ct.n_W;
       const double vt_norm = vt.norm();
-      if (vt_norm > 1e-12) dv -= vt / vt_norm * std::min(o.friction_dynamic * ct.lambda_n / h, vt_norm);
+      // Coulomb friction at the velocity level (only ever removes tangential speed, so it
+      // cannot add energy): the normal impulse lambda_n / h changed the contact point's
+      // velocity by W lambda_n / h; below mu_s times that the point sticks, above it slides
+      // with mu_d.
+      const double limit = W * ct.lambda_n / h;
+      if (vt_norm <= o.friction_static * limit) {
+        dv -= vt;
+      } else if (vt_norm > 1e-12) {
+        dv -= vt / vt_norm * std::min(o.friction_dynamic * limit, vt_norm);
+      }
       // Spread the contact-point velocity change over the edge's nodes by their mobility.
       s->v[ct.edge] += wa * dv / W;
       s->v[ct.edge + 1] += wb * dv / W;

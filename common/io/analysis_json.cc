@@ -123,3 +123,24 @@ std::string AnalysisToJson(const teach::AnalysisResult& r, bool per_sample) {
 }
 
 }  // namespace virep::io
+
+namespace virep::io {
+
+std::string SimulationToJson(const std::vector<teach::SimFrame>& frames) {
+  Json out = Json::array();
+  for (const auto& f : frames) {
+    Json nodes = Json::array();
+    for (const auto& p : f.nodes) nodes.push_back(Vector3ToJson(p));
+    Json jf = {{"index", f.index},
+               {"t", f.t},
+               {"nodes", nodes},
+               {"gripper", PoseToJson(f.X_WG)},
+               {"wrench", {{"force", Vector3ToJson(f.wrench.force)}, {"torque", Vector3ToJson(f.wrench.torque)}}},
+               {"contacts", f.contacts}};
+    if (f.recovered) jf["recovered"] = true;
+    out.push_back(jf);
+  }
+  return Json{{"format", "virep-simulation/1"}, {"frames", out}}.dump();
+}
+
+}  // namespace virep::io

@@ -15,3 +15,12 @@ std::string AnalysisToJson(const teach::AnalysisResult& result, bool per_sample)
 std::string ProgramToJson(const program::Program& program, int indent = -1);
 
 }  // namespace virep::io
+
+#include "common/teach/simulate.h"
+
+namespace virep::io {
+
+/// JSON of `virep simulate --json` ("virep-simulation/1", architecture.md §4.4).
+std::string SimulationToJson(const std::vector<teach::SimFrame>& frames);
+
+}  // namespace virep::io

@@ -351,3 +351,101 @@ GTEST_TEST(ElasticRodTest, DeterministicBitForBit) {
 
 }  // namespace
 }  // namespace virep::dlo
+
+namespace virep::dlo {
+namespace {
+
+// A 0.3 m cable gripped at V1 with the paper's material, for contact tests.
+world::DloSpec Cable(double length = 0.3, int segments = 20) {
+  world::DloSpec s;
+  s.model = "elastic";
+  s.length = length;
+  s.radius = 0.004;
+  s.density = 1100;
+  s.youngs_modulus = 5e7;
+  s.poisson = 0.45;
+  s.segments = segments;
+  s.grasp = length;
+  return s;
+}
+
+world::Scene BlockScene(const world::DloSpec& dlo) {
+  // Block id 7, top face at z = 0.05, x in [-0.2, 0.2].
+  std::vector<world::SceneObject> objects = {testing::Box(7, {0.4, 0.2, 0.1}, {0, 0, 0})};
+  return world::Scene::Make("block", {0, 0, -9.81}, std::move(objects), dlo).value();
+}
+
+// Lowered onto a block, a cable held at one end first touches with its (sagging) free end, then
+// lies down along the face.
+GTEST_TEST(ElasticContactTest, LoweredCableTouchesWithItsFreeEndThenLiesDown) {
+  const world::DloSpec spec = Cable();
+  const world::Scene scene = BlockScene(spec);
+  const DloModel m = DloModel::FromSpec(spec).value();
+  // Held level, V1 at x = 0.15, so the cable spans x in [-0.15, 0.15] above the block.
+  const auto held = [](double z) { return geometry::MakePose({0.15, 0, z}); };
+  DloState s = MakeInitialState(m, held(0.15));
+  for (int i = 0; i < 500; ++i) Step(m, StepInput{held(0.15), true, 1e-3, &scene}, &s);  // Sag.
+  int first_edge = -1;
+  for (int i = 0; i < 6000 && first_edge < 0; ++i) {
+    const double z = std::max(0.054, 0.15 - 0.02 * i * 1e-3);
+    Step(m, StepInput{held(z), true, 1e-3, &scene}, &s);
+    for (const auto& c : s.contacts) {
+      if (c.lambda_n > 0) first_edge = c.edge;
+    }
+  }
+  EXPECT_EQ(first_edge, 0) << "the free end should touch first";
+  for (int i = 0; i < 1500; ++i) Step(m, StepInput{held(0.054), true, 1e-3, &scene}, &s);
+  int touching = 0;
+  for (const auto& p : s.p_WN) touching += p.z() < 0.05 + 0.004 + 0.001;
+  EXPECT_GT(touching, 15);
+  // No node sinks into the block by more than a fraction of the radius.
+  for (const auto& p : s.p_WN) EXPECT_GT(p.z(), 0.05 + 0.004 - 0.001);
+  // The contact-state pipeline sees one face contact (segments merged along the polyline).
+  contact::ContactSelector selector(scene, m, contact::ContactParams{});
+  EXPECT_EQ(selector.Update(s.p_WN).ToString(), "E/F,7");
+}
+
+// Dragged across the block past its edge, the cable drapes over the edge: part on the top face,
+// the free part hanging below it.
+GTEST_TEST(ElasticContactTest, CableDraggedOverAnEdgeDrapes) {
+  const world::DloSpec spec = Cable(0.3, 24);
+  const world::Scene scene = BlockScene(spec);
+  const DloModel m = DloModel::FromSpec(spec).value();
+  // Lying on the top face, V0 towards -x, then dragged -x so that V0 passes the edge at -0.2.
+  const auto at = [](double x) { return geometry::MakePose({x, 0, 0.0545}); };
+  DloState s = MakeInitialState(m, at(0.05));
+  for (int i = 0; i < 300; ++i) Step(m, StepInput{at(0.05), true, 1e-3, &scene}, &s);
+  for (int i = 0; i < 3000; ++i) Step(m, StepInput{at(0.05 - 0.05 * i * 1e-3), true, 1e-3, &scene}, &s);
+  for (int i = 0; i < 1000; ++i) Step(m, StepInput{at(-0.1), true, 1e-3, &scene}, &s);
+  // V0 is 0.2 m from the gripper at x = -0.1 + ...: beyond the edge and hanging below the top.
+  EXPECT_LT(s.p_WN.front().x(), -0.2);
+  EXPECT_LT(s.p_WN.front().z(), 0.05);
+  EXPECT_GT(s.p_WN.back().z(), 0.05);
+  contact::ContactSelector selector(scene, m, contact::ContactParams{});
+  const std::string state = selector.Update(s.p_WN).ToString();
+  EXPECT_TRUE(state == "E/F,7" || state == "E/F,7 & E/F,7") << state;
+}
+
+// Pressed into a face with ten times its weight through the virtual coupling, the cable does not
+// penetrate more than a small fraction of its radius and the operator feels the push.
+GTEST_TEST(ElasticContactTest, PressingHardDoesNotPenetrate) {
+  const world::DloSpec spec = Cable(0.2, 10);
+  const world::Scene scene = BlockScene(spec);
+  const DloModel m = DloModel::FromSpec(spec).value();
+  const double weight = m.mass() * 9.81;
+  // Coupling 800 N/m: a device 10 weights / 800 below the resting height presses with ~10 W.
+  const double press = 10 * weight / m.options().coupling_stiffness;
+  const auto held = [&](double dz) { return geometry::MakePose({0.1, 0, 0.054 - dz}); };
+  DloState s = MakeInitialState(m, held(0));
+  StepOutput out;
+  for (int i = 0; i < 2000; ++i) out = Step(m, StepInput{held(press * std::min(1.0, i / 500.0)), true, 1e-3, &scene}, &s);
+  double deepest = 0;
+  for (const auto& p : s.p_WN) deepest = std::max(deepest, 0.054 - p.z());
+  std::printf("pressing with %.3f N (10 weights): deepest penetration %.2e m (radius 4e-3)\n",
+              out.device.force.norm(), deepest);
+  EXPECT_LT(deepest, 0.1 * spec.radius);
+  EXPECT_GT(out.device.force.z(), 5 * weight);  // The face pushes back through the coupling.
+}
+
+}  // namespace
+}  // namespace virep::dlo
