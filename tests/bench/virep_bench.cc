@@ -9,6 +9,10 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
 #include "common/contact/selection.h"
 #include "common/dlo/dlo.h"
 #include "common/io/demo_csv.h"
@@ -104,6 +108,64 @@ void BM_ContactFrameExhaustive(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_ContactFrameExhaustive)->Unit(benchmark::kMicrosecond);
+
+// ---- DLO simulation ------------------------------------------------------------------------
+
+// One 1 ms frame of a free elastic cable (0.5 m, the paper's material) held by the coupled
+// gripper, which sways sideways; default solver budget (20 substeps x 1 iteration).
+void BM_DloFrame(benchmark::State& st) {
+  world::DloSpec spec;
+  spec.model = "elastic";
+  spec.length = 0.5;
+  spec.radius = 0.004;
+  spec.density = 1100;
+  spec.youngs_modulus = 5e7;
+  spec.segments = static_cast<int>(st.range(0));
+  spec.grasp = spec.length;
+  const dlo::DloModel model = dlo::DloModel::FromSpec(spec).value();
+  dlo::DloState state = dlo::MakeInitialState(model, geometry::Pose::Identity());
+  long i = 0;
+  for (auto _ : st) {
+    const geometry::Pose X = geometry::MakePose({0, 0.05 * std::sin(0.005 * i++), 0});
+    benchmark::DoNotOptimize(dlo::Step(model, dlo::StepInput{X, true, 1e-3, nullptr}, &state));
+  }
+}
+BENCHMARK(BM_DloFrame)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+// One full haptic tick of the paper scene with a 50-segment elastic cable replaying the paper's
+// demonstration: simulation with contacts + contact detection and classification + wrench.
+// Reports the p99 of the tick over the demonstration as a counter.
+void BM_HapticTick(benchmark::State& st) {
+  auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value();
+  world::DloSpec spec = scene.scene.dlo();
+  spec.segments = 50;
+  auto objects = scene.scene.objects();
+  const world::Scene s50 = world::Scene::Make("paper_elastic", scene.scene.gravity(), objects, spec).value();
+  const dlo::DloModel model = dlo::DloModel::FromSpec(s50.dlo()).value();
+  const Paper& p = GetPaper();
+  dlo::DloState state = dlo::MakeInitialState(model, s50.dlo().initial_gripper);
+  contact::ContactSelector selector(s50, model, contact::ContactParams{});
+  std::vector<double> ticks;
+  ticks.reserve(p.demo.samples.size());
+  size_t i = 0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto& sample = p.demo.samples[i];
+    const dlo::StepOutput out = dlo::Step(model, dlo::StepInput{sample.X_WD, sample.grip, 1e-3, &s50}, &state);
+    benchmark::DoNotOptimize(out);
+    benchmark::DoNotOptimize(selector.Update(state.p_WN));
+    ticks.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    if (++i == p.demo.samples.size()) {
+      i = 0;
+      state = dlo::MakeInitialState(model, s50.dlo().initial_gripper);
+      selector.Reset();
+    }
+  }
+  std::sort(ticks.begin(), ticks.end());
+  st.counters["p50_us"] = ticks[ticks.size() / 2];
+  st.counters["p99_us"] = ticks[std::min(ticks.size() - 1, ticks.size() * 99 / 100)];
+}
+BENCHMARK(BM_HapticTick)->Name("BM_HapticTick/paper_elastic")->Unit(benchmark::kMicrosecond)->Iterations(14201);
 
 // ---- Recorder ----------------------------------------------------------------------------
 

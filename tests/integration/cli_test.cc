@@ -1,4 +1,5 @@
 // The `virep` executable through its real entry point: outputs, JSON contract and exit codes.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -158,6 +159,41 @@ GTEST_TEST(CliArchiveTest, BadIdsAndBadDatabasesExitTwo) {
   const Output o = RunCli("archive --db " + not_db + " list");
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.out.find("not-a-db.sqlite"), std::string::npos) << o.out;
+}
+
+}  // namespace
+
+namespace {
+
+// virep simulate: the contract of architecture.md §4.4, rigid and elastic.
+GTEST_TEST(CliSimulateTest, RigidAndElasticFramesFollowTheContract) {
+  const Output rigid = RunCli("simulate --scene " + kScene + " --demo " + kDemo + " --json");
+  ASSERT_EQ(rigid.code, 0) << rigid.out.substr(0, 300);
+  const auto j = nlohmann::json::parse(rigid.out);
+  EXPECT_EQ(j["format"], "virep-simulation/1");
+  ASSERT_EQ(j["frames"].size(), 1u);
+  const auto& f = j["frames"][0];
+  EXPECT_EQ(f["nodes"].size(), 2u);
+  EXPECT_EQ(f["gripper"]["q"].size(), 4u);
+  // A rod at rest: the wrench balances its weight (0.2 m, r = 4 mm, 1100 kg/m^3).
+  const double weight = 1100 * M_PI * 0.004 * 0.004 * 0.2 * 9.81;
+  EXPECT_NEAR(f["wrench"]["force"][2].get<double>(), -weight, 1e-6);
+
+  const std::string elastic_scene = virep::testing::SourcePath("deploy/scenes/paper-fig4-elastic.json");
+  const Output elastic = RunCli("simulate --scene " + elastic_scene + " --demo " + kDemo + " --json --every 1000");
+  ASSERT_EQ(elastic.code, 0) << elastic.out.substr(0, 300);
+  const auto je = nlohmann::json::parse(elastic.out);
+  EXPECT_EQ(je["frames"].size(), 16u);  // 0, 1000, ..., 14000 and the last sample (14200).
+  EXPECT_EQ(je["frames"][0]["nodes"].size(), 21u);
+  for (const auto& frame : je["frames"]) {
+    for (const auto& node : frame["nodes"]) EXPECT_TRUE(std::isfinite(node[2].get<double>()));
+  }
+  EXPECT_EQ(RunCli("simulate --scene " + kScene + " --demo " + kDemo + " --json --every 0").code, 2);
+  EXPECT_EQ(RunCli("simulate --help").code, 0);
+  // The whole pipeline also runs on the elastic cable.
+  const Output analyzed = RunCli("analyze --scene " + elastic_scene + " --demo " + kDemo + " --json");
+  ASSERT_EQ(analyzed.code, 0);
+  EXPECT_GE(nlohmann::json::parse(analyzed.out)["runs"].size(), 5u);
 }
 
 }  // namespace
