@@ -11,6 +11,12 @@ using Json = nlohmann::json;
 // when dumping (the human output prints them as stored).
 std::string Dump(const Json& j) { return j.dump(2, ' ', false, Json::error_handler_t::replace); }
 
+// Stored JSON text nests as an object; anything else is kept as a string.
+Json NestedOrText(const std::string& text) {
+  Json j = Json::parse(text, nullptr, false);
+  return j.is_discarded() ? Json(text) : j;
+}
+
 Json DemoJson(const DemoInfo& d) {
   return Json{{"id", d.id},
               {"scene", {{"id", d.scene_id}, {"name", d.scene_name}, {"sha256", d.scene_sha256}}},
@@ -22,9 +28,7 @@ Json DemoJson(const DemoInfo& d) {
               {"notes", d.notes},
               {"source", d.source},
               {"tags", d.tags},
-              {"parameters", Json::parse(d.parameters, nullptr, false).is_discarded()
-                                 ? Json(d.parameters)
-                                 : Json::parse(d.parameters, nullptr, false)}};
+              {"parameters", NestedOrText(d.parameters)}};
 }
 
 Json ProgramMeta(const ProgramRecord& p) {
@@ -36,9 +40,7 @@ Json ProgramMeta(const ProgramRecord& p) {
               {"sha256", p.sha256},
               {"generator_version", p.generator_version},
               {"created", p.created},
-              {"parameters", Json::parse(p.parameters, nullptr, false).is_discarded()
-                                 ? Json(p.parameters)
-                                 : Json::parse(p.parameters, nullptr, false)}};
+              {"parameters", NestedOrText(p.parameters)}};
 }
 }  // namespace
 
@@ -70,8 +72,7 @@ std::string ProgramListToJson(const std::vector<ProgramRecord>& programs) {
 
 std::string ProgramShowToJson(const ProgramRecord& program) {
   Json j = ProgramMeta(program);
-  const Json ir = Json::parse(program.ir_json, nullptr, false);
-  j["ir"] = ir.is_discarded() ? Json(program.ir_json) : ir;
+  j["ir"] = NestedOrText(program.ir_json);
   return Dump(j);
 }
 

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include "tests/utilities/paper_demo.h"
+#include "tests/utilities/temp_files.h"
 
 namespace {
 
@@ -98,8 +99,7 @@ namespace {
 
 // The archive through the CLI, on a local database file.
 GTEST_TEST(CliArchiveTest, ImportShowExportReanalyzeDelete) {
-  const std::string db = ::testing::TempDir() + "/cli-archive-" + std::to_string(::getpid()) + ".db";
-  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((db + suffix).c_str());
+  const std::string db = virep::testing::FreshTempDb("cli-archive");
   const std::string A = "archive --db " + db + " ";
   const Output imp = RunCli(A + "import " + kDemo + " --scene " + kScene +
                             " --operator 'O'\\''Brien; --' --tag paper --json");

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "storage/sqlite/sqlite_store.h"
+#include "tests/utilities/temp_files.h"
 
 namespace virep::storage {
 namespace {
@@ -64,8 +65,7 @@ long ReadFor(int fd, int ms, std::string* buffer) {
 }
 
 GTEST_TEST(CrashTest, SigkillAtRandomMomentsLosesAtMostOneBatch) {
-  const std::string db = ::testing::TempDir() + "/crash-" + std::to_string(::getpid()) + ".db";
-  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((db + suffix).c_str());
+  const std::string db = testing::FreshTempDb("crash");
   std::mt19937 rng(20261213);
   std::uniform_int_distribution<int> delay_ms(60, 400);
   constexpr int kKills = 15;

@@ -9,6 +9,7 @@
 #include "common/teach/tremor.h"
 #include "storage/sqlite/sqlite_store.h"
 #include "tests/utilities/paper_demo.h"
+#include "tests/utilities/temp_files.h"
 
 namespace virep::storage {
 namespace {
@@ -72,8 +73,7 @@ GTEST_TEST(ArchiveTest, ImportExportReanalyzeRoundTrip) {
 
 GTEST_TEST(ArchiveTest, FailedImportLeavesNothingBehind) {
   auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
-  const std::string path = ::testing::TempDir() + "/import-full-" + std::to_string(::getpid()) + ".db";
-  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((path + suffix).c_str());
+  const std::string path = testing::FreshTempDb("import-full");
   SqliteOptions capped;
   capped.max_page_count = 60;
   auto store = OpenSqliteStore(path, capped).value();

@@ -6,16 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/utilities/temp_files.h"
+
 #include "storage/sqlite/sqlite_store.h"
 
 namespace virep::storage {
 namespace {
 
-std::string TempDb(const std::string& name) {
-  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".db";
-  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((path + suffix).c_str());
-  return path;
-}
+std::string TempDb(const std::string& name) { return testing::FreshTempDb(name); }
 
 std::int64_t NewRecording(Store& s) {
   NewDemonstration d;
