@@ -148,6 +148,8 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
     const double margin = model.radius() + 0.002 + 2.0 * vmax * input.dt;
     const auto& objects = input.scene->objects();
+    // Grows once per scene (n + 1 node and n crossing candidates per object), then never.
+    s->contacts.reserve((2 * n + 1) * objects.size());
     auto add = [&](int ob, int edge, double t, const geometry::SegmentClosestPoints& cp) {
       SimContact sc;
       sc.object_index = ob;
