@@ -16,9 +16,14 @@ Result<DloModel> DloModel::FromSpec(const world::DloSpec& spec, const ElasticOpt
   m.shear_ = spec.youngs_modulus / (2.0 * (1.0 + spec.poisson));
   m.mass_ = spec.density * M_PI * spec.radius * spec.radius * spec.length;
   m.options_ = options;
+  // Settings given in the scene override the caller's defaults.
+  if (spec.substeps > 0) m.options_.substeps = spec.substeps;
+  if (spec.iterations > 0) m.options_.iterations = spec.iterations;
+  if (spec.damping >= 0) m.options_.damping = spec.damping;
+  if (spec.inextensible) m.options_.inextensible = true;
   if (m.kind_ == DloKind::kElastic) {
     if (spec.segments < 2) return Status::InvalidArgument("an elastic DLO needs segments >= 2");
-    if (options.substeps < 1 || options.iterations < 1) {
+    if (m.options_.substeps < 1 || m.options_.iterations < 1) {
       return Status::InvalidArgument("elastic solver needs substeps >= 1 and iterations >= 1");
     }
     // The gripper holds the node nearest to the grasp arc length and the frame of its edge.

@@ -87,7 +87,8 @@ Result<world::SceneObject> ReadObject(const Json& j, const std::string& path) {
 Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
   VIREP_RETURN_IF_ERROR(CheckKeys(j, path,
                                   {"model", "length", "radius", "segments", "density",
-                                   "youngs_modulus", "poisson", "grasp", "initial_gripper"}));
+                                   "youngs_modulus", "poisson", "grasp", "initial_gripper",
+                                   "substeps", "iterations", "damping", "inextensible"}));
   world::DloSpec d;
   if (j.contains("model")) {
     Result<std::string> m = internal::ReadString(j["model"], path + ".model");
@@ -117,6 +118,23 @@ Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
     Result<int> s = internal::ReadInt(j["segments"], path + ".segments");
     if (!s.ok()) return s.status();
     d.segments = *s;
+  }
+  for (const char* key : {"substeps", "iterations"}) {
+    if (!j.contains(key)) continue;
+    Result<int> v = internal::ReadInt(j[key], path + "." + key);
+    if (!v.ok()) return v.status();
+    if (*v < 1) return PathError(path + "." + key, "must be >= 1");
+    (std::string(key) == "substeps" ? d.substeps : d.iterations) = *v;
+  }
+  if (j.contains("damping")) {
+    Result<double> v = internal::ReadNumber(j["damping"], path + ".damping");
+    if (!v.ok()) return v.status();
+    if (*v < 0) return PathError(path + ".damping", "must be >= 0");
+    d.damping = *v;
+  }
+  if (j.contains("inextensible")) {
+    if (!j["inextensible"].is_boolean()) return PathError(path + ".inextensible", "expected true or false");
+    d.inextensible = j["inextensible"].get<bool>();
   }
   if (j.contains("initial_gripper")) {
     Result<geometry::Pose> X = internal::ReadPose(j["initial_gripper"], path + ".initial_gripper");

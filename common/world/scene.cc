@@ -44,6 +44,10 @@ Result<Scene> Scene::Make(std::string name, Eigen::Vector3d gravity,
   if (!std::isfinite(dlo.grasp) || dlo.grasp < 0 || dlo.grasp > dlo.length) {
     return Status::InvalidArgument("dlo.grasp must be in [0, length]");
   }
+  if (dlo.substeps < 0 || dlo.substeps > 10000 || dlo.iterations < 0 || dlo.iterations > 100) {
+    return Status::InvalidArgument("dlo.substeps must be in [1, 10000] and dlo.iterations in [1, 100]");
+  }
+  if (!std::isfinite(dlo.damping)) return Status::InvalidArgument("dlo.damping must be finite");
   if (!dlo.initial_gripper.matrix().allFinite()) {
     return Status::InvalidArgument("dlo.initial_gripper is not finite");
   }

@@ -32,6 +32,11 @@ struct DloSpec {
   double poisson{0.45};
   double grasp{0.2};             ///< Arc length (m) held by the gripper.
   geometry::Pose initial_gripper{geometry::Pose::Identity()};  ///< X_WG at scene open.
+  // Elastic solver settings (optional in the scene file; 0 / negative = the default).
+  int substeps{0};         ///< XPBD substeps per 1 ms frame.
+  int iterations{0};       ///< Gauss-Seidel sweeps per substep.
+  double damping{-1.0};    ///< Velocity damping (1/s).
+  bool inextensible{false};
 };
 
 /// Immutable scene. Thread safety: immutable after Make(); safe to share.

@@ -36,6 +36,11 @@ GTEST_TEST(SceneIoTest, ParsesShapesPosesAndDlo) {
   EXPECT_NEAR(s.objects()[1].shape.aabb().lo.x(), 1.0, 1e-12);  // Pose applied.
   EXPECT_NEAR(s.objects()[0].shape.aabb().hi.z(), 0.1, 1e-12);
   EXPECT_NEAR(s.dlo().initial_gripper.translation().z(), 0.105, 1e-12);
+  EXPECT_EQ(s.dlo().substeps, 0);  // Not given: the solver default.
+  auto tuned = ParseScene(Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"substeps\": 40, \"damping\": 1.5"), "t.json");
+  ASSERT_TRUE(tuned.ok()) << tuned.status().ToString();
+  EXPECT_EQ(tuned->scene.dlo().substeps, 40);
+  EXPECT_DOUBLE_EQ(tuned->scene.dlo().damping, 1.5);
   EXPECT_EQ(r->sha256.size(), 64u);
   // Content address: whitespace does not change the hash, content does.
   std::string spaced = kGood;
@@ -70,6 +75,9 @@ GTEST_TEST(SceneIoTest, BadInputNamesFileAndJsonPath) {
       {Edit("\"radius\": 0.004", "\"radius\": \"thick\""), "$.dlo.radius: expected a number"},
       {Edit("\"grasp\": 0.2", "\"grasp\": 0.5"), "dlo.grasp"},
       {Edit("\"model\": \"rigid\"", "\"model\": \"jelly\""), "dlo.model"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"substeps\": 0"), "$.dlo.substeps: must be >= 1"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"damping\": -2"), "$.dlo.damping"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"inextensible\": 1"), "$.dlo.inextensible"},
       {Edit("\"initial_gripper\": {\"p\": [0.6, 0.0, 0.105]}", "\"initial_gripper\": {\"p\": [0.6, 0.0]}"),
        "$.dlo.initial_gripper.p"},
   };
