@@ -21,8 +21,11 @@ Result<DloModel> DloModel::FromSpec(const world::DloSpec& spec, const ElasticOpt
   if (spec.iterations > 0) m.options_.iterations = spec.iterations;
   if (spec.damping >= 0) m.options_.damping = spec.damping;
   if (spec.inextensible) m.options_.inextensible = true;
-  if (m.kind_ == DloKind::kElastic) {
-    if (spec.segments < 2) return Status::InvalidArgument("an elastic DLO needs segments >= 2");
+  if (spec.proxy) m.options_.rigid_proxy = true;
+  if (m.kind_ == DloKind::kElastic && spec.segments < 2) {
+    return Status::InvalidArgument("an elastic DLO needs segments >= 2");
+  }
+  if (m.simulated()) {
     if (m.options_.substeps < 1 || m.options_.iterations < 1) {
       return Status::InvalidArgument("elastic solver needs substeps >= 1 and iterations >= 1");
     }
@@ -63,7 +66,7 @@ DloState MakeInitialState(const DloModel& model, const geometry::Pose& X_WG) {
   state.X_WG = X_WG;
   state.X_WD_last = X_WG;
   PlaceRigid(model, X_WG, &state);
-  if (model.kind() == DloKind::kElastic) internal::InitElastic(model, X_WG, &state);
+  if (model.simulated()) internal::InitElastic(model, X_WG, &state);
   return state;
 }
 
@@ -72,7 +75,7 @@ StepOutput Step(const DloModel& model, const StepInput& input, DloState* state) 
   VIREP_THROW_UNLESS(input.dt > 0 && std::isfinite(input.dt), "dt=" << input.dt);
   VIREP_THROW_UNLESS(static_cast<int>(state->p_WN.size()) == model.num_nodes(),
                      "state has " << state->p_WN.size() << " nodes, model " << model.num_nodes());
-  if (model.kind() == DloKind::kElastic) return internal::StepElastic(model, input, state);
+  if (model.simulated()) return internal::StepElastic(model, input, state);
   VIREP_THROW_UNLESS(input.X_WD.matrix().allFinite(), "device pose is not finite");
   state->time += input.dt;
   state->X_WG = input.X_WD;

@@ -36,6 +36,9 @@ struct ElasticOptions {
   double friction_static{0.6};
   double friction_dynamic{0.4};
   double max_force{40.0};     ///< N; the rendered force is clamped to this.
+  /// Rigid RLO as a 6-DOF proxy body (god-object): coupled to the device, stopped by contacts,
+  /// instead of a kinematic copy of the device pose.
+  bool rigid_proxy{false};
   std::vector<int> pinned_nodes;   ///< Nodes held where they start (tests: second clamp).
   std::vector<int> pinned_frames;  ///< Edge frames held as they start (tests: twist).
 };
@@ -66,6 +69,8 @@ class DloModel {
   int grasp_node() const { return grasp_node_; }
   int grasp_frame() const { return grasp_frame_; }
   const ElasticOptions& options() const { return options_; }
+  /// True when Step() runs the XPBD body (elastic rod, or rigid RLO as a proxy).
+  bool simulated() const { return kind_ == DloKind::kElastic || options_.rigid_proxy; }
 
  private:
   DloModel() = default;

@@ -52,6 +52,11 @@ Constants Make(const DloModel& m, double dt) {
   c.alpha_s = m.options().inextensible ? 0.0 : 1.0 / (m.youngs_modulus() * A * c.l) / h2;
   const double E = m.youngs_modulus(), G = m.shear_modulus();
   c.alpha_b = Vector3d(c.l / (4 * E * I), c.l / (4 * E * I), c.l / (4 * G * J)) / h2;
+  if (m.kind() == DloKind::kRigid) {
+    // The rigid RLO as a proxy body: every constraint of the rod is hard.
+    c.alpha_s = 0.0;
+    c.alpha_b.setZero();
+  }
   c.m_node = m.density() * A * c.l;
   c.m_end = 0.5 * c.m_node;
   return c;

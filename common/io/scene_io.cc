@@ -88,7 +88,7 @@ Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
   VIREP_RETURN_IF_ERROR(CheckKeys(j, path,
                                   {"model", "length", "radius", "segments", "density",
                                    "youngs_modulus", "poisson", "grasp", "initial_gripper",
-                                   "substeps", "iterations", "damping", "inextensible"}));
+                                   "substeps", "iterations", "damping", "inextensible", "proxy"}));
   world::DloSpec d;
   if (j.contains("model")) {
     Result<std::string> m = internal::ReadString(j["model"], path + ".model");
@@ -132,9 +132,10 @@ Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
     if (*v < 0) return PathError(path + ".damping", "must be >= 0");
     d.damping = *v;
   }
-  if (j.contains("inextensible")) {
-    if (!j["inextensible"].is_boolean()) return PathError(path + ".inextensible", "expected true or false");
-    d.inextensible = j["inextensible"].get<bool>();
+  for (const char* key : {"inextensible", "proxy"}) {
+    if (!j.contains(key)) continue;
+    if (!j[key].is_boolean()) return PathError(path + "." + key, "expected true or false");
+    (std::string(key) == "proxy" ? d.proxy : d.inextensible) = j[key].get<bool>();
   }
   if (j.contains("initial_gripper")) {
     Result<geometry::Pose> X = internal::ReadPose(j["initial_gripper"], path + ".initial_gripper");

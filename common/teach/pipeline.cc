@@ -19,7 +19,7 @@ Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& sce
       return Status::InvalidArgument("sample " + std::to_string(i) + ": time does not increase");
     }
   }
-  Result<dlo::DloModel> model = dlo::DloModel::FromSpec(scene.dlo());
+  Result<dlo::DloModel> model = dlo::DloModel::FromSpec(scene.dlo(), params.dlo);
   if (!model.ok()) return model.status();
 
   AnalysisResult out;

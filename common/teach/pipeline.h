@@ -8,6 +8,7 @@
 
 #include "common/base/status.h"
 #include "common/contact/contact.h"
+#include "common/dlo/dlo.h"
 #include "common/program/program.h"
 #include "common/teach/demonstration.h"
 #include "common/teach/runs.h"
@@ -18,6 +19,7 @@
 namespace virep::teach {
 
 struct PipelineParams {
+  dlo::ElasticOptions dlo;  ///< Simulation settings (the scene's own settings override them).
   contact::ContactParams contact;
   double flicker_window{0.1};  ///< s; A,B,A runs with B shorter than this are tremor.
   SkillParams skill;

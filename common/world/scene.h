@@ -37,6 +37,7 @@ struct DloSpec {
   int iterations{0};       ///< Gauss-Seidel sweeps per substep.
   double damping{-1.0};    ///< Velocity damping (1/s).
   bool inextensible{false};
+  bool proxy{false};  ///< Rigid RLO as a 6-DOF proxy body with contacts (else kinematic).
 };
 
 /// Immutable scene. Thread safety: immutable after Make(); safe to share.

@@ -115,3 +115,17 @@ TEST_F(PaperTest, HoveringHandFlickersOnlyInTheRawStates) {
 
 }  // namespace
 }  // namespace virep
+
+namespace virep {
+namespace {
+
+// The rigid RLO as a proxy body (god-object) gives the same Table 1 from the same device poses.
+TEST_F(PaperTest, ProxyRloReproducesTable1) {
+  auto proxy = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-proxy.json"));
+  ASSERT_TRUE(proxy.ok()) << proxy.status().ToString();
+  ASSERT_TRUE(proxy->scene.dlo().proxy);
+  EXPECT_EQ(Runs(proxy->scene, demo_), kTable1);
+}
+
+}  // namespace
+}  // namespace virep

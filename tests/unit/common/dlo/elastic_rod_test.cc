@@ -449,3 +449,39 @@ GTEST_TEST(ElasticContactTest, PressingHardDoesNotPenetrate) {
 
 }  // namespace
 }  // namespace virep::dlo
+
+namespace virep::dlo {
+namespace {
+
+// The rigid RLO as a proxy: pressed into a face with 10x its weight it stays on the face, and
+// the device force is what the face pushes back with; a kinematic RLO would sink with the device.
+GTEST_TEST(RigidProxyTest, PressedIntoAFaceDoesNotPenetrate) {
+  world::DloSpec spec;
+  spec.model = "rigid";
+  spec.length = 0.2;
+  spec.radius = 0.004;
+  spec.grasp = 0.2;
+  spec.proxy = true;
+  const world::Scene scene =
+      world::Scene::Make("block", {0, 0, -9.81}, {testing::Box(7, {0.4, 0.2, 0.1}, {0, 0, 0})}, spec).value();
+  const DloModel m = DloModel::FromSpec(spec).value();
+  const double weight = m.mass() * 9.81;
+  const double press = 10 * weight / m.options().coupling_stiffness;
+  DloState s = MakeInitialState(m, geometry::MakePose({0.1, 0, 0.054}));
+  StepOutput out;
+  for (int i = 0; i < 1500; ++i) {
+    const double dz = press * std::min(1.0, i / 500.0);
+    out = Step(m, StepInput{geometry::MakePose({0.1, 0, 0.054 - dz}), true, 1e-3, &scene}, &s);
+  }
+  for (const auto& p : s.p_WN) EXPECT_GT(p.z(), 0.054 - 0.1 * spec.radius);
+  EXPECT_NEAR(out.device.force.z(), 10 * weight, 2 * weight);
+  // Even a device 5 cm inside the block leaves the proxy outside it.
+  for (int i = 0; i < 500; ++i) Step(m, StepInput{geometry::MakePose({0.1, 0, 0.004}), true, 1e-3, &scene}, &s);
+  for (const auto& p : s.p_WN) EXPECT_GT(p.z(), 0.054 - 0.1 * spec.radius);
+  // Lifted again, it follows the device.
+  for (int i = 0; i < 800; ++i) Step(m, StepInput{geometry::MakePose({0.1, 0, 0.1}), true, 1e-3, &scene}, &s);
+  EXPECT_NEAR(s.X_WG.translation().z(), 0.1, 2e-3);
+}
+
+}  // namespace
+}  // namespace virep::dlo
