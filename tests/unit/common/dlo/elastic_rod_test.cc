@@ -485,3 +485,38 @@ GTEST_TEST(RigidProxyTest, PressedIntoAFaceDoesNotPenetrate) {
 
 }  // namespace
 }  // namespace virep::dlo
+
+namespace virep::dlo {
+namespace {
+
+// No tunnelling at hand speeds: a cable swung at 1 m/s into a 1 cm thin plate (the device goes
+// on through it) stays in front of the plate.
+GTEST_TEST(ElasticContactTest, OneMeterPerSecondImpactDoesNotTunnel) {
+  world::DloSpec spec;
+  spec.model = "elastic";
+  spec.length = 0.2;
+  spec.radius = 0.004;
+  spec.density = 1100;
+  spec.youngs_modulus = 5e7;
+  spec.segments = 20;
+  spec.grasp = 0.2;
+  // Plate: x in [-0.01, 0], large in y and z. The cable points at it along -x.
+  const world::Scene scene = world::Scene::Make(
+      "plate", {0, 0, -9.81}, {testing::Box(3, {0.01, 0.4, 0.4}, {-0.005, 0, 0})}, spec).value();
+  const DloModel m = DloModel::FromSpec(spec).value();
+  DloState s = MakeInitialState(m, geometry::MakePose({0.25, 0, 0}));
+  for (int i = 0; i < 300; ++i) {
+    // From V0 at x = 0.05 to the gripper 5 cm behind the plate's back face, at 1 m/s.
+    const double x = std::max(-0.06, 0.25 - 1.0 * i * 1e-3);
+    Step(m, StepInput{geometry::MakePose({x, 0, 0}), true, 1e-3, &scene}, &s);
+    for (const auto& p : s.p_WN) {
+      const bool inside_plate = p.x() < spec.radius * 0.5 && p.x() > -0.01 - spec.radius * 0.5 &&
+                                std::abs(p.y()) < 0.2 && std::abs(p.z()) < 0.2;
+      ASSERT_FALSE(inside_plate) << "frame " << i << ": node at " << p.transpose();
+      ASSERT_GT(p.x(), -0.01) << "frame " << i << ": the cable passed through the plate";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace virep::dlo
