@@ -212,50 +212,42 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
     steps.push_back(std::move(s));
   }
 
-  // TransferTo before skills that start from a moving N run, to the skill's approach pose.
+  // TransferTo before skills that start from a moving N run, to the skill's approach pose, and
+  // at the end if the demonstration ends with such a move.
+  auto transfer = [&](long first, const geometry::Pose& goal) {
+    program::Step tr;
+    tr.skill = "TransferTo";
+    tr.from_state = tr.to_state = "N";
+    tr.demo_sample = first;
+    tr.demo_time = samples[first].t;
+    tr.goal = goal;
+    tr.approach = samples[first].X_WG;
+    const Vector3d d = tr.goal.translation() - tr.approach.translation();
+    if (d.norm() > 1e-6) {
+      tr.has_direction = true;
+      tr.direction_W = d.normalized();
+    }
+    tr.speed = params.max_speed * 4.0;  // Free motion: position control.
+    tr.max_travel = std::max(d.norm(), 1e-3);
+    tr.detect.shape = "none";
+    tr.detect.threshold = params.force_threshold;
+    tr.detect.alpha = {0, 0, 0, 0, 0, 0};
+    tr.detect.source = "unexpected contact stops a transfer";
+    tr.on_fail.on_no_transition = "none";
+    tr.on_fail.on_unexpected_state = "stop_and_report";
+    return tr;
+  };
   std::vector<program::Step> with_transfers;
   for (size_t i = 0; i < steps.size(); ++i) {
-    const Transition& t = (*transitions)[i];
-    const Run& from = runs[t.from_run];
-    if (from.state == "N" && path(from.first, t.first) > params.transfer_distance) {
-      program::Step tr;
-      tr.skill = "TransferTo";
-      tr.from_state = tr.to_state = "N";
-      tr.demo_sample = from.first;
-      tr.demo_time = samples[from.first].t;
-      tr.goal = steps[i].approach;
-      tr.approach = samples[from.first].X_WG;
-      const Vector3d d = tr.goal.translation() - tr.approach.translation();
-      if (d.norm() > 1e-6) {
-        tr.has_direction = true;
-        tr.direction_W = d.normalized();
-      }
-      tr.speed = params.max_speed * 4.0;  // Free motion: position control.
-      tr.max_travel = std::max(d.norm(), 1e-3);
-      tr.detect.shape = "none";
-      tr.detect.threshold = params.force_threshold;
-      tr.detect.alpha = {0, 0, 0, 0, 0, 0};
-      tr.detect.source = "unexpected contact stops a transfer";
-      tr.on_fail.on_no_transition = "none";
-      tr.on_fail.on_unexpected_state = "stop_and_report";
-      with_transfers.push_back(std::move(tr));
+    const Run& from = runs[(*transitions)[i].from_run];
+    if (from.state == "N" && path(from.first, (*transitions)[i].first) > params.transfer_distance) {
+      with_transfers.push_back(transfer(from.first, steps[i].approach));
     }
     with_transfers.push_back(std::move(steps[i]));
   }
   if (!runs.empty() && runs.back().state == "N" &&
       path(runs.back().first, runs.back().last) > params.transfer_distance) {
-    program::Step tr;
-    tr.skill = "TransferTo";
-    tr.from_state = tr.to_state = "N";
-    tr.demo_sample = runs.back().first;
-    tr.demo_time = samples[runs.back().first].t;
-    tr.goal = samples[runs.back().last].X_WG;
-    tr.approach = samples[runs.back().first].X_WG;
-    tr.speed = params.max_speed * 4.0;
-    tr.max_travel = std::max((tr.goal.translation() - tr.approach.translation()).norm(), 1e-3);
-    tr.detect.shape = "none";
-    tr.detect.alpha = {0, 0, 0, 0, 0, 0};
-    with_transfers.push_back(std::move(tr));
+    with_transfers.push_back(transfer(runs.back().first, samples[runs.back().last].X_WG));
   }
   for (size_t i = 0; i < with_transfers.size(); ++i) with_transfers[i].index = static_cast<int>(i);
   prog.steps = std::move(with_transfers);

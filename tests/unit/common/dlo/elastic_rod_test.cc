@@ -447,23 +447,13 @@ GTEST_TEST(ElasticContactTest, PressingHardDoesNotPenetrate) {
   EXPECT_GT(out.device.force.z(), 5 * weight);  // The face pushes back through the coupling.
 }
 
-}  // namespace
-}  // namespace virep::dlo
-
-namespace virep::dlo {
-namespace {
-
 // The rigid RLO as a proxy: pressed into a face with 10x its weight it stays on the face, and
 // the device force is what the face pushes back with; a kinematic RLO would sink with the device.
 GTEST_TEST(RigidProxyTest, PressedIntoAFaceDoesNotPenetrate) {
-  world::DloSpec spec;
+  world::DloSpec spec = Cable(0.2, 1);
   spec.model = "rigid";
-  spec.length = 0.2;
-  spec.radius = 0.004;
-  spec.grasp = 0.2;
   spec.proxy = true;
-  const world::Scene scene =
-      world::Scene::Make("block", {0, 0, -9.81}, {testing::Box(7, {0.4, 0.2, 0.1}, {0, 0, 0})}, spec).value();
+  const world::Scene scene = BlockScene(spec);
   const DloModel m = DloModel::FromSpec(spec).value();
   const double weight = m.mass() * 9.81;
   const double press = 10 * weight / m.options().coupling_stiffness;
@@ -483,23 +473,10 @@ GTEST_TEST(RigidProxyTest, PressedIntoAFaceDoesNotPenetrate) {
   EXPECT_NEAR(s.X_WG.translation().z(), 0.1, 2e-3);
 }
 
-}  // namespace
-}  // namespace virep::dlo
-
-namespace virep::dlo {
-namespace {
-
 // No tunnelling at hand speeds: a cable swung at 1 m/s into a 1 cm thin plate (the device goes
 // on through it) stays in front of the plate.
 GTEST_TEST(ElasticContactTest, OneMeterPerSecondImpactDoesNotTunnel) {
-  world::DloSpec spec;
-  spec.model = "elastic";
-  spec.length = 0.2;
-  spec.radius = 0.004;
-  spec.density = 1100;
-  spec.youngs_modulus = 5e7;
-  spec.segments = 20;
-  spec.grasp = 0.2;
+  const world::DloSpec spec = Cable(0.2, 20);
   // Plate: x in [-0.01, 0], large in y and z. The cable points at it along -x.
   const world::Scene scene = world::Scene::Make(
       "plate", {0, 0, -9.81}, {testing::Box(3, {0.01, 0.4, 0.4}, {-0.005, 0, 0})}, spec).value();
