@@ -16,7 +16,10 @@ virep_core_library(geometry
   PUBLIC_DEPS virep::base Eigen3::Eigen
   PRIVATE_DEPS fcl Qhull::qhull_r)
 virep_core_library(world SRCS world/scene.cc PUBLIC_DEPS virep::geometry)
-virep_core_library(dlo SRCS dlo/dlo.cc dlo/elastic_rod.cc PUBLIC_DEPS virep::world virep::geometry)
+virep_core_library(dlo
+  SRCS dlo/dlo.cc dlo/elastic_rod.cc dlo/internal/gauss_seidel.cc dlo/internal/direct_solver.cc
+       dlo/internal/envelope_ldlt.cc
+  PUBLIC_DEPS virep::world virep::geometry)
 virep_core_library(contact
   SRCS contact/contact.cc contact/detection.cc contact/classification.cc contact/composite.cc contact/selection.cc
   PUBLIC_DEPS virep::world virep::dlo)

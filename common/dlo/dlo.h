@@ -5,6 +5,7 @@
 // teaching pipeline, replay and the haptic loop call, for the rigid RLO and the elastic rod.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -19,11 +20,18 @@ namespace virep::dlo {
 
 enum class DloKind { kRigid, kElastic };
 
+/// How the rod's constraints are solved each substep.
+enum class RodSolver {
+  kDirect,       ///< One banded system per Newton step (stiffness independent of the budget).
+  kGaussSeidel,  ///< XPBD sweeps (cheap per substep; stiff or long rods need many substeps).
+};
+
 /// Solver and coupling settings of the elastic rod (SI units). Defaults suit a 1 ms haptic
 /// frame (dlo-and-haptics.md §3.8).
 struct ElasticOptions {
-  int substeps{20};           ///< XPBD substeps per Step (h = dt / substeps).
-  int iterations{1};          ///< Gauss-Seidel sweeps per substep.
+  RodSolver solver{RodSolver::kDirect};
+  int substeps{1};            ///< Substeps per Step (h = dt / substeps).
+  int iterations{1};          ///< Newton steps (direct) or sweeps (Gauss-Seidel) per substep.
   double damping{2.0};        ///< Global velocity damping c (1/s): v <- v (1 - c h).
   bool inextensible{false};   ///< Stretch compliance 0 instead of 1 / (E A l).
   bool coupling{true};        ///< Virtual coupling (true) or a kinematic clamp (false).
@@ -88,6 +96,25 @@ class DloModel {
   ElasticOptions options_;
 };
 
+namespace internal {
+struct DirectWorkspace;
+/// Owns the direct solver's scratch memory. A copy gets fresh scratch (the contents never carry
+/// state from one step to the next), so copied states never share memory.
+class ScratchHolder {
+ public:
+  ScratchHolder();
+  ~ScratchHolder();
+  ScratchHolder(const ScratchHolder&);
+  ScratchHolder& operator=(const ScratchHolder&);
+  ScratchHolder(ScratchHolder&&) noexcept;
+  ScratchHolder& operator=(ScratchHolder&&) noexcept;
+  DirectWorkspace& get() const { return *p_; }
+
+ private:
+  std::unique_ptr<DirectWorkspace> p_;
+};
+}  // namespace internal
+
 /// A wrench in the world frame: force (N) and torque (N m) about a stated point.
 struct Wrench {
   Eigen::Vector3d force{Eigen::Vector3d::Zero()};
@@ -118,6 +145,9 @@ struct DloState {
   std::vector<Eigen::Vector3d> omega;
   std::vector<double> w, wq;  ///< Inverse masses (0: held) and quaternion inverse masses.
   std::vector<Eigen::Vector3d> lambda_s, lambda_b;
+  Eigen::Vector3d lambda_c{Eigen::Vector3d::Zero()};   ///< Coupling (position) multiplier.
+  Eigen::Vector3d lambda_cr{Eigen::Vector3d::Zero()};  ///< Coupling (rotation) multiplier.
+  Eigen::Vector3d lambda_cb{Eigen::Vector3d::Zero()};  ///< Clamp bend-twist multiplier.
   std::vector<SimContact> contacts;
   Eigen::Quaterniond q_grip{Eigen::Quaterniond::Identity()};  ///< Gripper orientation (edge-frame convention).
   Eigen::Quaterniond q_grip_prev{Eigen::Quaterniond::Identity()};
@@ -127,6 +157,7 @@ struct DloState {
   // Snapshot for recovery after a diverging step.
   std::vector<Eigen::Vector3d> safe_x;
   std::vector<Eigen::Quaterniond> safe_q;
+  internal::ScratchHolder scratch;
 };
 
 /// Input of one step.

@@ -1,12 +1,14 @@
-// Discrete Cosserat rod solved by XPBD with substeps (dlo-and-haptics.md §3): nodes and edge
-// frames, stretch-shear and bend-twist constraints with physical compliances, rigid-segment
-// rotary inertia (cross-section inertia alone does not converge, §2.4a), a gripper coupled to
-// the device by a 6-DOF XPBD spring-damper, contacts with speculative planes found once per
-// frame, Coulomb friction (static and dynamic) in the velocity pass.
+// Discrete Cosserat rod with substeps (dlo-and-haptics.md §3): nodes and edge frames,
+// stretch-shear and bend-twist constraints with physical compliances, rigid-segment rotary
+// inertia (cross-section inertia alone does not converge, §2.4a), a gripper coupled to the
+// device by a 6-DOF XPBD spring-damper, contacts with speculative planes found once per frame,
+// Coulomb friction (static and dynamic) in the velocity pass. The constraints of a substep are
+// solved directly (internal/direct_solver.cc) or by Gauss-Seidel sweeps (internal/gauss_seidel.cc).
 #include <algorithm>
 #include <cmath>
 
 #include "common/dlo/dlo.h"
+#include "common/dlo/internal/rod.h"
 #include "common/geometry/segment_distance.h"
 
 namespace virep::dlo::internal {
@@ -15,31 +17,6 @@ namespace {
 
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
-
-// Edge frames carry the tangent as their z axis (d3); the gripper carries it as x.
-const Quaterniond& FrameFromGripper() {
-  static const Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitY()));
-  return q;
-}
-
-Quaterniond Pure(const Vector3d& v) { return Quaterniond(0, v.x(), v.y(), v.z()); }
-
-Vector3d D3(const Quaterniond& q) {
-  return Vector3d(2 * (q.x() * q.z() + q.w() * q.y()), 2 * (q.y() * q.z() - q.w() * q.x()),
-                  q.w() * q.w() - q.x() * q.x() - q.y() * q.y() + q.z() * q.z());
-}
-
-Quaterniond Add(const Quaterniond& a, const Quaterniond& b, double s) {
-  return Quaterniond(a.w() + s * b.w(), a.x() + s * b.x(), a.y() + s * b.y(), a.z() + s * b.z());
-}
-
-struct Constants {
-  int n;            // edges
-  double l, h;
-  double alpha_s;   // stretch compliance / h^2
-  Vector3d alpha_b; // bend-twist compliances / h^2
-  double m_node, m_end;
-};
 
 Constants Make(const DloModel& m, double dt) {
   Constants c;
@@ -125,9 +102,8 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
   StepOutput out;
   const ElasticOptions& o = model.options();
   const Constants c = Make(model, input.dt);
-  const int n = c.n, k = model.grasp_node(), kf = model.grasp_frame();
+  const int n = c.n, k = model.grasp_node();
   const double h = c.h;
-  const double h2 = h * h;
 
   // A non-finite device pose never enters the simulation.
   geometry::Pose target = input.X_WD;
@@ -186,7 +162,9 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     }
   }
 
+  if (o.solver == RodSolver::kDirect) PrepareDirect(model, s);
   Wrench clamp_sum, device_sum;
+  bool factor_failed = false;
   for (int sub = 0; sub < o.substeps; ++sub) {
     const double a = double(sub + 1) / o.substeps;
     const Vector3d p_d = (1 - a) * start.translation() + a * target.translation();
@@ -215,116 +193,26 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     } else {
       s->q_grip = q_d_frame;
     }
-    Vector3d lambda_cb = Vector3d::Zero();
-    double clamp_sign = 1.0;
     for (auto& v : s->lambda_s) v.setZero();
     for (auto& v : s->lambda_b) v.setZero();
-    Vector3d lambda_c = Vector3d::Zero(), lambda_cr = Vector3d::Zero();
+    s->lambda_c.setZero();
+    s->lambda_cr.setZero();
+    s->lambda_cb.setZero();
     for (auto& ct : s->contacts) {
       ct.lambda_n = 0;
       // Static friction compares with where the contact point was at the substep start.
       ct.x0 = (1 - ct.s) * s->x_prev[ct.edge] + ct.s * s->x_prev[ct.edge + 1];
     }
-
-    for (int it = 0; it < o.iterations; ++it) {
-      // Stretch-shear (§3.3), swept away from the gripper so that its corrections reach the
-      // free end within one sweep.
-      const bool downward = k > n / 2;
-      for (int jj = 0; jj < n; ++jj) {
-        const int j = downward ? n - 1 - jj : jj;
-        Vector3d& xa = s->p_WN[j];
-        Vector3d& xb = s->p_WN[j + 1];
-        Quaterniond& q = s->q[j];
-        const double wa = s->w[j], wb = s->w[j + 1], wq = s->wq[j];
-        const Vector3d C = (xb - xa) / c.l - D3(q);
-        const double W = (wa + wb) / (c.l * c.l) + 4 * wq + c.alpha_s;
-        if (W <= 0) continue;
-        const Vector3d dl = -(C + c.alpha_s * s->lambda_s[j]) / W;
-        s->lambda_s[j] += dl;
-        xa -= wa * dl / c.l;
-        xb += wb * dl / c.l;
-        if (wq > 0) {
-          const Quaterniond e3bar(0, 0, 0, -1);
-          q = Add(q, Pure(dl) * q * e3bar, -2 * wq).normalized();
-        }
+    const SubstepContext ctx{&model, &c, input.grip, input.grip && o.coupling,
+                             input.grip && rot_coupled, wq_grip, p_d, q_d_frame};
+    SubstepForces f;
+    if (o.solver == RodSolver::kDirect) {
+      if (!ProjectDirect(ctx, s, &f)) {
+        factor_failed = true;
+        break;
       }
-      // Bend-twist (§3.4).
-      for (int j = 0; j + 1 < n; ++j) {
-        Quaterniond& q0 = s->q[j];
-        Quaterniond& q1 = s->q[j + 1];
-        const double w0 = s->wq[j], w1 = s->wq[j + 1];
-        if (w0 + w1 == 0) continue;
-        const Quaterniond omega = q0.conjugate() * q1;
-        const Quaterniond& rest = s->rest_darboux[j];
-        const Quaterniond dp = Add(omega, rest, -1.0), dm = Add(omega, rest, 1.0);
-        const Vector3d C = dp.squaredNorm() < dm.squaredNorm() ? dp.vec() : dm.vec();
-        Vector3d dl;
-        for (int i = 0; i < 3; ++i) {
-          dl[i] = -(C[i] + c.alpha_b[i] * s->lambda_b[j][i]) / (w0 + w1 + c.alpha_b[i]);
-        }
-        s->lambda_b[j] += dl;
-        const Quaterniond q0_old = q0;
-        if (w0 > 0) q0 = Add(q0, q1 * Pure(dl), -w0).normalized();
-        if (w1 > 0) q1 = Add(q1, q0_old * Pure(dl), w1).normalized();
-      }
-      // Virtual coupling: 6-DOF XPBD spring-damper between gripper (node k, frame kf) and device.
-      if (input.grip && o.coupling) {
-        const double ac = 1.0 / (o.coupling_stiffness * h2);
-        const double gc = o.coupling_damping / (o.coupling_stiffness * h);  // alpha beta / h
-        const double wk = s->w[k];
-        const Vector3d C = s->p_WN[k] - p_d;
-        const Vector3d dl = -(C + ac * lambda_c + gc * (s->p_WN[k] - s->x_prev[k])) / ((1 + gc) * wk + ac);
-        lambda_c += dl;
-        s->p_WN[k] += wk * dl;
-        // Rotation: C = Vec(conj(q_d) q) ~ theta / 2, so the compliance is 1 / (4 K_r).
-        if (rot_coupled) {
-        const double ar = 1.0 / (4 * o.coupling_rot_stiffness * h2);
-        const double gr = o.coupling_rot_damping / (o.coupling_rot_stiffness * h);
-        Quaterniond& q = s->q_grip;
-        Quaterniond rel = q_d_frame.conjugate() * q;
-        const double sign = rel.w() < 0 ? -1.0 : 1.0;
-        const Vector3d Cr = sign * rel.vec();
-        const Quaterniond relp = q_d_frame.conjugate() * s->q_grip_prev;
-        const Vector3d dCr = Cr - (relp.w() < 0 ? -1.0 : 1.0) * relp.vec();
-        const Vector3d dr = -(Cr + ar * lambda_cr + gr * dCr) / ((1 + gr) * wq_grip + ar);
-        lambda_cr += dr;
-        q = Add(q, q_d_frame * Pure(dr), sign * wq_grip).normalized();
-        }
-      }
-      // Clamp: bend-twist between the gripper orientation and edge kf over half an edge.
-      if (input.grip) {
-        Quaterniond& q0 = s->q_grip;
-        Quaterniond& q1 = s->q[kf];
-        const double w0 = wq_grip, w1 = s->wq[kf];
-        const Quaterniond omega = q0.conjugate() * q1;
-        const double sign = omega.w() < 0 ? -1.0 : 1.0;
-        const Vector3d C = sign * omega.vec();
-        const Vector3d ab = 0.5 * c.alpha_b;
-        Vector3d dl;
-        for (int i = 0; i < 3; ++i) dl[i] = -(C[i] + ab[i] * lambda_cb[i]) / (w0 + w1 + ab[i]);
-        lambda_cb += dl;
-        const Quaterniond q0_old = q0;
-        if (w0 > 0) q0 = Add(q0, q1 * Pure(dl), -sign * w0).normalized();
-        if (w1 > 0) q1 = Add(q1, q0_old * Pure(dl), sign * w1).normalized();
-        clamp_sign = sign;
-      }
-      // Contacts (non-penetration, lambda_n >= 0) and static friction.
-      for (auto& ct : s->contacts) {
-        Vector3d& xa = s->p_WN[ct.edge];
-        Vector3d& xb = s->p_WN[ct.edge + 1];
-        const double wa = s->w[ct.edge] * (1 - ct.s), wb = s->w[ct.edge + 1] * ct.s;
-        const double W = (1 - ct.s) * wa + ct.s * wb;
-        if (W <= 0) continue;
-        const Vector3d x = (1 - ct.s) * xa + ct.s * xb;
-        const double C = ct.n_W.dot(x - ct.p_WY) - model.radius();
-        if (C < 0 || ct.lambda_n > 0) {
-          const double lambda = std::max(ct.lambda_n - C / W, 0.0);
-          const double dl = lambda - ct.lambda_n;
-          ct.lambda_n = lambda;
-          xa += wa * dl * ct.n_W;
-          xb += wb * dl * ct.n_W;
-        }
-      }
+    } else {
+      f = ProjectGaussSeidel(ctx, s);
     }
 
     // Velocities from positions; friction and damping in the velocity pass.
@@ -368,23 +256,10 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     for (auto& v : s->v) v *= keep;
     for (auto& w : s->omega) w *= keep;
 
-    // Wrench of the rod on the gripper: the forces and torques its constraints put on node k
-    // and frame kf (generalized quaternion force g -> torque 1/2 Vec(g q*)).
-    Vector3d f = Vector3d::Zero();
-    if (k > 0) f += s->lambda_s[k - 1] / (c.l * h2);
-    if (k < n) f -= s->lambda_s[k] / (c.l * h2);
-    // Torque of the rod on the gripper: the clamp constraint's generalized force on q_grip,
-    // -q_kf (0, lambda) (q_grip plays q0), mapped to a torque by 1/2 Vec(g q_grip*).
-    const Quaterniond& qk = s->q_grip;
-    const Quaterniond g = Add(Quaterniond(0, 0, 0, 0), s->q[kf] * Pure(lambda_cb), -clamp_sign);
-    const Vector3d tau = 0.5 * (g * qk.conjugate()).vec() / h2;
-    clamp_sum.force += f;
-    clamp_sum.torque += tau;
-    if (input.grip && o.coupling) {
-      device_sum.force -= lambda_c / h2;
-      const Quaterniond gc = q_d_frame * Pure(lambda_cr);
-      device_sum.torque -= 0.5 * (gc * qk.conjugate()).vec() / h2;
-    }
+    clamp_sum.force += f.clamp_force;
+    clamp_sum.torque += f.clamp_torque;
+    device_sum.force += f.device_force;
+    device_sum.torque += f.device_torque;
   }
   out.clamp.force = clamp_sum.force / o.substeps;
   out.clamp.torque = clamp_sum.torque / o.substeps;
@@ -402,7 +277,7 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     worst_strain = std::max(worst_strain, std::abs((s->p_WN[j + 1] - s->p_WN[j]).norm() / c.l - 1.0));
   }
   for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
-  if (!AllFinite(*s) || worst_strain > 0.5 || vmax > 100.0 || !out.device.force.allFinite() ||
+  if (factor_failed || !AllFinite(*s) || worst_strain > 0.5 || vmax > 100.0 || !out.device.force.allFinite() ||
       !out.device.torque.allFinite()) {
     s->p_WN = s->safe_x;
     s->q = s->safe_q;

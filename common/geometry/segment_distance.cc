@@ -104,7 +104,7 @@ void SegmentToFace(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Con
 std::optional<SegmentClosestPoints> SegmentToPolyhedron(const Eigen::Vector3d& a,
                                                         const Eigen::Vector3d& b,
                                                         const ConvexPolyhedron& poly,
-                                                        double max_distance) {
+                                                        double max_distance, NarrowPhase mode) {
   VIREP_THROW_UNLESS(a.allFinite() && b.allFinite(), "segment [" << a.transpose() << "] - ["
                                                                  << b.transpose() << "]");
   // Broad phase: far objects cost one box test.
@@ -113,9 +113,21 @@ std::optional<SegmentClosestPoints> SegmentToPolyhedron(const Eigen::Vector3d& a
   box.hi = a.cwiseMax(b);
   if (!poly.aabb().Overlaps(box, max_distance)) return std::nullopt;
 
+  // Separating face plane: the distance is at least min(plane distance of a, of b), so a face
+  // with both ends farther than max_distance rules the pair out without GJK.
+  // The closest point of the solid lies on a face whose plane some point of the segment is
+  // above (the contact normal is in the normal cone there), i.e. max(sa, sb) >= 0.
+  int above = 0;
+  for (const Face& f : poly.faces()) {
+    const double sa = f.normal.dot(a) - f.offset, sb = f.normal.dot(b) - f.offset;
+    if (std::min(sa, sb) > max_distance) return std::nullopt;
+    above += std::max(sa, sb) >= 0.0;
+  }
+  const bool any_outside = above > 0;
+
   SegmentClosestPoints out;
-  double t0 = 0, t1 = 0;
-  if (ClipInside(a, b, poly, &t0, &t1)) {
+  double t0 = 0, t1 = 1;  // the whole segment is inside when no end is above any face
+  if (!any_outside || ClipInside(a, b, poly, &t0, &t1)) {
     // The axis enters the solid: report the deepest of a few axis points and its face.
     double deepest = std::numeric_limits<double>::infinity();
     for (double t : {t0, 0.5 * (t0 + t1), t1, 0.25 * (3 * t0 + t1), 0.25 * (t0 + 3 * t1)}) {
@@ -131,6 +143,18 @@ std::optional<SegmentClosestPoints> SegmentToPolyhedron(const Eigen::Vector3d& a
     }
     out.distance = deepest;
     out.penetrating = true;
+    return out;
+  }
+
+  if (mode == NarrowPhase::kAuto && above <= kExactFaceLimit) {
+    out.distance = std::numeric_limits<double>::infinity();
+    for (int f = 0; f < static_cast<int>(poly.faces().size()); ++f) {
+      const Face& face = poly.faces()[f];
+      if (std::max(face.normal.dot(a), face.normal.dot(b)) - face.offset >= 0.0) {
+        SegmentToFace(a, b, poly, f, &out);
+      }
+    }
+    if (out.distance > max_distance) return std::nullopt;
     return out;
   }
 

@@ -21,17 +21,29 @@ struct SegmentClosestPoints {
   bool fcl_failed{false};  ///< FCL threw; the exact search over all faces was used instead.
 };
 
+/// How the narrow phase locates the closest feature.
+enum class NarrowPhase {
+  /// Exact search over the faces the segment is above when there are at most
+  /// kExactFaceLimit of them (small polytopes such as boxes: a few face tests beat GJK's
+  /// iterations); GJK (FCL/libccd) first for larger face sets.
+  kAuto,
+  kGjk,  ///< Always GJK first, then exact refinement near its witness point (baseline).
+};
+inline constexpr int kExactFaceLimit = 8;
+
 /// Closest points between segment [a, b] and `poly`, or nullopt if the distance is certainly
-/// larger than `max_distance` (m). The broad phase (AABB test) and FCL's GJK (libccd) find the
-/// neighbourhood; the exact point is then computed on the candidate faces, so results are exact
-/// to rounding and the feature holding p_WY can be identified with tight tolerances.
+/// larger than `max_distance` (m). A box test and the face planes reject far pairs; the closest
+/// feature is then found by GJK (FCL/libccd) or, for a few candidate faces, directly (see
+/// NarrowPhase); the exact point is computed on the candidate faces either way, so results are
+/// exact to rounding and the feature holding p_WY can be identified with tight tolerances.
 /// @pre a and b are finite.
 /// @throws std::exception if a precondition is violated.
 /// Pure function; safe to call concurrently.
 std::optional<SegmentClosestPoints> SegmentToPolyhedron(const Eigen::Vector3d& a,
                                                         const Eigen::Vector3d& b,
                                                         const ConvexPolyhedron& poly,
-                                                        double max_distance);
+                                                        double max_distance,
+                                                        NarrowPhase mode = NarrowPhase::kAuto);
 
 /// Closest points of segments [p0, p1] and [q0, q1]: returns squared distance, sets s and t.
 double ClosestPointsSegmentSegment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,

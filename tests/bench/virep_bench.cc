@@ -112,8 +112,8 @@ BENCHMARK(BM_ContactFrameExhaustive)->Unit(benchmark::kMicrosecond);
 // ---- DLO simulation ------------------------------------------------------------------------
 
 // One 1 ms frame of a free elastic cable (0.5 m, the paper's material) held by the coupled
-// gripper, which sways sideways; default solver budget (20 substeps x 1 iteration).
-void BM_DloFrame(benchmark::State& st) {
+// gripper, which sways sideways; default solver (direct, 1 substep x 1 Newton step).
+void DloFrame(benchmark::State& st, const dlo::ElasticOptions& options) {
   world::DloSpec spec;
   spec.model = "elastic";
   spec.length = 0.5;
@@ -122,7 +122,7 @@ void BM_DloFrame(benchmark::State& st) {
   spec.youngs_modulus = 5e7;
   spec.segments = static_cast<int>(st.range(0));
   spec.grasp = spec.length;
-  const dlo::DloModel model = dlo::DloModel::FromSpec(spec).value();
+  const dlo::DloModel model = dlo::DloModel::FromSpec(spec, options).value();
   dlo::DloState state = dlo::MakeInitialState(model, geometry::Pose::Identity());
   long i = 0;
   for (auto _ : st) {
@@ -130,7 +130,17 @@ void BM_DloFrame(benchmark::State& st) {
     benchmark::DoNotOptimize(dlo::Step(model, dlo::StepInput{X, true, 1e-3, nullptr}, &state));
   }
 }
+void BM_DloFrame(benchmark::State& st) { DloFrame(st, {}); }
+// Baseline side by side: Gauss-Seidel XPBD at the budget it used before the direct solver
+// (20 substeps x 1 sweep; it does not converge for stiff rods at 50 segments, see decisions).
+void BM_DloFrameGaussSeidel(benchmark::State& st) {
+  dlo::ElasticOptions o;
+  o.solver = dlo::RodSolver::kGaussSeidel;
+  o.substeps = 20;
+  DloFrame(st, o);
+}
 BENCHMARK(BM_DloFrame)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DloFrameGaussSeidel)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
 
 // One full haptic tick of the paper scene with a 50-segment elastic cable replaying the paper's
 // demonstration: simulation with contacts + contact detection and classification + wrench.

@@ -157,6 +157,7 @@ GTEST_TEST(ElasticRodTest, HangingCableIsACatenary) {
     s.p_WN[i] = Vector3d(0.8 * u, 0, -0.3 * (1 - std::abs(2 * u - 1)));
   }
   s.pinned_at[50] = Vector3d(0.8, 0, 0);
+  // The frames still point along x: far from the constraints, the solver must still settle.
   Settle(m, &s, 4.0);
   double lo = 0.01, hi = 10;
   for (int it = 0; it < 100; ++it) {

@@ -1,6 +1,7 @@
 #include "common/geometry/segment_distance.h"
 
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -25,29 +26,44 @@ double PointToPolyhedron(const Eigen::Vector3d& p, const ConvexPolyhedron& poly)
   return best;
 }
 
-// Random rotated boxes and hull polyhedra, random segments 0.1-50 mm away: the result must
-// match the sampled reference to better than the sampling error and never over-report.
+// Random rotated boxes, small hulls and many-faced hulls (where kAuto runs GJK first), random
+// segments 0.1-50 mm away: both narrow phases must match the sampled reference to better than
+// the sampling error, never over-report, and agree with each other to rounding.
 GTEST_TEST(SegmentToPolyhedronTest, MatchesReferenceOnRandomConfigurations) {
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  int checked = 0;
+  int checked = 0, many_faced = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const Eigen::Matrix3d R =
         Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized())
             .toRotationMatrix();
     const Pose X = MakePose({0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)}, R);
-    Result<ConvexPolyhedron> poly =
-        trial % 2 ? ConvexPolyhedron::MakeBox({0.15, 0.10, 0.25}, X)
-                  : ConvexPolyhedron::MakeFromVertices(
-                        {X * Eigen::Vector3d(0, 0, 0), X * Eigen::Vector3d(0.2, 0, 0),
-                         X * Eigen::Vector3d(0, 0.15, 0), X * Eigen::Vector3d(0, 0, 0.1),
-                         X * Eigen::Vector3d(0.1, 0.1, 0.08)});
+    std::vector<Eigen::Vector3d> points;
+    if (trial % 3 == 1) {
+      points = {X * Eigen::Vector3d(0, 0, 0), X * Eigen::Vector3d(0.2, 0, 0),
+                X * Eigen::Vector3d(0, 0.15, 0), X * Eigen::Vector3d(0, 0, 0.1),
+                X * Eigen::Vector3d(0.1, 0.1, 0.08)};
+    } else if (trial % 3 == 2) {
+      // Points on an ellipsoid are in convex position: every one is a hull vertex.
+      for (int k = 0; k < 30; ++k) {
+        const Eigen::Vector3d d = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+        points.push_back(X * Eigen::Vector3d(0.15 * d.x(), 0.1 * d.y(), 0.2 * d.z()));
+      }
+    }
+    Result<ConvexPolyhedron> poly = points.empty()
+                                        ? ConvexPolyhedron::MakeBox({0.15, 0.10, 0.25}, X)
+                                        : ConvexPolyhedron::MakeFromVertices(points);
     ASSERT_TRUE(poly.ok());
     const Eigen::Vector3d a = X.translation() + 0.4 * Eigen::Vector3d(u(rng), u(rng), u(rng));
     const Eigen::Vector3d b = a + 0.1 * Eigen::Vector3d(u(rng), u(rng), u(rng));
     auto cp = SegmentToPolyhedron(a, b, *poly, 10.0);
+    auto gjk = SegmentToPolyhedron(a, b, *poly, 10.0, NarrowPhase::kGjk);
     ASSERT_TRUE(cp.has_value());
+    ASSERT_TRUE(gjk.has_value());
+    EXPECT_EQ(cp->penetrating, gjk->penetrating);
     if (cp->penetrating) continue;
+    many_faced += poly->faces().size() > static_cast<size_t>(kExactFaceLimit);
+    EXPECT_NEAR(cp->distance, gjk->distance, 1e-9) << "trial " << trial;
     double ref = 1e9;
     constexpr int kSamples = 4000;
     for (int k = 0; k <= kSamples; ++k) {
@@ -62,6 +78,23 @@ GTEST_TEST(SegmentToPolyhedronTest, MatchesReferenceOnRandomConfigurations) {
     ++checked;
   }
   EXPECT_GT(checked, 200);
+  EXPECT_GT(many_faced, 50);
+}
+
+// A point (a == b) outside, on an edge's and a vertex's Voronoi region, and inside.
+GTEST_TEST(SegmentToPolyhedronTest, PointQueriesFindFaceEdgeAndVertex) {
+  auto box = ConvexPolyhedron::MakeBox({0.2, 0.2, 0.2}, Pose::Identity());
+  ASSERT_TRUE(box.ok());
+  const Eigen::Vector3d face(0.0, 0.0, 0.13), edge(0.13, 0.0, 0.14), vertex(0.12, 0.12, 0.12);
+  EXPECT_NEAR(SegmentToPolyhedron(face, face, *box, 1.0)->distance, 0.03, 1e-12);
+  EXPECT_NEAR(SegmentToPolyhedron(edge, edge, *box, 1.0)->distance, std::hypot(0.03, 0.04), 1e-12);
+  EXPECT_NEAR(SegmentToPolyhedron(vertex, vertex, *box, 1.0)->distance, std::sqrt(3 * 0.02 * 0.02), 1e-12);
+  EXPECT_FALSE(SegmentToPolyhedron(face, face, *box, 0.029).has_value());
+  const Eigen::Vector3d inside(0.0, 0.0, 0.09);
+  auto in = SegmentToPolyhedron(inside, inside, *box, 0.01);
+  ASSERT_TRUE(in.has_value());
+  EXPECT_TRUE(in->penetrating);
+  EXPECT_NEAR(in->distance, -0.01, 1e-12);
 }
 
 GTEST_TEST(SegmentToPolyhedronTest, FarObjectsAreRejectedAndPenetrationIsFlagged) {

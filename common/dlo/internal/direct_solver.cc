@@ -1,0 +1,402 @@
+// Direct solve of the rod's constraints (dlo-and-haptics.md §3.8, after Deul et al. 2018): all
+// stretch-shear, bend-twist, clamp, coupling and penetrating contact constraints of a substep
+// form one system (J W J^T + alpha~) dlambda = -(C + alpha~ lambda) in the multipliers. Ordered
+// along the rod it is banded, so an envelope LDL^T solves it in O(N). One Newton step per
+// iteration makes the stiffness independent of the budget (Gauss-Seidel needs ~N^2 sweeps for a
+// stiff rod). Bodies are nodes (translation) and edge frames / gripper (rotation vector, world
+// frame, q <- (1, dtheta / 2) q), so every Jacobian block is 3x3 and every mass is isotropic.
+#include <algorithm>
+#include <cmath>
+
+#include "common/dlo/internal/envelope_ldlt.h"
+#include "common/dlo/internal/rod.h"
+
+namespace virep::dlo::internal {
+
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+namespace {
+
+constexpr int kMaxSlots = 3;
+constexpr double kMaxTurn = 0.3;  // rad per Newton step
+// Solves per Newton step when contacts leave the active set (then negative multipliers are
+// clamped and the contact pass after the solve settles the rest).
+constexpr int kMaxRounds = 2;
+
+// One scalar constraint row.
+struct Row {
+  double compliance{0};  // alpha~ / (1 + gamma): XPBD damping divided through (keeps A symmetric)
+  double rhs{0};         // -(C + alpha~ lambda + gamma dC) / (1 + gamma)
+  double* lambda{nullptr};
+  int contact{-1};       // index into DloState::contacts, or -1
+};
+
+// A constraint of 3 rows (or 1: a contact) and its 3x3 gradient blocks on up to three bodies
+// (row i of G[b] is the gradient of row i on body b; a contact uses row 0 only).
+struct Group {
+  int row0{0}, size{3}, nb{0};
+  int body[kMaxSlots];
+  Matrix3d G[kMaxSlots];
+  double scalar[kMaxSlots];  // G[b] = scalar[b] I when nonzero (node blocks: the common case)
+};
+
+Matrix3d Skew(const Vector3d& v) {
+  Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+// d Vec(q0* q1) / d theta_1 for q1 <- (1, theta_1 / 2) q1, with Omega = q0* q1 (and -d/d theta_0).
+Matrix3d RelativeJacobian(const Quaterniond& q0, const Quaterniond& omega) {
+  return 0.5 * (omega.w() * Matrix3d::Identity() - Skew(omega.vec())) *
+         q0.toRotationMatrix().transpose();
+}
+
+}  // namespace
+
+struct DirectWorkspace {
+  std::vector<Row> rows;
+  std::vector<Group> groups;
+  std::vector<int> first;
+  std::vector<int> body_start, body_fill;
+  std::vector<std::pair<int, int>> body_groups;  // (group, slot) by body, groups ascending
+  std::vector<double> x;                       // right-hand side, then dlambda
+  std::vector<Vector3d> dx;                    // W J^T dlambda per body
+  std::vector<int> contact_start, contact_order;  // candidates by edge
+  std::vector<char> excluded;                  // contacts that pulled (lambda < 0) this substep
+  EnvelopeLdlt ldlt;
+  int stretch_group[2]{-1, -1};                // S_{k-1} and S_k
+  int clamp_group{-1}, cpos_group{-1}, crot_group{-1};
+};
+
+ScratchHolder::ScratchHolder() : p_(std::make_unique<DirectWorkspace>()) {}
+ScratchHolder::~ScratchHolder() = default;
+ScratchHolder::ScratchHolder(const ScratchHolder&) : p_(std::make_unique<DirectWorkspace>()) {}
+ScratchHolder& ScratchHolder::operator=(const ScratchHolder&) { return *this; }
+ScratchHolder::ScratchHolder(ScratchHolder&&) noexcept = default;
+ScratchHolder& ScratchHolder::operator=(ScratchHolder&&) noexcept = default;
+
+void PrepareDirect(const DloModel& model, DloState* s) {
+  DirectWorkspace& ws = s->scratch.get();
+  const int n = model.num_segments();
+  ws.contact_start.assign(n + 1, 0);
+  for (const auto& ct : s->contacts) ++ws.contact_start[ct.edge + 1];
+  for (int j = 0; j < n; ++j) ws.contact_start[j + 1] += ws.contact_start[j];
+  ws.contact_order.resize(s->contacts.size());
+  ws.body_fill.assign(n, 0);
+  for (size_t i = 0; i < s->contacts.size(); ++i) {
+    const int e = s->contacts[i].edge;
+    ws.contact_order[ws.contact_start[e] + ws.body_fill[e]++] = static_cast<int>(i);
+  }
+  ws.excluded.assign(s->contacts.size(), 0);
+}
+
+void ProjectContacts(const DloModel& model, DloState* s) {
+  for (auto& ct : s->contacts) {
+    Vector3d& xa = s->p_WN[ct.edge];
+    Vector3d& xb = s->p_WN[ct.edge + 1];
+    const double wa = s->w[ct.edge] * (1 - ct.s), wb = s->w[ct.edge + 1] * ct.s;
+    const double W = (1 - ct.s) * wa + ct.s * wb;
+    if (W <= 0) continue;
+    const Vector3d x = (1 - ct.s) * xa + ct.s * xb;
+    const double C = ct.n_W.dot(x - ct.p_WY) - model.radius();
+    if (C < 0 || ct.lambda_n > 0) {
+      const double lambda = std::max(ct.lambda_n - C / W, 0.0);
+      const double dl = lambda - ct.lambda_n;
+      ct.lambda_n = lambda;
+      xa += wa * dl * ct.n_W;
+      xb += wb * dl * ct.n_W;
+    }
+  }
+}
+
+namespace {
+
+// Body ids: node i -> i, frame j -> n + 1 + j, gripper rotation -> 2 n + 1.
+struct Bodies {
+  int n;
+  int Frame(int j) const { return n + 1 + j; }
+  int Gripper() const { return 2 * n + 1; }
+  int Count() const { return 2 * n + 2; }
+};
+
+double InverseMass(const Bodies& b, const SubstepContext& ctx, const DloState& s, int id) {
+  if (id <= b.n) return s.w[id];
+  if (id < b.Gripper()) return 4.0 * s.wq[id - b.n - 1];  // 1 / I from the quaternion mass 4 I
+  return 4.0 * ctx.wq_grip;
+}
+
+// Builds the rows of the substep in chain order (so the system is banded).
+void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
+  const DloModel& m = *ctx.model;
+  const Constants& c = *ctx.c;
+  const int n = c.n, k = m.grasp_node(), kf = m.grasp_frame();
+  const Bodies B{n};
+  const double h = c.h, h2 = h * h;
+  ws->rows.clear();
+  ws->groups.clear();
+  ws->stretch_group[0] = ws->stretch_group[1] = -1;
+  ws->clamp_group = ws->cpos_group = ws->crot_group = -1;
+  auto mobile = [&](int id) { return InverseMass(B, ctx, *s, id) > 0.0; };
+  // Adds the three rows C_i with gradient blocks G on the given bodies; returns the group.
+  auto add3 = [&](const int* ids, const Matrix3d* G, int nb, const Vector3d& C,
+                  const Vector3d& compliance, double gamma, const Vector3d& dC, Vector3d* lambda,
+                  const double* scalar = nullptr) {
+    bool any = false;
+    for (int b = 0; b < nb; ++b) any = any || mobile(ids[b]);
+    if (!any) return -1;
+    Group& g = ws->groups.emplace_back();
+    g.row0 = static_cast<int>(ws->rows.size());
+    g.nb = nb;
+    for (int b = 0; b < nb; ++b) {
+      g.body[b] = ids[b];
+      g.G[b] = G[b];
+      g.scalar[b] = scalar ? scalar[b] : 0.0;
+    }
+    for (int i = 0; i < 3; ++i) {
+      Row r;
+      r.compliance = compliance[i] / (1 + gamma);
+      r.rhs = -(C[i] + compliance[i] * (*lambda)[i] + gamma * dC[i]) / (1 + gamma);
+      r.lambda = &(*lambda)[i];
+      ws->rows.push_back(r);
+    }
+    return static_cast<int>(ws->groups.size()) - 1;
+  };
+
+  auto gripper_block = [&]() {
+    if (!ctx.grip) return;
+    if (ctx.coupled) {
+      const double K = m.options().coupling_stiffness;
+      const double ac = 1.0 / (K * h2), gc = m.options().coupling_damping / (K * h);
+      const int ids[1] = {k};
+      const Matrix3d G[1] = {Matrix3d::Identity()};
+      const double scalar[1] = {1.0};
+      ws->cpos_group = add3(ids, G, 1, s->p_WN[k] - ctx.p_d, Vector3d::Constant(ac), gc,
+                            s->p_WN[k] - s->x_prev[k], &s->lambda_c, scalar);
+    }
+    if (ctx.rot_coupled) {
+      const double K = m.options().coupling_rot_stiffness;
+      const double ar = 1.0 / (4 * K * h2), gr = m.options().coupling_rot_damping / (K * h);
+      Quaterniond rel = ctx.q_d_frame.conjugate() * s->q_grip;
+      if (rel.w() < 0) rel.coeffs() *= -1.0;
+      Quaterniond relp = ctx.q_d_frame.conjugate() * s->q_grip_prev;
+      if (relp.w() < 0) relp.coeffs() *= -1.0;
+      const int ids[1] = {B.Gripper()};
+      const Matrix3d G[1] = {RelativeJacobian(ctx.q_d_frame, rel)};
+      ws->crot_group = add3(ids, G, 1, rel.vec(), Vector3d::Constant(ar), gr, rel.vec() - relp.vec(),
+                          &s->lambda_cr);
+    }
+    // Clamp: bend-twist between the gripper and edge kf over half an edge.
+    Quaterniond omega = s->q_grip.conjugate() * s->q[kf];
+    if (omega.w() < 0) omega.coeffs() *= -1.0;
+    const Matrix3d J = RelativeJacobian(s->q_grip, omega);
+    const int ids[2] = {B.Gripper(), B.Frame(kf)};
+    const Matrix3d G[2] = {-J, J};
+    ws->clamp_group = add3(ids, G, 2, omega.vec(), 0.5 * c.alpha_b, 0.0, Vector3d::Zero(), &s->lambda_cb);
+  };
+
+  for (int j = 0; j < n; ++j) {
+    if (k != n && j == kf) gripper_block();
+    {
+      // Stretch-shear: C = (x_b - x_a) / l - d3(q_j); d d3 = dtheta x d3.
+      const Vector3d d3 = D3(s->q[j]);
+      const Vector3d C = (s->p_WN[j + 1] - s->p_WN[j]) / c.l - d3;
+      const int ids[3] = {j, j + 1, B.Frame(j)};
+      const Matrix3d G[3] = {-Matrix3d::Identity() / c.l, Matrix3d::Identity() / c.l, Skew(d3)};
+      const double scalar[3] = {-1.0 / c.l, 1.0 / c.l, 0.0};
+      const int row = add3(ids, G, 3, C, Vector3d::Constant(c.alpha_s), 0.0, Vector3d::Zero(),
+                           &s->lambda_s[j], scalar);
+      if (j == k - 1) ws->stretch_group[0] = row;
+      if (j == k) ws->stretch_group[1] = row;
+    }
+    // Contacts of edge j that penetrate (or pushed in an earlier iteration).
+    for (int ci = ws->contact_start[j]; ci < ws->contact_start[j + 1]; ++ci) {
+      const int idx = ws->contact_order[ci];
+      if (ws->excluded[idx]) continue;
+      SimContact& ct = s->contacts[idx];
+      const double wa = s->w[j] * (1 - ct.s), wb = s->w[j + 1] * ct.s;
+      if (wa + wb <= 0) continue;
+      const Vector3d x = (1 - ct.s) * s->p_WN[j] + ct.s * s->p_WN[j + 1];
+      const double C = ct.n_W.dot(x - ct.p_WY) - m.radius();
+      if (C >= 0 && ct.lambda_n <= 0) continue;
+      Group& g = ws->groups.emplace_back();
+      g.row0 = static_cast<int>(ws->rows.size());
+      g.size = 1;
+      g.nb = 2;
+      g.body[0] = j;
+      g.body[1] = j + 1;
+      g.G[0].row(0) = (1 - ct.s) * ct.n_W.transpose();
+      g.G[1].row(0) = ct.s * ct.n_W.transpose();
+      g.scalar[0] = g.scalar[1] = 0.0;
+      Row r;
+      r.rhs = -C;
+      r.lambda = &ct.lambda_n;
+      r.contact = idx;
+      ws->rows.push_back(r);
+    }
+    if (j + 1 < n) {
+      Quaterniond omega = s->q[j].conjugate() * s->q[j + 1];
+      const Quaterniond& rest = s->rest_darboux[j];
+      const Quaterniond dp = Add(omega, rest, -1.0), dm = Add(omega, rest, 1.0);
+      const Vector3d C = dp.squaredNorm() < dm.squaredNorm() ? dp.vec() : dm.vec();
+      const Matrix3d J = RelativeJacobian(s->q[j], omega);
+      const int ids[2] = {B.Frame(j), B.Frame(j + 1)};
+      const Matrix3d G[2] = {-J, J};
+      add3(ids, G, 2, C, c.alpha_b, 0.0, Vector3d::Zero(), &s->lambda_b[j]);
+    }
+    if (k == n && j == n - 1) gripper_block();
+  }
+}
+
+// Assembles J W J^T + compliance on the envelope of the rows, factors it and solves for dlambda.
+bool Solve(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
+  const Bodies B{ctx.c->n};
+  const int nrows = static_cast<int>(ws->rows.size()), nbodies = B.Count();
+  const int ngroups = static_cast<int>(ws->groups.size());
+  ws->body_start.assign(nbodies + 1, 0);
+  for (const Group& g : ws->groups) {
+    for (int b = 0; b < g.nb; ++b) ++ws->body_start[g.body[b] + 1];
+  }
+  for (int b = 0; b < nbodies; ++b) ws->body_start[b + 1] += ws->body_start[b];
+  ws->body_groups.resize(ws->body_start[nbodies]);
+  ws->body_fill.assign(nbodies, 0);
+  for (int gi = 0; gi < ngroups; ++gi) {
+    const Group& g = ws->groups[gi];
+    for (int b = 0; b < g.nb; ++b) {
+      const int id = g.body[b];
+      ws->body_groups[ws->body_start[id] + ws->body_fill[id]++] = {gi, b};
+    }
+  }
+  // Envelope: a row reaches back to the first row of the first group sharing one of its bodies.
+  ws->first.resize(nrows);
+  for (const Group& g : ws->groups) {
+    int f = g.row0;
+    for (int b = 0; b < g.nb; ++b) {
+      f = std::min(f, ws->groups[ws->body_groups[ws->body_start[g.body[b]]].first].row0);
+    }
+    for (int i = 0; i < g.size; ++i) ws->first[g.row0 + i] = f;
+  }
+  EnvelopeLdlt& A = ws->ldlt;
+  A.Reset(ws->first);
+  for (int id = 0; id < nbodies; ++id) {
+    const double w = InverseMass(B, ctx, s, id);
+    if (w == 0.0) continue;
+    const int begin = ws->body_start[id], end = ws->body_start[id + 1];
+    for (int p = begin; p < end; ++p) {
+      const auto [gp, bp] = ws->body_groups[p];
+      const Group& P = ws->groups[gp];
+      const Matrix3d WGp = w * P.G[bp];
+      for (int q = begin; q <= p; ++q) {
+        const auto [gq, bq] = ws->body_groups[q];
+        const Group& Q = ws->groups[gq];
+        if (P.scalar[bp] != 0.0 && Q.scalar[bq] != 0.0) {
+          // Both blocks are multiples of I: only the diagonal (rows of equal index) couples.
+          const double v = w * P.scalar[bp] * Q.scalar[bq];
+          for (int a = 0; a < 3; ++a) A.At(P.row0 + a, Q.row0 + a) += v;
+          continue;
+        }
+        const Matrix3d M = WGp * Q.G[bq].transpose();
+        for (int a = 0; a < P.size; ++a) {
+          // Within one group only the lower triangle is stored.
+          const int bmax = gp == gq ? a + 1 : Q.size;
+          for (int b = 0; b < bmax; ++b) A.At(P.row0 + a, Q.row0 + b) += M(a, b);
+        }
+      }
+    }
+  }
+  ws->x.resize(nrows);
+  double scale = 0;
+  for (int ri = 0; ri < nrows; ++ri) scale = std::max(scale, A.At(ri, ri));
+  for (int ri = 0; ri < nrows; ++ri) {
+    // A row without mobility along its gradient (e.g. axial stretch of an edge between two held
+    // nodes) gets a tiny compliance instead of a zero pivot.
+    A.At(ri, ri) += ws->rows[ri].compliance + 1e-12 * scale;
+    ws->x[ri] = ws->rows[ri].rhs;
+  }
+  if (!A.Factor()) return false;
+  A.Solve(&ws->x);
+  return true;
+}
+
+}  // namespace
+
+bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces) {
+  DirectWorkspace& ws = s->scratch.get();
+  const DloModel& m = *ctx.model;
+  const Constants& c = *ctx.c;
+  const int n = c.n, k = m.grasp_node();
+  const Bodies B{n};
+  std::fill(ws.excluded.begin(), ws.excluded.end(), 0);
+  for (int it = 0; it < m.options().iterations; ++it) {
+    // A contact whose multiplier would turn negative (pulling) leaves the active set and the
+    // system is solved again without it (a few rounds at most: lift-off is local).
+    bool solved = false;
+    for (int round = 0; round < kMaxRounds && !solved; ++round) {
+      BuildRows(ctx, s, &ws);
+      if (!Solve(ctx, *s, &ws)) return false;
+      solved = true;
+      for (size_t ri = 0; ri < ws.rows.size(); ++ri) {
+        const Row& r = ws.rows[ri];
+        if (r.contact >= 0 && *r.lambda + ws.x[ri] < 0) {
+          ws.excluded[r.contact] = 1;
+          solved = round == kMaxRounds - 1;
+        }
+      }
+    }
+    ws.dx.assign(B.Count(), Vector3d::Zero());
+    for (const Group& g : ws.groups) {
+      for (int i = 0; i < g.size; ++i) {
+        const Row& r = ws.rows[g.row0 + i];
+        double& dl = ws.x[g.row0 + i];
+        if (r.contact >= 0) dl = std::max(dl, -*r.lambda);
+        for (int b = 0; b < g.nb; ++b) ws.dx[g.body[b]] += dl * g.G[b].row(i).transpose();
+      }
+    }
+    // Damped Newton: far from the constraint manifold (a state set by hand, a teleported
+    // device) the linearization is poor, so no body turns by more than kMaxTurn or moves by more
+    // than an edge length in one step; near it (every normal step) the factor is 1.
+    double worst = 0;
+    for (int i = 0; i <= n; ++i) worst = std::max(worst, s->w[i] * ws.dx[i].norm() / c.l);
+    for (int j = 0; j < n; ++j) {
+      worst = std::max(worst, 4.0 * s->wq[j] * ws.dx[B.Frame(j)].norm() / kMaxTurn);
+    }
+    worst = std::max(worst, 4.0 * ctx.wq_grip * ws.dx[B.Gripper()].norm() / kMaxTurn);
+    const double step = worst > 1.0 ? 1.0 / worst : 1.0;
+    for (int i = 0; i <= n; ++i) s->p_WN[i] += step * s->w[i] * ws.dx[i];
+    for (int j = 0; j < n; ++j) {
+      if (s->wq[j] == 0.0) continue;
+      const Vector3d dtheta = step * 4.0 * s->wq[j] * ws.dx[B.Frame(j)];
+      s->q[j] = Add(s->q[j], Pure(dtheta) * s->q[j], 0.5).normalized();
+    }
+    if (ctx.wq_grip > 0) {
+      const Vector3d dtheta = step * 4.0 * ctx.wq_grip * ws.dx[B.Gripper()];
+      s->q_grip = Add(s->q_grip, Pure(dtheta) * s->q_grip, 0.5).normalized();
+    }
+    for (size_t ri = 0; ri < ws.rows.size(); ++ri) *ws.rows[ri].lambda += step * ws.x[ri];
+  }
+  // Contacts that only started to penetrate during the solve.
+  ProjectContacts(m, s);
+
+  // Wrenches from the multipliers: generalized force J^T lambda / h^2 on the gripper's bodies.
+  const double h2 = c.h * c.h;
+  auto on_body = [&](int group, int id) {
+    Vector3d f = Vector3d::Zero();
+    if (group < 0) return f;
+    const Group& g = ws.groups[group];
+    for (int b = 0; b < g.nb; ++b) {
+      if (g.body[b] != id) continue;
+      for (int i = 0; i < 3; ++i) f += *ws.rows[g.row0 + i].lambda * g.G[b].row(i).transpose();
+    }
+    return Vector3d(f / h2);
+  };
+  // Groups keep pointing at the accumulated multipliers, so the last build's are current.
+  forces->clamp_force = on_body(ws.stretch_group[0], k) + on_body(ws.stretch_group[1], k);
+  forces->clamp_torque = on_body(ws.clamp_group, B.Gripper());
+  forces->device_force = -on_body(ws.cpos_group, k);
+  forces->device_torque = -on_body(ws.crot_group, B.Gripper());
+  return true;
+}
+
+}  // namespace virep::dlo::internal
