@@ -6,7 +6,9 @@ virep_add_test(geometry_tests
        common/geometry/segment_distance_test.cc
   DEPS virep::geometry)
 virep_add_test(world_tests SRCS common/world/scene_test.cc DEPS virep::world)
-virep_add_test(dlo_tests SRCS common/dlo/dlo_test.cc common/dlo/elastic_rod_test.cc DEPS virep::dlo)
+virep_add_test(dlo_tests
+  SRCS common/dlo/dlo_test.cc common/dlo/elastic_rod_test.cc common/dlo/internal/envelope_ldlt_test.cc
+  DEPS virep::dlo)
 virep_add_test(contact_tests
   SRCS common/contact/classification_test.cc common/contact/composite_test.cc
        common/contact/selection_test.cc
@@ -22,3 +24,5 @@ virep_add_test(io_tests
 virep_add_test(storage_tests
   SRCS storage/sqlite_store_test.cc storage/recorder_test.cc storage/archive_test.cc
   DEPS virep::storage SQLite::SQLite3)
+# Own binary: it replaces the global operator new to count allocations.
+virep_add_test(dlo_allocation_tests SRCS common/dlo/step_allocation_test.cc DEPS virep::dlo virep::io)

@@ -24,6 +24,8 @@ constexpr double kMaxTurn = 0.3;  // rad per Newton step
 // Solves per Newton step when contacts leave the active set (then negative multipliers are
 // clamped and the contact pass after the solve settles the rest).
 constexpr int kMaxRounds = 2;
+// Envelope entries reserved per row (a rod row needs 7-9; contacts on one edge widen a few).
+constexpr int kEnvelopeWidth = 24;
 
 // One scalar constraint row.
 struct Row {
@@ -65,7 +67,6 @@ struct DirectWorkspace {
   std::vector<double> x;                       // right-hand side, then dlambda
   std::vector<Vector3d> dx;                    // W J^T dlambda per body
   std::vector<int> contact_start, contact_order;  // candidates by edge
-  std::vector<char> excluded;                  // contacts that pulled (lambda < 0) this substep
   EnvelopeLdlt ldlt;
   int stretch_group[2]{-1, -1};                // S_{k-1} and S_k
   int clamp_group{-1}, cpos_group{-1}, crot_group{-1};
@@ -81,6 +82,18 @@ ScratchHolder& ScratchHolder::operator=(ScratchHolder&&) noexcept = default;
 void PrepareDirect(const DloModel& model, DloState* s) {
   DirectWorkspace& ws = s->scratch.get();
   const int n = model.num_segments();
+  // Capacity for every candidate the scene can produce (the contact list reserves its own once
+  // per scene), so no solve allocates in steady state.
+  const int max_groups = 2 * n + 3 + static_cast<int>(s->contacts.capacity());
+  if (static_cast<int>(ws.groups.capacity()) < max_groups) {
+    ws.groups.reserve(max_groups);
+    ws.rows.reserve(3 * max_groups);
+    ws.body_groups.reserve(3 * max_groups);
+    ws.first.reserve(3 * max_groups);
+    ws.x.reserve(3 * max_groups);
+    ws.contact_order.reserve(s->contacts.capacity());
+    ws.ldlt.Reserve(3 * max_groups, kEnvelopeWidth);
+  }
   ws.contact_start.assign(n + 1, 0);
   for (const auto& ct : s->contacts) ++ws.contact_start[ct.edge + 1];
   for (int j = 0; j < n; ++j) ws.contact_start[j + 1] += ws.contact_start[j];
@@ -90,7 +103,6 @@ void PrepareDirect(const DloModel& model, DloState* s) {
     const int e = s->contacts[i].edge;
     ws.contact_order[ws.contact_start[e] + ws.body_fill[e]++] = static_cast<int>(i);
   }
-  ws.excluded.assign(s->contacts.size(), 0);
 }
 
 void ProjectContacts(const DloModel& model, DloState* s) {
@@ -214,7 +226,6 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
     // Contacts of edge j that penetrate (or pushed in an earlier iteration).
     for (int ci = ws->contact_start[j]; ci < ws->contact_start[j + 1]; ++ci) {
       const int idx = ws->contact_order[ci];
-      if (ws->excluded[idx]) continue;
       SimContact& ct = s->contacts[idx];
       const double wa = s->w[j] * (1 - ct.s), wb = s->w[j + 1] * ct.s;
       if (wa + wb <= 0) continue;
@@ -328,20 +339,24 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
   const Constants& c = *ctx.c;
   const int n = c.n, k = m.grasp_node();
   const Bodies B{n};
-  std::fill(ws.excluded.begin(), ws.excluded.end(), 0);
   for (int it = 0; it < m.options().iterations; ++it) {
     // A contact whose multiplier would turn negative (pulling) leaves the active set and the
     // system is solved again without it (a few rounds at most: lift-off is local).
+    // A left contact keeps its place in the system but is decoupled (no bodies, unit
+    // compliance, zero right-hand side: its multiplier change is 0), so the rows are not rebuilt.
+    BuildRows(ctx, s, &ws);
     bool solved = false;
     for (int round = 0; round < kMaxRounds && !solved; ++round) {
-      BuildRows(ctx, s, &ws);
       if (!Solve(ctx, *s, &ws)) return false;
       solved = true;
-      for (size_t ri = 0; ri < ws.rows.size(); ++ri) {
-        const Row& r = ws.rows[ri];
-        if (r.contact >= 0 && *r.lambda + ws.x[ri] < 0) {
-          ws.excluded[r.contact] = 1;
+      for (Group& g : ws.groups) {
+        Row& r = ws.rows[g.row0];
+        if (r.contact >= 0 && g.nb > 0 && *r.lambda + ws.x[g.row0] < 0) {
           solved = round == kMaxRounds - 1;
+          if (solved) break;
+          g.nb = 0;
+          r.compliance = 1.0;
+          r.rhs = -*r.lambda;
         }
       }
     }

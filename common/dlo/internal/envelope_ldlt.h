@@ -15,6 +15,9 @@ class EnvelopeLdlt {
   /// and all entries zero.
   void Reset(const std::vector<int>& first);
 
+  /// Reserves storage for `rows` rows of average envelope width `width`.
+  void Reserve(int rows, int width);
+
   int size() const { return static_cast<int>(first_.size()); }
   int first(int r) const { return first_[r]; }
   /// Entry (r, c) of the lower triangle. @pre first(r) <= c <= r.

@@ -39,9 +39,12 @@ world::DloSpec SoftCable(int segments) {
   return s;
 }
 
-ElasticOptions Clamped(int substeps, double damping = 20.0) {
+// A kinematic clamp at the default solver (direct, 1 substep x 1 Newton step) unless told.
+ElasticOptions Clamped(int substeps = 1, double damping = 20.0,
+                       RodSolver solver = RodSolver::kDirect) {
   ElasticOptions o;
   o.coupling = false;
+  o.solver = solver;
   o.substeps = substeps;
   o.damping = damping;
   return o;
@@ -64,14 +67,14 @@ double EulerBernoulliTip(const world::DloSpec& s) {
   return s.density * A * 9.81 * std::pow(s.length, 4) / (8 * s.youngs_modulus * I);
 }
 
-// T1: small deflection against Euler-Bernoulli, error falling with N.
+// T1: small deflection against Euler-Bernoulli, error falling with N, at the default budget
+// (the direct solve's stiffness does not depend on it). The target: within 2% at N = 50.
 GTEST_TEST(ElasticRodTest, CantileverMatchesEulerBernoulliAndConvergesInN) {
   const double reference = EulerBernoulliTip(Steel(20));
   EXPECT_NEAR(reference, 0.00770, 0.00002);  // dlo-and-haptics.md T1.
-  // Gauss-Seidel XPBD needs a budget growing with N^2 for a stiff rod to converge (§2.4b).
   double previous = 1e9;
-  for (auto [n, substeps] : {std::pair{5, 40}, std::pair{10, 100}, std::pair{20, 400}}) {
-    const DloModel m = DloModel::FromSpec(Steel(n), Clamped(substeps)).value();
+  for (int n : {5, 10, 20, 50}) {
+    const DloModel m = DloModel::FromSpec(Steel(n), Clamped()).value();
     DloState s = MakeInitialState(m, geometry::Pose::Identity());
     Settle(m, &s, 0.8);
     const double error = std::abs(-s.p_WN.back().z() / reference - 1.0);
@@ -81,6 +84,25 @@ GTEST_TEST(ElasticRodTest, CantileverMatchesEulerBernoulliAndConvergesInN) {
     previous = error;
   }
   EXPECT_LT(previous, 0.02);
+}
+
+// The baseline solver: Gauss-Seidel XPBD reaches the same static shape only with a budget
+// growing like N^2 (dlo-and-haptics.md §2.4b): at N = 10 with 100 substeps it matches the
+// direct solve; at N = 50 with the 20 substeps that cost as much as 5 direct frames it is far
+// too soft. This is why the direct solver is the default.
+GTEST_TEST(ElasticRodTest, GaussSeidelNeedsABudgetGrowingWithN) {
+  auto tip = [](int n, const ElasticOptions& o) {
+    const DloModel m = DloModel::FromSpec(Steel(n), o).value();
+    DloState s = MakeInitialState(m, geometry::Pose::Identity());
+    Settle(m, &s, 0.8);
+    return -s.p_WN.back().z();
+  };
+  const double direct10 = tip(10, Clamped()), gs10 = tip(10, Clamped(100, 20.0, RodSolver::kGaussSeidel));
+  const double direct50 = tip(50, Clamped()), gs50 = tip(50, Clamped(20, 20.0, RodSolver::kGaussSeidel));
+  std::printf("Gauss-Seidel vs direct tip: N=10 (100 substeps) %.5f vs %.5f m; N=50 (20 substeps) %.5f vs %.5f m\n",
+              gs10, direct10, gs50, direct50);
+  EXPECT_NEAR(gs10 / direct10, 1.0, 0.01);
+  EXPECT_GT(gs50 / direct50, 1.2);
 }
 
 // Elastica of a cantilever under its own weight, by shooting on theta'(0):
@@ -124,8 +146,8 @@ GTEST_TEST(ElasticRodTest, LargeDeflectionMatchesTheElastica) {
   EXPECT_NEAR(drop_ref, 0.2346, 0.003);  // dlo-and-haptics.md T2 reference.
   EXPECT_NEAR(x_ref, 0.4321, 0.003);
   double previous = 1e9;
-  for (auto [n, substeps] : {std::pair{10, 20}, std::pair{20, 60}}) {
-    const DloModel m = DloModel::FromSpec(SoftCable(n), Clamped(substeps, 10.0)).value();
+  for (int n : {10, 20, 50}) {
+    const DloModel m = DloModel::FromSpec(SoftCable(n), Clamped(1, 10.0)).value();
     DloState s = MakeInitialState(m, geometry::Pose::Identity());
     Settle(m, &s, 3.0);
     const double drop = -s.p_WN.back().z(), x = s.p_WN.back().x();
@@ -145,8 +167,7 @@ GTEST_TEST(ElasticRodTest, HangingCableIsACatenary) {
   sp.youngs_modulus = 1e4;
   sp.density = 1000;
   sp.radius = 0.004;
-  ElasticOptions o = Clamped(20, 5.0);
-  o.iterations = 2;
+  ElasticOptions o = Clamped(1, 5.0);
   o.inextensible = true;
   o.pinned_nodes = {50};
   const DloModel m = DloModel::FromSpec(sp, o).value();
@@ -202,7 +223,7 @@ double Energy(const DloModel& m, const DloState& s) {
 GTEST_TEST(ElasticRodTest, EnergyNeverGrowsWithoutDamping) {
   world::DloSpec sp = SoftCable(20);
   sp.youngs_modulus = 1e7;
-  const DloModel m = DloModel::FromSpec(sp, Clamped(20, 0.0)).value();
+  const DloModel m = DloModel::FromSpec(sp, Clamped(1, 0.0)).value();
   DloState s = MakeInitialState(m, geometry::Pose::Identity());
   const double e0 = Energy(m, s);
   const double scale = m.mass() * 9.81 * sp.length / 2;
@@ -225,7 +246,7 @@ GTEST_TEST(ElasticRodTest, InextensibleUnderFastGripperMotion) {
   sp.youngs_modulus = 5e7;
   sp.segments = 20;
   sp.grasp = 0.4;
-  ElasticOptions o = Clamped(20, 2.0);
+  ElasticOptions o = Clamped(1, 2.0);
   o.inextensible = true;
   const DloModel m = DloModel::FromSpec(sp, o).value();
   DloState s = MakeInitialState(m, geometry::Pose::Identity());
@@ -245,7 +266,7 @@ GTEST_TEST(ElasticRodTest, InextensibleUnderFastGripperMotion) {
 
 // T6: at rest the clamp wrench balances the weight and its moment about the clamp (0.1%).
 GTEST_TEST(ElasticRodTest, ClampWrenchBalancesWeightAndMoment) {
-  const DloModel m = DloModel::FromSpec(Steel(20), Clamped(50)).value();
+  const DloModel m = DloModel::FromSpec(Steel(20), Clamped()).value();
   DloState s = MakeInitialState(m, geometry::Pose::Identity());
   const StepOutput out = Settle(m, &s, 2.0);
   const int n = 20;
@@ -263,24 +284,26 @@ GTEST_TEST(ElasticRodTest, ClampWrenchBalancesWeightAndMoment) {
   EXPECT_LT(out.clamp.force.head<2>().norm(), 1e-3 * weight.norm());
 }
 
-// T7: the static shape does not depend on the solver budget once converged.
+// T7: the static shape does not depend on the solver budget (substeps and Newton steps).
 GTEST_TEST(ElasticRodTest, StaticShapeIndependentOfSubsteps) {
   std::vector<double> tips;
-  for (int sub : {100, 200, 400}) {
-    const DloModel m = DloModel::FromSpec(Steel(10), Clamped(sub)).value();
+  for (auto [sub, it] : {std::pair{1, 1}, std::pair{2, 1}, std::pair{4, 1}, std::pair{1, 2}}) {
+    ElasticOptions o = Clamped(sub);
+    o.iterations = it;
+    const DloModel m = DloModel::FromSpec(Steel(20), o).value();
     DloState s = MakeInitialState(m, geometry::Pose::Identity());
     Settle(m, &s, 0.8);
     tips.push_back(s.p_WN.back().z());
   }
-  std::printf("T7 tip at 100/200/400 substeps (N = 10): %.6f %.6f %.6f m\n", tips[0], tips[1], tips[2]);
-  EXPECT_NEAR(tips[1] / tips[0], 1.0, 0.01);
-  EXPECT_NEAR(tips[2] / tips[0], 1.0, 0.01);
+  std::printf("T7 tip at 1/2/4 substeps and 2 Newton steps (N = 20): %.6f %.6f %.6f %.6f m\n",
+              tips[0], tips[1], tips[2], tips[3]);
+  for (size_t i = 1; i < tips.size(); ++i) EXPECT_NEAR(tips[i] / tips[0], 1.0, 0.01);
 }
 
 // T8: twisting one end by phi with the other end's frame held gives the torque G J phi / L.
 GTEST_TEST(ElasticRodTest, TwistTorqueIsGJPhiOverL) {
   world::DloSpec sp = SoftCable(20);
-  ElasticOptions o = Clamped(20, 20.0);
+  ElasticOptions o = Clamped(1, 20.0);
   o.pinned_nodes = {20};
   o.pinned_frames = {19};
   const DloModel m = DloModel::FromSpec(sp, o).value();
@@ -303,7 +326,7 @@ GTEST_TEST(ElasticRodTest, FrameAveragedForceIndependentOfSubsteps) {
   world::DloSpec sp = SoftCable(20);
   sp.grasp = sp.length;
   std::vector<Vector3d> mean;
-  for (int sub : {10, 20}) {
+  for (int sub : {1, 4}) {
     ElasticOptions o;
     o.substeps = sub;
     const DloModel m = DloModel::FromSpec(sp, o).value();
