@@ -17,6 +17,8 @@ Result<DloModel> DloModel::FromSpec(const world::DloSpec& spec, const ElasticOpt
   m.mass_ = spec.density * M_PI * spec.radius * spec.radius * spec.length;
   m.options_ = options;
   // Settings given in the scene override the caller's defaults.
+  if (spec.solver == "direct") m.options_.solver = RodSolver::kDirect;
+  if (spec.solver == "gauss-seidel") m.options_.solver = RodSolver::kGaussSeidel;
   if (spec.substeps > 0) m.options_.substeps = spec.substeps;
   if (spec.iterations > 0) m.options_.iterations = spec.iterations;
   if (spec.damping >= 0) m.options_.damping = spec.damping;

@@ -88,7 +88,8 @@ Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
   VIREP_RETURN_IF_ERROR(CheckKeys(j, path,
                                   {"model", "length", "radius", "segments", "density",
                                    "youngs_modulus", "poisson", "grasp", "initial_gripper",
-                                   "substeps", "iterations", "damping", "inextensible", "proxy"}));
+                                   "solver", "substeps", "iterations", "damping", "inextensible",
+                                   "proxy"}));
   world::DloSpec d;
   if (j.contains("model")) {
     Result<std::string> m = internal::ReadString(j["model"], path + ".model");
@@ -125,6 +126,14 @@ Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
     if (!v.ok()) return v.status();
     if (*v < 1) return PathError(path + "." + key, "must be >= 1");
     (std::string(key) == "substeps" ? d.substeps : d.iterations) = *v;
+  }
+  if (j.contains("solver")) {
+    Result<std::string> v = internal::ReadString(j["solver"], path + ".solver");
+    if (!v.ok()) return v.status();
+    if (*v != "direct" && *v != "gauss-seidel") {
+      return PathError(path + ".solver", "expected \"direct\" or \"gauss-seidel\", got \"" + *v + "\"");
+    }
+    d.solver = *v;
   }
   if (j.contains("damping")) {
     Result<double> v = internal::ReadNumber(j["damping"], path + ".damping");

@@ -33,8 +33,9 @@ struct DloSpec {
   double grasp{0.2};             ///< Arc length (m) held by the gripper.
   geometry::Pose initial_gripper{geometry::Pose::Identity()};  ///< X_WG at scene open.
   // Elastic solver settings (optional in the scene file; 0 / negative = the default).
-  int substeps{0};         ///< XPBD substeps per 1 ms frame.
-  int iterations{0};       ///< Gauss-Seidel sweeps per substep.
+  std::string solver;      ///< "direct" or "gauss-seidel"; empty: the default (direct).
+  int substeps{0};         ///< Substeps per 1 ms frame.
+  int iterations{0};       ///< Newton steps (direct) or sweeps (Gauss-Seidel) per substep.
   double damping{-1.0};    ///< Velocity damping (1/s).
   bool inextensible{false};
   bool proxy{false};  ///< Rigid RLO as a 6-DOF proxy body with contacts (else kinematic).

@@ -61,5 +61,22 @@ GTEST_TEST(DloTest, RejectsBadInputAndUnsupportedModels) {
   EXPECT_TRUE(DloModel::FromSpec(spec).ok());
 }
 
+// Solver settings from the scene override the caller's options; the default is the direct solve.
+GTEST_TEST(DloTest, SceneSolverSettingsOverrideTheDefaults) {
+  world::DloSpec spec;
+  spec.model = "elastic";
+  spec.segments = 10;
+  const DloModel plain = DloModel::FromSpec(spec).value();
+  EXPECT_EQ(plain.options().solver, RodSolver::kDirect);
+  EXPECT_EQ(plain.options().substeps, 1);
+  spec.solver = "gauss-seidel";
+  spec.substeps = 30;
+  spec.iterations = 2;
+  const DloModel tuned = DloModel::FromSpec(spec).value();
+  EXPECT_EQ(tuned.options().solver, RodSolver::kGaussSeidel);
+  EXPECT_EQ(tuned.options().substeps, 30);
+  EXPECT_EQ(tuned.options().iterations, 2);
+}
+
 }  // namespace
 }  // namespace virep::dlo

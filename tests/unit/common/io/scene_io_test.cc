@@ -37,9 +37,10 @@ GTEST_TEST(SceneIoTest, ParsesShapesPosesAndDlo) {
   EXPECT_NEAR(s.objects()[0].shape.aabb().hi.z(), 0.1, 1e-12);
   EXPECT_NEAR(s.dlo().initial_gripper.translation().z(), 0.105, 1e-12);
   EXPECT_EQ(s.dlo().substeps, 0);  // Not given: the solver default.
-  auto tuned = ParseScene(Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"substeps\": 40, \"damping\": 1.5"), "t.json");
+  auto tuned = ParseScene(Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"substeps\": 40, \"damping\": 1.5, \"solver\": \"gauss-seidel\""), "t.json");
   ASSERT_TRUE(tuned.ok()) << tuned.status().ToString();
   EXPECT_EQ(tuned->scene.dlo().substeps, 40);
+  EXPECT_EQ(tuned->scene.dlo().solver, "gauss-seidel");
   EXPECT_DOUBLE_EQ(tuned->scene.dlo().damping, 1.5);
   EXPECT_EQ(r->sha256.size(), 64u);
   // Content address: whitespace does not change the hash, content does.
@@ -77,6 +78,7 @@ GTEST_TEST(SceneIoTest, BadInputNamesFileAndJsonPath) {
       {Edit("\"model\": \"rigid\"", "\"model\": \"jelly\""), "dlo.model"},
       {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"substeps\": 0"), "$.dlo.substeps: must be >= 1"},
       {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"damping\": -2"), "$.dlo.damping"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"solver\": \"cg\""), "$.dlo.solver: expected \"direct\""},
       {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"inextensible\": 1"), "$.dlo.inextensible"},
       {Edit("\"initial_gripper\": {\"p\": [0.6, 0.0, 0.105]}", "\"initial_gripper\": {\"p\": [0.6, 0.0]}"),
        "$.dlo.initial_gripper.p"},
