@@ -24,21 +24,22 @@ constexpr double kMaxTurn = 0.3;  // rad per Newton step
 // Solves per Newton step when contacts leave the active set (then negative multipliers are
 // clamped and the contact pass after the solve settles the rest).
 constexpr int kMaxRounds = 2;
-// Envelope entries reserved per row (a rod row needs 7-9; contacts on one edge widen a few).
-constexpr int kEnvelopeWidth = 24;
+// Envelope blocks reserved per block row (a rod constraint needs 3; contacts widen a few).
+constexpr int kEnvelopeWidth = 8;
 
 // One scalar constraint row.
 struct Row {
   double compliance{0};  // alpha~ / (1 + gamma): XPBD damping divided through (keeps A symmetric)
   double rhs{0};         // -(C + alpha~ lambda + gamma dC) / (1 + gamma)
-  double* lambda{nullptr};
+  double* lambda{nullptr};  // null for the two padding rows of a contact
   int contact{-1};       // index into DloState::contacts, or -1
 };
 
-// A constraint of 3 rows (or 1: a contact) and its 3x3 gradient blocks on up to three bodies
-// (row i of G[b] is the gradient of row i on body b; a contact uses row 0 only).
+// A constraint of 3 rows and its 3x3 gradient blocks on up to three bodies (row i of G[b] is
+// the gradient of row i on body b). A contact is one row padded with two decoupled rows (zero
+// gradient, unit compliance) so that every block of the system is 3x3.
 struct Group {
-  int row0{0}, size{3}, nb{0};
+  int row0{0}, nb{0};
   int body[kMaxSlots];
   Matrix3d G[kMaxSlots];
   double scalar[kMaxSlots];  // G[b] = scalar[b] I when nonzero (node blocks: the common case)
@@ -64,10 +65,10 @@ struct DirectWorkspace {
   std::vector<int> first;
   std::vector<int> body_start, body_fill;
   std::vector<std::pair<int, int>> body_groups;  // (group, slot) by body, groups ascending
-  std::vector<double> x;                       // right-hand side, then dlambda
+  std::vector<Vector3d> x;                     // right-hand side, then dlambda, per group
   std::vector<Vector3d> dx;                    // W J^T dlambda per body
   std::vector<int> contact_start, contact_order;  // candidates by edge
-  EnvelopeLdlt ldlt;
+  BlockEnvelopeLdlt ldlt;
   int stretch_group[2]{-1, -1};                // S_{k-1} and S_k
   int clamp_group{-1}, cpos_group{-1}, crot_group{-1};
 };
@@ -89,10 +90,10 @@ void PrepareDirect(const DloModel& model, DloState* s) {
     ws.groups.reserve(max_groups);
     ws.rows.reserve(3 * max_groups);
     ws.body_groups.reserve(3 * max_groups);
-    ws.first.reserve(3 * max_groups);
-    ws.x.reserve(3 * max_groups);
+    ws.first.reserve(max_groups);
+    ws.x.reserve(max_groups);
     ws.contact_order.reserve(s->contacts.capacity());
-    ws.ldlt.Reserve(3 * max_groups, kEnvelopeWidth);
+    ws.ldlt.Reserve(max_groups, kEnvelopeWidth);
   }
   ws.contact_start.assign(n + 1, 0);
   for (const auto& ct : s->contacts) ++ws.contact_start[ct.edge + 1];
@@ -234,10 +235,11 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       if (C >= 0 && ct.lambda_n <= 0) continue;
       Group& g = ws->groups.emplace_back();
       g.row0 = static_cast<int>(ws->rows.size());
-      g.size = 1;
       g.nb = 2;
       g.body[0] = j;
       g.body[1] = j + 1;
+      g.G[0].setZero();
+      g.G[1].setZero();
       g.G[0].row(0) = (1 - ct.s) * ct.n_W.transpose();
       g.G[1].row(0) = ct.s * ct.n_W.transpose();
       g.scalar[0] = g.scalar[1] = 0.0;
@@ -246,6 +248,10 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       r.lambda = &ct.lambda_n;
       r.contact = idx;
       ws->rows.push_back(r);
+      Row pad;
+      pad.compliance = 1.0;
+      ws->rows.push_back(pad);
+      ws->rows.push_back(pad);
     }
     if (j + 1 < n) {
       Quaterniond omega = s->q[j].conjugate() * s->q[j + 1];
@@ -264,7 +270,7 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
 // Assembles J W J^T + compliance on the envelope of the rows, factors it and solves for dlambda.
 bool Solve(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
   const Bodies B{ctx.c->n};
-  const int nrows = static_cast<int>(ws->rows.size()), nbodies = B.Count();
+  const int nbodies = B.Count();
   const int ngroups = static_cast<int>(ws->groups.size());
   ws->body_start.assign(nbodies + 1, 0);
   for (const Group& g : ws->groups) {
@@ -280,16 +286,15 @@ bool Solve(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
       ws->body_groups[ws->body_start[id] + ws->body_fill[id]++] = {gi, b};
     }
   }
-  // Envelope: a row reaches back to the first row of the first group sharing one of its bodies.
-  ws->first.resize(nrows);
-  for (const Group& g : ws->groups) {
-    int f = g.row0;
-    for (int b = 0; b < g.nb; ++b) {
-      f = std::min(f, ws->groups[ws->body_groups[ws->body_start[g.body[b]]].first].row0);
-    }
-    for (int i = 0; i < g.size; ++i) ws->first[g.row0 + i] = f;
+  // Envelope: a block row reaches back to the first group sharing one of its bodies.
+  ws->first.resize(ngroups);
+  for (int gi = 0; gi < ngroups; ++gi) {
+    const Group& g = ws->groups[gi];
+    int f = gi;
+    for (int b = 0; b < g.nb; ++b) f = std::min(f, ws->body_groups[ws->body_start[g.body[b]]].first);
+    ws->first[gi] = f;
   }
-  EnvelopeLdlt& A = ws->ldlt;
+  BlockEnvelopeLdlt& A = ws->ldlt;
   A.Reset(ws->first);
   for (int id = 0; id < nbodies; ++id) {
     const double w = InverseMass(B, ctx, s, id);
@@ -303,28 +308,26 @@ bool Solve(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
         const auto [gq, bq] = ws->body_groups[q];
         const Group& Q = ws->groups[gq];
         if (P.scalar[bp] != 0.0 && Q.scalar[bq] != 0.0) {
-          // Both blocks are multiples of I: only the diagonal (rows of equal index) couples.
-          const double v = w * P.scalar[bp] * Q.scalar[bq];
-          for (int a = 0; a < 3; ++a) A.At(P.row0 + a, Q.row0 + a) += v;
-          continue;
-        }
-        const Matrix3d M = WGp * Q.G[bq].transpose();
-        for (int a = 0; a < P.size; ++a) {
-          // Within one group only the lower triangle is stored.
-          const int bmax = gp == gq ? a + 1 : Q.size;
-          for (int b = 0; b < bmax; ++b) A.At(P.row0 + a, Q.row0 + b) += M(a, b);
+          // Both blocks are multiples of I.
+          A.At(gp, gq).diagonal().array() += w * P.scalar[bp] * Q.scalar[bq];
+        } else {
+          A.At(gp, gq).noalias() += WGp * Q.G[bq].transpose();
         }
       }
     }
   }
-  ws->x.resize(nrows);
+  ws->x.resize(ngroups);
   double scale = 0;
-  for (int ri = 0; ri < nrows; ++ri) scale = std::max(scale, A.At(ri, ri));
-  for (int ri = 0; ri < nrows; ++ri) {
+  for (int gi = 0; gi < ngroups; ++gi) scale = std::max(scale, A.At(gi, gi).diagonal().maxCoeff());
+  for (int gi = 0; gi < ngroups; ++gi) {
     // A row without mobility along its gradient (e.g. axial stretch of an edge between two held
     // nodes) gets a tiny compliance instead of a zero pivot.
-    A.At(ri, ri) += ws->rows[ri].compliance + 1e-12 * scale;
-    ws->x[ri] = ws->rows[ri].rhs;
+    Matrix3d& D = A.At(gi, gi);
+    for (int i = 0; i < 3; ++i) {
+      const Row& r = ws->rows[3 * gi + i];
+      D(i, i) += r.compliance + 1e-12 * scale;
+      ws->x[gi][i] = r.rhs;
+    }
   }
   if (!A.Factor()) return false;
   A.Solve(&ws->x);
@@ -349,9 +352,10 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
     for (int round = 0; round < kMaxRounds && !solved; ++round) {
       if (!Solve(ctx, *s, &ws)) return false;
       solved = true;
-      for (Group& g : ws.groups) {
+      for (size_t gi = 0; gi < ws.groups.size(); ++gi) {
+        Group& g = ws.groups[gi];
         Row& r = ws.rows[g.row0];
-        if (r.contact >= 0 && g.nb > 0 && *r.lambda + ws.x[g.row0] < 0) {
+        if (r.contact >= 0 && g.nb > 0 && *r.lambda + ws.x[gi][0] < 0) {
           solved = round == kMaxRounds - 1;
           if (solved) break;
           g.nb = 0;
@@ -361,13 +365,12 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
       }
     }
     ws.dx.assign(B.Count(), Vector3d::Zero());
-    for (const Group& g : ws.groups) {
-      for (int i = 0; i < g.size; ++i) {
-        const Row& r = ws.rows[g.row0 + i];
-        double& dl = ws.x[g.row0 + i];
-        if (r.contact >= 0) dl = std::max(dl, -*r.lambda);
-        for (int b = 0; b < g.nb; ++b) ws.dx[g.body[b]] += dl * g.G[b].row(i).transpose();
-      }
+    for (size_t gi = 0; gi < ws.groups.size(); ++gi) {
+      const Group& g = ws.groups[gi];
+      Vector3d& dl = ws.x[gi];
+      const Row& r = ws.rows[g.row0];
+      if (r.contact >= 0) dl[0] = std::max(dl[0], -*r.lambda);
+      for (int b = 0; b < g.nb; ++b) ws.dx[g.body[b]].noalias() += g.G[b].transpose() * dl;
     }
     // Damped Newton: far from the constraint manifold (a state set by hand, a teleported
     // device) the linearization is poor, so no body turns by more than kMaxTurn or moves by more
@@ -389,7 +392,12 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
       const Vector3d dtheta = step * 4.0 * ctx.wq_grip * ws.dx[B.Gripper()];
       s->q_grip = Add(s->q_grip, Pure(dtheta) * s->q_grip, 0.5).normalized();
     }
-    for (size_t ri = 0; ri < ws.rows.size(); ++ri) *ws.rows[ri].lambda += step * ws.x[ri];
+    for (size_t gi = 0; gi < ws.groups.size(); ++gi) {
+      for (int i = 0; i < 3; ++i) {
+        double* lambda = ws.rows[3 * gi + i].lambda;
+        if (lambda) *lambda += step * ws.x[gi][i];
+      }
+    }
   }
   // Contacts that only started to penetrate during the solve.
   ProjectContacts(m, s);

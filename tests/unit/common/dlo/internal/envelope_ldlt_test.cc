@@ -1,5 +1,6 @@
-// The envelope LDL^T against Eigen's dense LDL^T on random SPD matrices with a random profile
-// (rows of one constraint share their start, as the rod's do), and its refusal of non-SPD input.
+// The block envelope LDL^T against Eigen's dense LDL^T on random SPD matrices of 3x3 blocks with
+// a random profile (as the rod's: each block row reaches back to the first block it couples
+// with), and its refusal of matrices that are not positive definite.
 #include "common/dlo/internal/envelope_ldlt.h"
 
 #include <random>
@@ -11,56 +12,58 @@
 namespace virep::dlo::internal {
 namespace {
 
-GTEST_TEST(EnvelopeLdltTest, SolvesLikeDenseLdlt) {
+GTEST_TEST(BlockEnvelopeLdltTest, SolvesLikeDenseLdlt) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int trial = 0; trial < 50; ++trial) {
-    const int n = 5 + trial * 3;
-    // A = J J^T + diag: J has banded rows, so A's profile is known; runs of 1-3 rows share a start.
-    std::vector<int> first(n);
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n + 4);
-    for (int r = 0; r < n;) {
-      const int run = 1 + static_cast<int>(rng() % 3);
-      for (int i = 0; i < run && r < n; ++i, ++r) {
-        for (int c = std::max(0, r - 2); c < std::min(n + 4, r + 3); ++c) J(r, c) = u(rng);
-      }
+  for (int trial = 0; trial < 40; ++trial) {
+    const int blocks = 2 + trial;
+    const int n = 3 * blocks;
+    // A = J J^T (+ compliance on half the trials): J's rows touch a few nearby columns, so A is
+    // banded; its block profile is read off A.
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n + 6);
+    for (int r = 0; r < n; ++r) {
+      const int reach = 2 + static_cast<int>(rng() % 5);
+      for (int c = std::max(0, r - reach); c < std::min(n + 6, r + 4); ++c) J(r, c) = u(rng);
     }
     Eigen::MatrixXd A = J * J.transpose();
-    A.diagonal().array() += 1e-3 * (trial % 2);  // half the cases are hard constraints (no compliance)
-    for (int r = 0; r < n; ++r) {
-      int f = r;
-      for (int c = 0; c < r; ++c) {
-        if (A(r, c) != 0.0) {
-          f = c;
+    if (trial % 2) A.diagonal().array() += 1e-3;
+    std::vector<int> first(blocks);
+    for (int br = 0; br < blocks; ++br) {
+      int f = br;
+      for (int bc = 0; bc < br; ++bc) {
+        if (A.block<3, 3>(3 * br, 3 * bc).cwiseAbs().maxCoeff() > 0.0) {
+          f = bc;
           break;
         }
       }
-      first[r] = f;
+      first[br] = f;
     }
-    // Runs sharing a start (the factorization's fast path) need a common envelope: widen it.
-    for (int r = 1; r < n; ++r) {
-      if (rng() % 2) first[r] = std::min(first[r], first[r - 1]);
-    }
-    EnvelopeLdlt ldlt;
+    BlockEnvelopeLdlt ldlt;
     ldlt.Reset(first);
-    for (int r = 0; r < n; ++r) {
-      for (int c = first[r]; c <= r; ++c) ldlt.At(r, c) = A(r, c);
+    for (int br = 0; br < blocks; ++br) {
+      for (int bc = first[br]; bc <= br; ++bc) ldlt.At(br, bc) = A.block<3, 3>(3 * br, 3 * bc);
     }
     ASSERT_TRUE(ldlt.Factor()) << "trial " << trial;
-    Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(n, [&]() { return u(rng); });
-    std::vector<double> x(b.data(), b.data() + n);
+    const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(n, [&]() { return u(rng); });
+    std::vector<Eigen::Vector3d> x(blocks);
+    for (int br = 0; br < blocks; ++br) x[br] = b.segment<3>(3 * br);
     ldlt.Solve(&x);
     const Eigen::VectorXd ref = A.ldlt().solve(b);
-    for (int r = 0; r < n; ++r) EXPECT_NEAR(x[r], ref[r], 1e-8 * (1 + std::abs(ref[r]))) << "trial " << trial;
+    for (int br = 0; br < blocks; ++br) {
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(x[br][i], ref[3 * br + i], 1e-7 * (1 + std::abs(ref[3 * br + i])))
+            << "trial " << trial;
+      }
+    }
   }
 }
 
-GTEST_TEST(EnvelopeLdltTest, RefusesAMatrixThatIsNotPositiveDefinite) {
-  EnvelopeLdlt ldlt;
+GTEST_TEST(BlockEnvelopeLdltTest, RefusesAMatrixThatIsNotPositiveDefinite) {
+  BlockEnvelopeLdlt ldlt;
   ldlt.Reset({0, 0});
-  ldlt.At(0, 0) = 1.0;
-  ldlt.At(1, 0) = 2.0;
-  ldlt.At(1, 1) = 1.0;  // eigenvalues 3 and -1
+  ldlt.At(0, 0) = Eigen::Matrix3d::Identity();
+  ldlt.At(1, 0) = 2.0 * Eigen::Matrix3d::Identity();
+  ldlt.At(1, 1) = Eigen::Matrix3d::Identity();  // eigenvalues 3 and -1 (three times each)
   EXPECT_FALSE(ldlt.Factor());
 }
 
