@@ -32,3 +32,10 @@ virep_core_library(io
   SRCS io/internal/json_util.cc io/scene_io.cc io/demo_csv.cc io/analysis_json.cc
   PUBLIC_DEPS virep::teach
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+# The haptic-rate kernels (rod solver, narrow phase) run 1000 times a second per session:
+# -O3 in every build type, and sqrt without errno (nothing reads errno) so it inlines.
+set_source_files_properties(
+  dlo/elastic_rod.cc dlo/internal/direct_solver.cc dlo/internal/envelope_ldlt.cc
+  dlo/internal/gauss_seidel.cc geometry/segment_distance.cc
+  PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
