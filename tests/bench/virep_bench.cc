@@ -15,6 +15,7 @@
 
 #include "common/contact/selection.h"
 #include "common/dlo/dlo.h"
+#include "common/geometry/segment_distance.h"
 #include "common/io/demo_csv.h"
 #include "common/io/scene_io.h"
 #include "common/teach/pipeline.h"
@@ -108,6 +109,25 @@ void BM_ContactFrameExhaustive(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_ContactFrameExhaustive)->Unit(benchmark::kMicrosecond);
+
+// Narrow phase alone, side by side: exact search on the faces the segment is above (kAuto on
+// the paper's boxes) vs GJK (FCL/libccd) first. Every RLO pose of the demonstration against
+// every object within 2 cm (the pairs a broad phase lets through).
+void NarrowPhase(benchmark::State& st, geometry::NarrowPhase mode) {
+  const Paper& p = GetPaper();
+  size_t i = 0;
+  for (auto _ : st) {
+    const auto& n = p.shapes[i];
+    for (const auto& o : p.scene.scene.objects()) {
+      benchmark::DoNotOptimize(geometry::SegmentToPolyhedron(n[0], n[1], o.shape, 0.02, mode));
+    }
+    if (++i == p.shapes.size()) i = 0;
+  }
+}
+void BM_NarrowPhaseExact(benchmark::State& st) { NarrowPhase(st, geometry::NarrowPhase::kAuto); }
+void BM_NarrowPhaseGjk(benchmark::State& st) { NarrowPhase(st, geometry::NarrowPhase::kGjk); }
+BENCHMARK(BM_NarrowPhaseExact)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NarrowPhaseGjk)->Unit(benchmark::kMicrosecond);
 
 // ---- DLO simulation ------------------------------------------------------------------------
 

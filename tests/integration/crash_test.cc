@@ -37,10 +37,12 @@ Child Spawn(const std::string& db) {
   return {pid, fds[0]};
 }
 
-// Reads the child's output until `ms` have passed; returns the last count reported.
-long ReadFor(int fd, int ms, std::string* buffer) {
+// Reads the child's output until `ms` have passed (or, with `until`, as soon as the buffer
+// holds it); returns the last count reported.
+long ReadFor(int fd, int ms, std::string* buffer, const char* until = nullptr) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
   while (std::chrono::steady_clock::now() < end) {
+    if (until != nullptr && buffer->find(until) != std::string::npos) break;
     fd_set set;
     FD_ZERO(&set);
     FD_SET(fd, &set);
@@ -76,6 +78,10 @@ GTEST_TEST(CrashTest, SigkillAtRandomMomentsLosesAtMostOneBatch) {
     Child c = Spawn(db);
     ASSERT_GT(c.pid, 0);
     std::string out;
+    // The random moment counts from when the demonstration exists (a slow start, e.g. under a
+    // sanitizer, must not turn into a kill before it was created).
+    ReadFor(c.out, 20000, &out, "demo ");
+    ASSERT_NE(out.find("demo "), std::string::npos) << "the recorder did not start";
     const long reported = ReadFor(c.out, delay_ms(rng), &out);
     ::kill(c.pid, SIGKILL);
     int status = 0;

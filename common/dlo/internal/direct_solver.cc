@@ -344,9 +344,9 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
   const Bodies B{n};
   for (int it = 0; it < m.options().iterations; ++it) {
     // A contact whose multiplier would turn negative (pulling) leaves the active set and the
-    // system is solved again without it (a few rounds at most: lift-off is local).
-    // A left contact keeps its place in the system but is decoupled (no bodies, unit
-    // compliance, zero right-hand side: its multiplier change is 0), so the rows are not rebuilt.
+    // system is solved once more without it. It keeps its place but is decoupled (no bodies,
+    // unit compliance, right-hand side -lambda: its multiplier goes to 0), so nothing is rebuilt.
+    // After the last round a pulling contact is clamped to 0 and the contact pass settles it.
     BuildRows(ctx, s, &ws);
     bool solved = false;
     for (int round = 0; round < kMaxRounds && !solved; ++round) {

@@ -2,6 +2,11 @@
 // demonstration of the paper scene with a 50-segment elastic cable (contacts coming and going,
 // the active set changing) runs without one heap allocation inside Step(). Counted by replacing
 // the global operator new in this test binary only.
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC pairs gtest's inlined `new` with the standard allocator and flags our malloc/free-based
+// replacement as mismatched; the replacement pairs them itself.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 #include <atomic>
 #include <cstdlib>
 #include <new>

@@ -1,5 +1,8 @@
 #include "common/teach/pipeline.h"
 
+#include <cmath>
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "tests/utilities/compare.h"
@@ -70,6 +73,45 @@ GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
 
 // Moving the whole cell (scene and demonstration) changes world directions but neither the
 // states nor the feature-frame parameters.
+// The same lowering with an elastic 20-segment cable held at V1 (a scene of our own, not the
+// paper's): its free end hangs lower than the gripper by the bending sag q L^4 / (8 EI) = 10.8 mm
+// plus what the virtual coupling gives under the weight W and its moment W L / 2 (W / K and
+// L (W L / 2) / K_r: 1.2 mm), so the contact starts that much earlier than with the rigid RLO,
+// at the free end, and the cable then lies down on the face: N, then E/F,7 (a nearly parallel tip segment is
+// already E/F; per-object merging along the polyline), and every transition is valid.
+GTEST_TEST(AnalyzeTest, ElasticCableLoweredOntoABlockTouchesEarlierByItsSagThenLiesDown) {
+  const world::Scene rigid = BlockScene();
+  world::DloSpec spec = rigid.dlo();
+  spec.model = "elastic";
+  spec.segments = 20;
+  spec.youngs_modulus = 5e7;
+  spec.initial_gripper = geometry::MakePose({0.1, 0, 0.10});
+  const world::Scene scene = world::Scene::Make("elastic block", rigid.gravity(), rigid.objects(), spec).value();
+  const Demonstration demo = LowerOntoBlock();
+  Result<AnalysisResult> r = Analyze(scene, "sha", demo, {});
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  std::string dump;
+  for (const auto& run : r->runs) dump += run.state + " ";
+  ASSERT_GE(r->runs.size(), 2u) << dump;
+  EXPECT_EQ(r->runs.front().state, "N") << dump;
+  for (size_t i = 1; i + 1 < r->runs.size(); ++i) EXPECT_EQ(r->runs[i].state, "V/F,7") << dump;
+  EXPECT_EQ(r->runs.back().state, "E/F,7") << dump;
+  for (const auto& t : r->transitions) EXPECT_TRUE(t.valid) << t.from << " -> " << t.to;
+  EXPECT_EQ(r->program.steps.back().to_state, "E/F,7");
+  const double A = M_PI * spec.radius * spec.radius, I = M_PI * std::pow(spec.radius, 4) / 4;
+  const double sag = spec.density * A * 9.81 * std::pow(spec.length, 4) / (8 * spec.youngs_modulus * I);
+  EXPECT_NEAR(sag, 0.0108, 0.0002);
+  const dlo::ElasticOptions coupling;
+  const double W = spec.density * A * 9.81 * spec.length;
+  const double drop = sag + W / coupling.coupling_stiffness +
+                      spec.length * (W * spec.length / 2) / coupling.coupling_rot_stiffness;
+  const double expected = 0.5 + (0.10 - 0.054 - 0.0005 - drop) / 0.02;
+  const double t_contact = demo.samples[r->runs[1].first].t;
+  std::printf("elastic cable: contact at %.3f s, expected %.3f s (tip %.2f mm below the gripper)\n",
+              t_contact, expected, 1e3 * drop);
+  EXPECT_NEAR(t_contact, expected, 0.02);
+}
+
 GTEST_TEST(AnalyzeTest, InvariantUnderRigidMotionOfTheCell) {
   const geometry::Pose X_AW = testing::ArbitraryPose_AW();
   world::Scene moved = BlockScene().Transformed(X_AW);
