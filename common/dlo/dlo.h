@@ -148,6 +148,8 @@ struct DloState {
   Eigen::Vector3d lambda_c{Eigen::Vector3d::Zero()};   ///< Coupling (position) multiplier.
   Eigen::Vector3d lambda_cr{Eigen::Vector3d::Zero()};  ///< Coupling (rotation) multiplier.
   Eigen::Vector3d lambda_cb{Eigen::Vector3d::Zero()};  ///< Clamp bend-twist multiplier.
+  /// Second clamp (grasp inside the rod: the edge before the grasp node bends against it too).
+  Eigen::Vector3d lambda_cb2{Eigen::Vector3d::Zero()};
   std::vector<SimContact> contacts;
   Eigen::Quaterniond q_grip{Eigen::Quaterniond::Identity()};  ///< Gripper orientation (edge-frame convention).
   Eigen::Quaterniond q_grip_prev{Eigen::Quaterniond::Identity()};

@@ -198,6 +198,7 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     s->lambda_c.setZero();
     s->lambda_cr.setZero();
     s->lambda_cb.setZero();
+    s->lambda_cb2.setZero();
     for (auto& ct : s->contacts) {
       ct.lambda_n = 0;
       // Static friction compares with where the contact point was at the substep start.

@@ -70,7 +70,7 @@ struct DirectWorkspace {
   std::vector<int> contact_start, contact_order;  // candidates by edge
   BlockEnvelopeLdlt ldlt;
   int stretch_group[2]{-1, -1};                // S_{k-1} and S_k
-  int clamp_group{-1}, cpos_group{-1}, crot_group{-1};
+  int clamp_group{-1}, clamp2_group{-1}, cpos_group{-1}, crot_group{-1};
 };
 
 ScratchHolder::ScratchHolder() : p_(std::make_unique<DirectWorkspace>()) {}
@@ -151,7 +151,7 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
   ws->rows.clear();
   ws->groups.clear();
   ws->stretch_group[0] = ws->stretch_group[1] = -1;
-  ws->clamp_group = ws->cpos_group = ws->crot_group = -1;
+  ws->clamp_group = ws->clamp2_group = ws->cpos_group = ws->crot_group = -1;
   auto mobile = [&](int id) { return InverseMass(B, ctx, *s, id) > 0.0; };
   // Adds the three rows C_i with gradient blocks G on the given bodies; returns the group.
   auto add3 = [&](const int* ids, const Matrix3d* G, int nb, const Vector3d& C,
@@ -208,6 +208,16 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
     const int ids[2] = {B.Gripper(), B.Frame(kf)};
     const Matrix3d G[2] = {-J, J};
     ws->clamp_group = add3(ids, G, 2, omega.vec(), 0.5 * c.alpha_b, 0.0, Vector3d::Zero(), &s->lambda_cb);
+    if (InteriorGrasp(m)) {
+      // The edge before the grasp node is clamped the same way (symmetric halves).
+      Quaterniond omega2 = s->q_grip.conjugate() * s->q[k - 1];
+      if (omega2.w() < 0) omega2.coeffs() *= -1.0;
+      const Matrix3d J2 = RelativeJacobian(s->q_grip, omega2);
+      const int ids2[2] = {B.Gripper(), B.Frame(k - 1)};
+      const Matrix3d G2[2] = {-J2, J2};
+      ws->clamp2_group = add3(ids2, G2, 2, omega2.vec(), 0.5 * c.alpha_b, 0.0, Vector3d::Zero(),
+                              &s->lambda_cb2);
+    }
   };
 
   for (int j = 0; j < n; ++j) {
@@ -253,7 +263,8 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       ws->rows.push_back(pad);
       ws->rows.push_back(pad);
     }
-    if (j + 1 < n) {
+    // With an interior grasp the two edges at the grasp node bend against the gripper instead.
+    if (j + 1 < n && !(ctx.grip && InteriorGrasp(m) && j == k - 1)) {
       Quaterniond omega = s->q[j].conjugate() * s->q[j + 1];
       const Quaterniond& rest = s->rest_darboux[j];
       const Quaterniond dp = Add(omega, rest, -1.0), dm = Add(omega, rest, 1.0);
@@ -416,7 +427,7 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
   };
   // Groups keep pointing at the accumulated multipliers, so the last build's are current.
   forces->clamp_force = on_body(ws.stretch_group[0], k) + on_body(ws.stretch_group[1], k);
-  forces->clamp_torque = on_body(ws.clamp_group, B.Gripper());
+  forces->clamp_torque = on_body(ws.clamp_group, B.Gripper()) + on_body(ws.clamp2_group, B.Gripper());
   forces->device_force = -on_body(ws.cpos_group, k);
   forces->device_torque = -on_body(ws.crot_group, B.Gripper());
   return true;

@@ -16,7 +16,7 @@ SubstepForces ProjectGaussSeidel(const SubstepContext& ctx, DloState* s) {
   const int n = c.n, k = model.grasp_node(), kf = model.grasp_frame();
   const double h = c.h, h2 = h * h;
   const double wq_grip = ctx.wq_grip;
-  double clamp_sign = 1.0;
+  double clamp_sign = 1.0, clamp_sign2 = 1.0;
   for (int it = 0; it < o.iterations; ++it) {
     // Stretch-shear (§3.3), swept away from the gripper so that its corrections reach the
     // free end within one sweep.
@@ -39,8 +39,11 @@ SubstepForces ProjectGaussSeidel(const SubstepContext& ctx, DloState* s) {
         q = Add(q, Pure(dl) * q * e3bar, -2 * wq).normalized();
       }
     }
-    // Bend-twist (§3.4).
+    // Bend-twist (§3.4); with an interior grasp the edges at the grasp node bend against the
+    // gripper (two clamps below) instead of against each other.
+    const bool interior = ctx.grip && InteriorGrasp(model);
     for (int j = 0; j + 1 < n; ++j) {
+      if (interior && j == k - 1) continue;
       Quaterniond& q0 = s->q[j];
       Quaterniond& q1 = s->q[j + 1];
       const double w0 = s->wq[j], w1 = s->wq[j + 1];
@@ -83,22 +86,27 @@ SubstepForces ProjectGaussSeidel(const SubstepContext& ctx, DloState* s) {
         q = Add(q, ctx.q_d_frame * Pure(dr), sign * wq_grip).normalized();
       }
     }
-    // Clamp: bend-twist between the gripper orientation and edge kf over half an edge.
-    if (ctx.grip) {
+    // Clamp: bend-twist between the gripper orientation and edge kf (and, with an interior
+    // grasp, edge k - 1) over half an edge.
+    auto clamp = [&](int frame, Vector3d* lambda) {
       Quaterniond& q0 = s->q_grip;
-      Quaterniond& q1 = s->q[kf];
-      const double w0 = wq_grip, w1 = s->wq[kf];
+      Quaterniond& q1 = s->q[frame];
+      const double w0 = wq_grip, w1 = s->wq[frame];
       const Quaterniond omega = q0.conjugate() * q1;
       const double sign = omega.w() < 0 ? -1.0 : 1.0;
       const Vector3d C = sign * omega.vec();
       const Vector3d ab = 0.5 * c.alpha_b;
       Vector3d dl;
-      for (int i = 0; i < 3; ++i) dl[i] = -(C[i] + ab[i] * s->lambda_cb[i]) / (w0 + w1 + ab[i]);
-      s->lambda_cb += dl;
+      for (int i = 0; i < 3; ++i) dl[i] = -(C[i] + ab[i] * (*lambda)[i]) / (w0 + w1 + ab[i]);
+      *lambda += dl;
       const Quaterniond q0_old = q0;
       if (w0 > 0) q0 = Add(q0, q1 * Pure(dl), -sign * w0).normalized();
       if (w1 > 0) q1 = Add(q1, q0_old * Pure(dl), sign * w1).normalized();
-      clamp_sign = sign;
+      return sign;
+    };
+    if (ctx.grip) {
+      clamp_sign = clamp(kf, &s->lambda_cb);
+      if (interior) clamp_sign2 = clamp(k - 1, &s->lambda_cb2);
     }
     ProjectContacts(model, s);
   }
@@ -109,7 +117,8 @@ SubstepForces ProjectGaussSeidel(const SubstepContext& ctx, DloState* s) {
   if (k > 0) f.clamp_force += s->lambda_s[k - 1] / (c.l * h2);
   if (k < n) f.clamp_force -= s->lambda_s[k] / (c.l * h2);
   const Quaterniond& qk = s->q_grip;
-  const Quaterniond g = Add(Quaterniond(0, 0, 0, 0), s->q[kf] * Pure(s->lambda_cb), -clamp_sign);
+  Quaterniond g = Add(Quaterniond(0, 0, 0, 0), s->q[kf] * Pure(s->lambda_cb), -clamp_sign);
+  if (InteriorGrasp(model)) g = Add(g, s->q[k - 1] * Pure(s->lambda_cb2), -clamp_sign2);
   f.clamp_torque = 0.5 * (g * qk.conjugate()).vec() / h2;
   if (ctx.grip && ctx.coupled) {
     f.device_force = -s->lambda_c / h2;

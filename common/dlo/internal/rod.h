@@ -61,6 +61,12 @@ struct SubstepForces {
   Eigen::Vector3d device_torque{Eigen::Vector3d::Zero()};
 };
 
+/// True when the grasp is inside the rod: then both edges at the grasp node bend against the
+/// gripper over half an edge (two clamps) instead of against each other.
+inline bool InteriorGrasp(const DloModel& m) {
+  return m.grasp_node() > 0 && m.grasp_node() < m.num_segments();
+}
+
 /// Gauss-Seidel XPBD sweeps (dlo-and-haptics.md §3.3-3.6): `iterations` sweeps over stretch,
 /// bend, coupling, clamp and contacts.
 SubstepForces ProjectGaussSeidel(const SubstepContext& ctx, DloState* s);

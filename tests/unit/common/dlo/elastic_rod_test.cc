@@ -284,6 +284,38 @@ GTEST_TEST(ElasticRodTest, ClampWrenchBalancesWeightAndMoment) {
   EXPECT_LT(out.clamp.force.head<2>().norm(), 1e-3 * weight.norm());
 }
 
+// A cable gripped in its middle (the gripper's constraints sit inside the chain, not at an end):
+// at rest both halves hang symmetrically, the clamp carries the whole weight, and the moments of
+// the halves cancel; the coupled gripper sits below the device by the weight over K.
+GTEST_TEST(ElasticRodTest, GrippedInTheMiddleBothHalvesHangSymmetrically) {
+  for (RodSolver solver : {RodSolver::kDirect, RodSolver::kGaussSeidel}) {
+    SCOPED_TRACE(solver == RodSolver::kDirect ? "direct" : "gauss-seidel");
+    world::DloSpec sp = SoftCable(20);
+    sp.grasp = sp.length / 2;
+    ElasticOptions o;
+    o.solver = solver;
+    o.substeps = solver == RodSolver::kDirect ? 1 : 60;
+    o.damping = 20.0;
+    const DloModel m = DloModel::FromSpec(sp, o).value();
+    ASSERT_EQ(m.grasp_node(), 10);
+    DloState s = MakeInitialState(m, geometry::Pose::Identity());
+    const StepOutput out = Settle(m, &s, 2.0);
+    for (int i = 0; i < 10; ++i) {
+      EXPECT_NEAR(s.p_WN[i].z(), s.p_WN[20 - i].z(), 1e-5) << "node " << i;
+      EXPECT_NEAR(s.p_WN[i].x() - s.p_WN[10].x(), s.p_WN[10].x() - s.p_WN[20 - i].x(), 1e-5);
+    }
+    EXPECT_LT(s.p_WN[0].z(), s.p_WN[10].z() - 0.01);  // the halves droop
+    // Weight of the rod outside the clamped node, carried by the gripper.
+    const double me = m.mass() / 20;
+    const double weight = (m.mass() - me) * 9.81;
+    std::printf("mid grip: clamp force %.5f N vs weight %.5f N, torque %.2e N m, gripper %.3f mm low\n",
+                -out.clamp.force.z(), weight, out.clamp.torque.norm(), -1e3 * s.p_WN[10].z());
+    EXPECT_NEAR(-out.clamp.force.z() / weight, 1.0, 1e-3);
+    EXPECT_LT(out.clamp.torque.norm(), 1e-3 * weight * sp.length);
+    EXPECT_NEAR(-s.p_WN[10].z(), weight / o.coupling_stiffness, 0.1 * weight / o.coupling_stiffness);
+  }
+}
+
 // T7: the static shape does not depend on the solver budget (substeps and Newton steps).
 GTEST_TEST(ElasticRodTest, StaticShapeIndependentOfSubsteps) {
   std::vector<double> tips;
