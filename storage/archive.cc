@@ -94,7 +94,9 @@ Result<ImportResult> ImportDemonstration(Store& store, const io::LoadedScene& sc
     row.seq = static_cast<std::int64_t>(i);
     row.t = s.t;
     row.device = PoseArray(s.X_WD);
-    row.proxy = row.device;  // The rigid RLO follows the device exactly.
+    row.proxy = PoseArray(analysis->gripper[i]);  // the simulated gripper (god-object)
+    const dlo::Wrench& w = analysis->clamp[i];
+    row.wrench = {w.force.x(), w.force.y(), w.force.z(), w.torque.x(), w.torque.y(), w.torque.z()};
     row.buttons = s.grip ? 1u : 0u;
     row.state = analysis->states[i];
     rows.push_back(std::move(row));

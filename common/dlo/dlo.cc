@@ -23,7 +23,7 @@ Result<DloModel> DloModel::FromSpec(const world::DloSpec& spec, const ElasticOpt
   if (spec.iterations > 0) m.options_.iterations = spec.iterations;
   if (spec.damping >= 0) m.options_.damping = spec.damping;
   if (spec.inextensible) m.options_.inextensible = true;
-  if (spec.proxy) m.options_.rigid_proxy = true;
+  if (spec.proxy.has_value()) m.options_.rigid_proxy = *spec.proxy;
   if (m.kind_ == DloKind::kElastic && spec.segments < 2) {
     return Status::InvalidArgument("an elastic DLO needs segments >= 2");
   }

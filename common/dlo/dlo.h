@@ -46,7 +46,7 @@ struct ElasticOptions {
   double max_force{40.0};     ///< N; the rendered force is clamped to this.
   /// Rigid RLO as a 6-DOF proxy body (god-object): coupled to the device, stopped by contacts,
   /// instead of a kinematic copy of the device pose.
-  bool rigid_proxy{false};
+  bool rigid_proxy{true};
   std::vector<int> pinned_nodes;   ///< Nodes held where they start (tests: second clamp).
   std::vector<int> pinned_frames;  ///< Edge frames held as they start (tests: twist).
 };

@@ -167,9 +167,12 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
   bool factor_failed = false;
   for (int sub = 0; sub < o.substeps; ++sub) {
     const double a = double(sub + 1) / o.substeps;
+    const double a_prev = double(sub) / o.substeps;
     const Vector3d p_d = (1 - a) * start.translation() + a * target.translation();
     const Quaterniond q_d = q_start.slerp(a, q_target).normalized();
     const Quaterniond q_d_frame = q_d * FrameFromGripper();
+    const Vector3d p_d_prev = (1 - a_prev) * start.translation() + a_prev * target.translation();
+    const Quaterniond q_d_frame_prev = q_start.slerp(a_prev, q_target).normalized() * FrameFromGripper();
 
     // Predict.
     for (int i = 0; i <= n; ++i) {
@@ -205,7 +208,8 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
       ct.x0 = (1 - ct.s) * s->x_prev[ct.edge] + ct.s * s->x_prev[ct.edge + 1];
     }
     const SubstepContext ctx{&model, &c, input.grip, input.grip && o.coupling,
-                             input.grip && rot_coupled, wq_grip, p_d, q_d_frame};
+                             input.grip && rot_coupled, wq_grip, p_d, q_d_frame,
+                             p_d_prev, q_d_frame_prev};
     SubstepForces f;
     if (o.solver == RodSolver::kDirect) {
       if (!ProjectDirect(ctx, s, &f)) {

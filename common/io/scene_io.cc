@@ -144,7 +144,11 @@ Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
   for (const char* key : {"inextensible", "proxy"}) {
     if (!j.contains(key)) continue;
     if (!j[key].is_boolean()) return PathError(path + "." + key, "expected true or false");
-    (std::string(key) == "proxy" ? d.proxy : d.inextensible) = j[key].get<bool>();
+    if (std::string(key) == "proxy") {
+      d.proxy = j[key].get<bool>();
+    } else {
+      d.inextensible = j[key].get<bool>();
+    }
   }
   if (j.contains("initial_gripper")) {
     Result<geometry::Pose> X = internal::ReadPose(j["initial_gripper"], path + ".initial_gripper");

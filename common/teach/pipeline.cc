@@ -38,6 +38,8 @@ Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& sce
   contact::ContactSelector selector(scene, *model, params.contact);
   std::vector<SampleRecord> records;
   records.reserve(demo.samples.size());
+  out.gripper.reserve(demo.samples.size());
+  out.clamp.reserve(demo.samples.size());
   std::vector<bool> stable;
   stable.reserve(demo.samples.size());
   std::vector<double> times;
@@ -45,9 +47,11 @@ Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& sce
   for (size_t i = 0; i < demo.samples.size(); ++i) {
     const DemoSample& s = demo.samples[i];
     const double dt = i == 0 ? 1e-3 : s.t - demo.samples[i - 1].t;
-    dlo::Step(*model, dlo::StepInput{s.X_WD, s.grip, dt, &scene}, &state);
+    const dlo::StepOutput step = dlo::Step(*model, dlo::StepInput{s.X_WD, s.grip, dt, &scene}, &state);
     const contact::ContactState& cs = selector.Update(state.p_WN);
     out.states.push_back(cs.ToString());
+    out.gripper.push_back(state.X_WG);
+    out.clamp.push_back(step.clamp);
     stable.push_back(cs.stable());
     times.push_back(s.t);
     records.push_back(SampleRecord{s.t, state.X_WG, cs});

@@ -28,6 +28,8 @@ struct PipelineParams {
 struct AnalysisResult {
   long samples{0};
   std::vector<std::string> states;  ///< Selected state per sample (before flicker removal).
+  std::vector<geometry::Pose> gripper;  ///< Simulated gripper (proxy) pose per sample.
+  std::vector<dlo::Wrench> clamp;       ///< What the DLO exerts on the gripper per sample.
   std::vector<Run> runs;            ///< After flicker removal.
   std::vector<Transition> transitions;
   program::Program program;

@@ -114,6 +114,7 @@ Scene Scene::Transformed(const geometry::Pose& X_AW) const {
   Scene out = *this;
   for (auto& o : out.objects_) o.shape = o.shape.Transformed(X_AW);
   out.dlo_.initial_gripper = X_AW * dlo_.initial_gripper;
+  out.gravity_ = X_AW.linear() * gravity_;
   out.IndexGroups();
   return out;
 }

@@ -1,6 +1,7 @@
 // The world model of a teaching cell: posed convex objects, composed objects, and the DLO spec.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,7 +39,9 @@ struct DloSpec {
   int iterations{0};       ///< Newton steps (direct) or sweeps (Gauss-Seidel) per substep.
   double damping{-1.0};    ///< Velocity damping (1/s).
   bool inextensible{false};
-  bool proxy{false};  ///< Rigid RLO as a 6-DOF proxy body with contacts (else kinematic).
+  /// Rigid RLO as a 6-DOF proxy body with contacts (true, the default when unset) or the
+  /// paper prototype's kinematic copy of the device pose (false).
+  std::optional<bool> proxy;
 };
 
 /// Immutable scene. Thread safety: immutable after Make(); safe to share.
@@ -70,8 +73,8 @@ class Scene {
     return !coincident_[object_index][face].empty();
   }
 
-  /// The same scene moved rigidly by X_AW (objects and initial gripper); for tests and for
-  /// re-placing a cell.
+  /// The same scene expressed in frame A, X_AW mapping W to A (objects, initial gripper and
+  /// gravity), so that the physics is unchanged; for tests and for re-placing a cell.
   Scene Transformed(const geometry::Pose& X_AW) const;
 
  private:

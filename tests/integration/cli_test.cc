@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -127,9 +128,22 @@ GTEST_TEST(CliArchiveTest, ImportShowExportReanalyzeDelete) {
   const Output re = RunCli(A + "reanalyze " + id);
   ASSERT_EQ(re.code, 0) << re.out;
   EXPECT_NE(re.out.find("version 2, parent 1"), std::string::npos);
+  // The same states from the export as from the stored samples. The simulated proxy's frictional
+  // contacts make event times sensitive to the last bit of the input (the export prints 9-12
+  // decimals; the store keeps doubles): a run may start a few samples apart.
   const auto runs = nlohmann::json::parse(analyzed.out)["runs"];
-  for (const auto& run : runs) {
-    EXPECT_NE(re.out.find(std::to_string(run["first"].get<long>())), std::string::npos);
+  std::vector<std::pair<long, std::string>> re_runs;  // "first last state" lines of reanalyze
+  std::istringstream lines(re.out);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream in(line);
+    long first = 0, last = 0;
+    std::string state;
+    if (in >> first >> last && std::getline(in >> std::ws, state)) re_runs.emplace_back(first, state);
+  }
+  ASSERT_EQ(re_runs.size(), runs.size()) << re.out;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    EXPECT_EQ(re_runs[i].second, runs[i]["state"].get<std::string>());
+    EXPECT_NEAR(re_runs[i].first, runs[i]["first"].get<long>(), 10);
   }
 
   // Programs: list, show, release; a released program protects the demonstration.
@@ -167,7 +181,9 @@ namespace {
 
 // virep simulate: the contract of architecture.md §4.4, rigid and elastic.
 GTEST_TEST(CliSimulateTest, RigidAndElasticFramesFollowTheContract) {
-  const Output rigid = RunCli("simulate --scene " + kScene + " --demo " + kDemo + " --json");
+  // The paper prototype's kinematic RLO: its wrench is its weight (0.2 m, r = 4 mm, 1100 kg/m^3).
+  const std::string kinematic_scene = virep::testing::SourcePath("deploy/scenes/paper-fig4-kinematic.json");
+  const Output rigid = RunCli("simulate --scene " + kinematic_scene + " --demo " + kDemo + " --json");
   ASSERT_EQ(rigid.code, 0) << rigid.out.substr(0, 300);
   const auto j = nlohmann::json::parse(rigid.out);
   EXPECT_EQ(j["format"], "virep-simulation/1");
@@ -175,9 +191,19 @@ GTEST_TEST(CliSimulateTest, RigidAndElasticFramesFollowTheContract) {
   const auto& f = j["frames"][0];
   EXPECT_EQ(f["nodes"].size(), 2u);
   EXPECT_EQ(f["gripper"]["q"].size(), 4u);
-  // A rod at rest: the wrench balances its weight (0.2 m, r = 4 mm, 1100 kg/m^3).
   const double weight = 1100 * M_PI * 0.004 * 0.004 * 0.2 * 9.81;
   EXPECT_NEAR(f["wrench"]["force"][2].get<double>(), -weight, 1e-6);
+
+  // The default rigid RLO is the proxy: at the start the device is 0.3 mm inside block 7, the
+  // RLO lies on its face (z = 0.05 + r) and the face, not the clamp, carries its weight.
+  const Output proxy = RunCli("simulate --scene " + kScene + " --demo " + kDemo + " --json --every 1000");
+  ASSERT_EQ(proxy.code, 0) << proxy.out.substr(0, 300);
+  const auto jp = nlohmann::json::parse(proxy.out);
+  ASSERT_EQ(jp["frames"].size(), 16u);  // every 1000th of 14201 samples, and the last
+  const auto& f0 = jp["frames"][0];
+  for (const auto& node : f0["nodes"]) EXPECT_NEAR(node[2].get<double>(), 0.054, 1e-6);
+  EXPECT_LT(std::abs(f0["wrench"]["force"][2].get<double>()), 0.01 * weight);
+  EXPECT_GT(f0["contacts"].get<int>(), 0);
 
   const std::string elastic_scene = virep::testing::SourcePath("deploy/scenes/paper-fig4-elastic.json");
   const Output elastic = RunCli("simulate --scene " + elastic_scene + " --demo " + kDemo + " --json --every 1000");

@@ -101,7 +101,12 @@ TEST_F(PaperTest, HoveringHandFlickersOnlyInTheRawStates) {
   p.min_amplitude = 0.45e-3;
   p.max_amplitude = 0.5e-3;
   const teach::Demonstration shaky = teach::AddTremor(hover, p);
-  auto r = teach::Analyze(scene_->scene, "", shaky, {});
+  // The RLO is picked up where the hand starts (architecture.md §4.2).
+  world::DloSpec spec = scene_->scene.dlo();
+  spec.initial_gripper = shaky.samples.front().X_WD;
+  const world::Scene scene =
+      world::Scene::Make("hover", scene_->scene.gravity(), scene_->scene.objects(), spec).value();
+  auto r = teach::Analyze(scene, "", shaky, {});
   ASSERT_TRUE(r.ok());
   int raw_changes = 0;
   for (size_t i = 1; i < r->states.size(); ++i) raw_changes += r->states[i] != r->states[i - 1];
@@ -119,12 +124,13 @@ TEST_F(PaperTest, HoveringHandFlickersOnlyInTheRawStates) {
 namespace virep {
 namespace {
 
-// The rigid RLO as a proxy body (god-object) gives the same Table 1 from the same device poses.
-TEST_F(PaperTest, ProxyRloReproducesTable1) {
-  auto proxy = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-proxy.json"));
-  ASSERT_TRUE(proxy.ok()) << proxy.status().ToString();
-  ASSERT_TRUE(proxy->scene.dlo().proxy);
-  EXPECT_EQ(Runs(proxy->scene, demo_), kTable1);
+// The paper prototype's kinematic RLO gives the same Table 1 as the default proxy body.
+TEST_F(PaperTest, KinematicPrototypeRloAlsoReproducesTable1) {
+  ASSERT_TRUE(scene_->scene.dlo().proxy.value_or(true));  // the shipped scene: the proxy
+  auto kinematic = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-kinematic.json"));
+  ASSERT_TRUE(kinematic.ok()) << kinematic.status().ToString();
+  ASSERT_EQ(kinematic->scene.dlo().proxy, std::optional<bool>(false));
+  EXPECT_EQ(Runs(kinematic->scene, demo_), kTable1);
 }
 
 }  // namespace

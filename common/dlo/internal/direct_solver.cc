@@ -187,14 +187,15 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       const Matrix3d G[1] = {Matrix3d::Identity()};
       const double scalar[1] = {1.0};
       ws->cpos_group = add3(ids, G, 1, s->p_WN[k] - ctx.p_d, Vector3d::Constant(ac), gc,
-                            s->p_WN[k] - s->x_prev[k], &s->lambda_c, scalar);
+                            (s->p_WN[k] - ctx.p_d) - (s->x_prev[k] - ctx.p_d_prev), &s->lambda_c,
+                            scalar);
     }
     if (ctx.rot_coupled) {
       const double K = m.options().coupling_rot_stiffness;
       const double ar = 1.0 / (4 * K * h2), gr = m.options().coupling_rot_damping / (K * h);
       Quaterniond rel = ctx.q_d_frame.conjugate() * s->q_grip;
       if (rel.w() < 0) rel.coeffs() *= -1.0;
-      Quaterniond relp = ctx.q_d_frame.conjugate() * s->q_grip_prev;
+      Quaterniond relp = ctx.q_d_frame_prev.conjugate() * s->q_grip_prev;
       if (relp.w() < 0) relp.coeffs() *= -1.0;
       const int ids[1] = {B.Gripper()};
       const Matrix3d G[1] = {RelativeJacobian(ctx.q_d_frame, rel)};

@@ -68,7 +68,7 @@ SubstepForces ProjectGaussSeidel(const SubstepContext& ctx, DloState* s) {
       const double wk = s->w[k];
       const Vector3d C = s->p_WN[k] - ctx.p_d;
       const Vector3d dl =
-          -(C + ac * s->lambda_c + gc * (s->p_WN[k] - s->x_prev[k])) / ((1 + gc) * wk + ac);
+          -(C + ac * s->lambda_c + gc * (C - (s->x_prev[k] - ctx.p_d_prev))) / ((1 + gc) * wk + ac);
       s->lambda_c += dl;
       s->p_WN[k] += wk * dl;
       // Rotation: C = Vec(conj(q_d) q) ~ theta / 2, so the compliance is 1 / (4 K_r).
@@ -79,7 +79,7 @@ SubstepForces ProjectGaussSeidel(const SubstepContext& ctx, DloState* s) {
         const Quaterniond rel = ctx.q_d_frame.conjugate() * q;
         const double sign = rel.w() < 0 ? -1.0 : 1.0;
         const Vector3d Cr = sign * rel.vec();
-        const Quaterniond relp = ctx.q_d_frame.conjugate() * s->q_grip_prev;
+        const Quaterniond relp = ctx.q_d_frame_prev.conjugate() * s->q_grip_prev;
         const Vector3d dCr = Cr - (relp.w() < 0 ? -1.0 : 1.0) * relp.vec();
         const Vector3d dr = -(Cr + ar * s->lambda_cr + gr * dCr) / ((1 + gr) * wq_grip + ar);
         s->lambda_cr += dr;

@@ -50,6 +50,8 @@ struct SubstepContext {
   double wq_grip;                   // gripper quaternion inverse mass (0: kinematic)
   Eigen::Vector3d p_d;              // device position this substep
   Eigen::Quaterniond q_d_frame;     // device orientation in the edge-frame convention
+  Eigen::Vector3d p_d_prev;         // ... at the previous substep (the coupling damps the
+  Eigen::Quaterniond q_d_frame_prev;  // velocity relative to the device, not to the world)
 };
 
 /// Wrenches of one substep (world frame, N and N m): of the rod on the gripper (about node k)

@@ -1,5 +1,7 @@
 #include "common/dlo/dlo.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "tests/utilities/compare.h"
@@ -10,13 +12,15 @@ namespace {
 
 using testing::CompareVectors;
 
-// The RLO lies along the gripper's +x axis with the gripper at arc length `grasp`.
-GTEST_TEST(DloTest, RigidRloFollowsTheGripperAtTheGraspPoint) {
+// The paper prototype's RLO ("proxy": false) lies along the gripper's +x axis with the gripper at
+// arc length `grasp` and is a kinematic copy of the device pose.
+GTEST_TEST(DloTest, KinematicRloFollowsTheGripperAtTheGraspPoint) {
   world::DloSpec spec;
   spec.length = 0.2;
   spec.radius = 0.004;
   spec.grasp = 0.15;
   spec.segments = 2;
+  spec.proxy = false;
   Result<DloModel> model = DloModel::FromSpec(spec);
   ASSERT_TRUE(model.ok());
   EXPECT_EQ(model->num_nodes(), 3);
@@ -39,8 +43,40 @@ GTEST_TEST(DloTest, RigidRloFollowsTheGripperAtTheGraspPoint) {
   EXPECT_FALSE(state.gripped);
 }
 
+// The default rigid RLO is a 6-DOF proxy body: coupled to the device, it settles at the device
+// pose less the sag of its weight on the coupling springs (W / K down, and a tilt of
+// W * lever / K_r), and falls (with the global damping c) when released.
+GTEST_TEST(DloTest, ProxyRloFollowsTheDeviceAndFallsWhenReleased) {
+  world::DloSpec spec;
+  spec.length = 0.2;
+  spec.radius = 0.004;
+  spec.grasp = 0.15;
+  spec.segments = 4;  // the gripper holds the node nearest to the grasp: here exactly at 0.15
+  Result<DloModel> model = DloModel::FromSpec(spec);
+  ASSERT_TRUE(model.ok());
+  ASSERT_TRUE(model->simulated());
+  ASSERT_EQ(model->grasp_node(), 3);
+  const geometry::Pose X_WG = geometry::MakePose({0.3, -0.1, 0.2});
+  DloState state = MakeInitialState(*model, X_WG);
+  geometry::Pose X_WD = X_WG;
+  X_WD.translation() += Eigen::Vector3d(0.01, 0.02, 0.03);
+  for (int i = 0; i < 1000; ++i) Step(*model, StepInput{X_WD, true, 1e-3}, &state);
+  const ElasticOptions o;
+  const double W = model->mass() * 9.81;
+  EXPECT_NEAR((state.p_WN[4] - state.p_WN[0]).norm(), 0.2, 1e-6);  // rigid
+  EXPECT_NEAR(state.X_WG.translation().z(), X_WD.translation().z() - W / o.coupling_stiffness, 2e-5);
+  EXPECT_NEAR(state.X_WG.translation().x(), X_WD.translation().x(), 1e-5);
+  const double tilt = W * (0.15 - 0.1) / o.coupling_rot_stiffness;  // rad, V0 end lower
+  EXPECT_NEAR(state.p_WN[4].z() - state.p_WN[0].z(), 0.2 * std::sin(tilt), 0.1 * 0.2 * tilt);
+  const double z0 = state.X_WG.translation().z();
+  for (int i = 0; i < 100; ++i) Step(*model, StepInput{X_WD, false, 1e-3}, &state);
+  const double c = o.damping, t = 0.1, g = 9.81;
+  EXPECT_NEAR(state.X_WG.translation().z(), z0 - g / c * (t - (1 - std::exp(-c * t)) / c), 1e-3);
+}
+
 GTEST_TEST(DloTest, RejectsBadInputAndUnsupportedModels) {
   world::DloSpec spec;
+  spec.proxy = false;
   Result<DloModel> model = DloModel::FromSpec(spec);
   ASSERT_TRUE(model.ok());
   DloState state = MakeInitialState(*model, geometry::Pose::Identity());
@@ -48,6 +84,12 @@ GTEST_TEST(DloTest, RejectsBadInputAndUnsupportedModels) {
   nan_pose.translation().x() = NAN;
   EXPECT_THROW(Step(*model, StepInput{nan_pose, true, 1e-3}, &state), std::exception);
   EXPECT_THROW(Step(*model, StepInput{geometry::Pose::Identity(), true, 0.0}, &state), std::exception);
+  // The simulated proxy rejects a non-finite pose instead and keeps its state.
+  spec.proxy.reset();
+  const DloModel proxy = DloModel::FromSpec(spec).value();
+  DloState ps = MakeInitialState(proxy, geometry::Pose::Identity());
+  EXPECT_TRUE(Step(proxy, StepInput{nan_pose, true, 1e-3}, &ps).input_rejected);
+  for (const auto& p : ps.p_WN) EXPECT_TRUE(p.allFinite());
   spec.model = "elastic";
   spec.segments = 1;
   EXPECT_FALSE(DloModel::FromSpec(spec).ok());  // An elastic rod needs >= 2 segments.

@@ -14,10 +14,13 @@ namespace {
 using Eigen::Vector3d;
 using testing::CompareVectors;
 
-// A scene with one block (id 7, top at z = 0.05) and a 0.2 m RLO gripped at V1, r = 4 mm.
+// A scene with one block (id 7, top at z = 0.05) and a 0.2 m RLO gripped at V1, r = 4 mm,
+// picked up where LowerOntoBlock starts.
 world::Scene BlockScene() {
   world::Scene s = testing::MakeScene({testing::Box(7, {0.3, 0.2, 0.1}, {0, 0, 0})}, 0.2, 0.004);
-  return s;
+  world::DloSpec spec = s.dlo();
+  spec.initial_gripper = geometry::MakePose({0.1, 0, 0.10});
+  return world::Scene::Make(s.name(), s.gravity(), s.objects(), spec).value();
 }
 
 // The RLO, held level, waits, is lowered at 2 cm/s until it lies on the block, and waits.
@@ -44,9 +47,16 @@ GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
   EXPECT_EQ(r->runs[1].state, "E/F,7");
   ASSERT_EQ(r->transitions.size(), 1u);
   EXPECT_EQ(r->transitions[0].skill, "EstablishContact");
-  // The contact appears when the gap drops below delta_on = 0.5 mm: 46 mm - 0.5 mm of travel.
+  // The contact appears when the gap drops below delta_on = 0.5 mm: 46 mm - 0.5 mm of travel,
+  // less what the proxy RLO hangs below the device: its weight W on the coupling spring (W / K)
+  // and the tilt of its free end by its moment W L / 2 on the rotational one (L (W L / 2) / K_r).
+  const dlo::ElasticOptions coupling;
+  const world::DloSpec& spec = scene.dlo();
+  const double W = spec.density * M_PI * spec.radius * spec.radius * spec.length * 9.81;
+  const double hang = W / coupling.coupling_stiffness +
+                      spec.length * (W * spec.length / 2) / coupling.coupling_rot_stiffness;
   const double t_contact = demo.samples[r->transitions[0].first].t;
-  EXPECT_NEAR(t_contact, 0.5 + (0.10 - 0.054 - 0.0005) / 0.02, 2e-3);
+  EXPECT_NEAR(t_contact, 0.5 + (0.10 - 0.054 - 0.0005 - hang) / 0.02, 3e-3);
 
   // Program: TransferTo the approach pose, then EstablishContact downwards.
   const auto& steps = r->program.steps;
@@ -60,7 +70,8 @@ GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
   EXPECT_TRUE(CompareVectors(s.direction_F, {0, 0, -1}, 1e-9));  // Against the face normal.
   EXPECT_NEAR(s.speed, 0.02, 1e-6);
   EXPECT_TRUE(CompareVectors(steps[0].goal.translation(), s.approach.translation(), 1e-12));
-  EXPECT_NEAR(s.approach.translation().z() - demo.samples[r->transitions[0].first].X_WD.translation().z(),
+  // The approach is d_app back along the motion from the gripper (the proxy) at the contact.
+  EXPECT_NEAR(s.approach.translation().z() - r->gripper[r->transitions[0].first].translation().z(),
               0.02, 1e-9);
   // Detection: the new contact pushes the gripper along +z (tool frame = world here).
   EXPECT_GT(s.detect.alpha[2], 0.5);
@@ -71,8 +82,6 @@ GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
   EXPECT_EQ(r->program.provenance.samples, static_cast<long>(demo.samples.size()));
 }
 
-// Moving the whole cell (scene and demonstration) changes world directions but neither the
-// states nor the feature-frame parameters.
 // The same lowering with an elastic 20-segment cable held at V1 (a scene of our own, not the
 // paper's): its free end hangs lower than the gripper by the bending sag q L^4 / (8 EI) = 10.8 mm
 // plus what the virtual coupling gives under the weight W and its moment W L / 2 (W / K and
@@ -109,9 +118,11 @@ GTEST_TEST(AnalyzeTest, ElasticCableLoweredOntoABlockTouchesEarlierByItsSagThenL
   const double t_contact = demo.samples[r->runs[1].first].t;
   std::printf("elastic cable: contact at %.3f s, expected %.3f s (tip %.2f mm below the gripper)\n",
               t_contact, expected, 1e3 * drop);
-  EXPECT_NEAR(t_contact, expected, 0.02);
+  EXPECT_NEAR(t_contact, expected, 0.005);
 }
 
+// Moving the whole cell (scene and demonstration) changes world directions but neither the
+// states nor the feature-frame parameters.
 GTEST_TEST(AnalyzeTest, InvariantUnderRigidMotionOfTheCell) {
   const geometry::Pose X_AW = testing::ArbitraryPose_AW();
   world::Scene moved = BlockScene().Transformed(X_AW);
