@@ -44,8 +44,8 @@ struct ElasticOptions {
   double friction_static{0.6};
   double friction_dynamic{0.4};
   double max_force{40.0};     ///< N; the rendered force is clamped to this.
-  /// Rigid RLO as a 6-DOF proxy body (god-object): coupled to the device, stopped by contacts,
-  /// instead of a kinematic copy of the device pose.
+  /// Rigid RLO as a 6-DOF proxy body (god-object): coupled to the device, stopped by contacts
+  /// (default), or (false) the paper prototype's kinematic copy of the device pose.
   bool rigid_proxy{true};
   std::vector<int> pinned_nodes;   ///< Nodes held where they start (tests: second clamp).
   std::vector<int> pinned_frames;  ///< Edge frames held as they start (tests: twist).
@@ -184,11 +184,13 @@ struct StepOutput {
 /// straight along the gripper's +x axis.
 DloState MakeInitialState(const DloModel& model, const geometry::Pose& X_WG);
 
-/// Advances `state` by input.dt. The rigid RLO follows the device pose kinematically while
-/// gripped (the paper's prototype). The elastic rod takes `substeps` XPBD substeps with
-/// gravity, contacts and friction against input.scene, its gripper coupled to the device pose.
-/// Deterministic: the same inputs give bit-identical states. A non-finite input pose never
-/// reaches the state; a diverging solve is detected and undone.
+/// Advances `state` by input.dt: one haptic frame. The elastic rod and the rigid proxy take
+/// `substeps` substeps (direct or Gauss-Seidel) with gravity, contacts and friction against
+/// input.scene, the gripper coupled to the device pose; the kinematic RLO (rigid_proxy false)
+/// copies the device pose while gripped (the paper's prototype). Deterministic: the same inputs
+/// give bit-identical states; allocation-free in steady state. A non-finite input pose never
+/// reaches the state (input_rejected; the kinematic RLO throws instead); a diverging solve is
+/// detected and undone (recovered).
 /// @pre input.dt > 0; state was made for `model`.
 /// @throws std::exception if a precondition is violated.
 StepOutput Step(const DloModel& model, const StepInput& input, DloState* state);
