@@ -156,6 +156,7 @@ struct DloState {
   Eigen::Vector3d omega_grip{Eigen::Vector3d::Zero()};
   geometry::Pose X_WD_last{geometry::Pose::Identity()};  ///< Last accepted device pose.
   std::vector<Eigen::Vector3d> pinned_at;
+  std::vector<Eigen::Vector3d> node_normal;  ///< Scratch: contact normal per node (candidates).
   // Snapshot for recovery after a diverging step.
   std::vector<Eigen::Vector3d> safe_x;
   std::vector<Eigen::Quaterniond> safe_q;

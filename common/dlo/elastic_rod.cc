@@ -90,6 +90,7 @@ void InitElastic(const DloModel& model, const geometry::Pose& X_WG, DloState* s)
   s->contacts.clear();
   s->contacts.reserve(8 * n + 16);
   s->pinned_at.assign(n + 1, Vector3d::Zero());
+  s->node_normal.assign(n + 1, Vector3d::Zero());
   for (int p : model.options().pinned_nodes) s->pinned_at[p] = s->p_WN[p];
   s->safe_x = s->p_WN;
   s->safe_q = s->q;
@@ -152,10 +153,19 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
       // ends, so its closest point cannot flip from one end to the other between frames) ...
       for (int i = 0; i <= n; ++i) {
         auto cp = geometry::SegmentToPolyhedron(s->p_WN[i], s->p_WN[i], objects[ob].shape, margin);
-        if (cp) add(o_i, i == n ? n - 1 : i, i == n ? 1.0 : 0.0, *cp);
+        s->node_normal[i].setZero();
+        if (cp) {
+          add(o_i, i == n ? n - 1 : i, i == n ? 1.0 : 0.0, *cp);
+          s->node_normal[i] = s->contacts.back().n_W;
+        }
       }
       // ... and a segment crossing an edge or a vertex of the object touches between its nodes.
+      // Both ends near the object with the same normal: nothing to cross (a cable lying on a
+      // face), so the query is skipped.
       for (int j = 0; j < n; ++j) {
+        const Vector3d& na = s->node_normal[j];
+        const Vector3d& nb = s->node_normal[j + 1];
+        if (na.squaredNorm() > 0 && nb.squaredNorm() > 0 && na.dot(nb) > 1 - 1e-9) continue;
         auto cp = geometry::SegmentToPolyhedron(s->p_WN[j], s->p_WN[j + 1], objects[ob].shape, margin);
         if (cp && cp->t > 0.05 && cp->t < 0.95) add(o_i, j, cp->t, *cp);
       }

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "common/contact/selection.h"
 #include "common/dlo/dlo.h"
@@ -145,9 +146,22 @@ void DloFrame(benchmark::State& st, const dlo::ElasticOptions& options) {
   const dlo::DloModel model = dlo::DloModel::FromSpec(spec, options).value();
   dlo::DloState state = dlo::MakeInitialState(model, geometry::Pose::Identity());
   long i = 0;
+  // Per-frame p50/p99 as counters: the work per frame is constant, so p99 / p50 is the timing
+  // jitter of the machine, the baseline for BM_HapticTick's p99.
+  std::vector<double> frames;
+  frames.reserve(1 << 16);
   for (auto _ : st) {
     const geometry::Pose X = geometry::MakePose({0, 0.05 * std::sin(0.005 * i++), 0});
+    const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(dlo::Step(model, dlo::StepInput{X, true, 1e-3, nullptr}, &state));
+    if (frames.size() < frames.capacity()) {
+      frames.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+  std::sort(frames.begin(), frames.end());
+  if (!frames.empty()) {
+    st.counters["p50_us"] = frames[frames.size() / 2];
+    st.counters["p99_us"] = frames[std::min(frames.size() - 1, frames.size() * 99 / 100)];
   }
 }
 void BM_DloFrame(benchmark::State& st) { DloFrame(st, {}); }
