@@ -37,5 +37,6 @@ virep_core_library(io
 # -O3 in every build type, and sqrt without errno (nothing reads errno) so it inlines.
 set_source_files_properties(
   dlo/elastic_rod.cc dlo/internal/direct_solver.cc dlo/internal/envelope_ldlt.cc
-  dlo/internal/gauss_seidel.cc geometry/segment_distance.cc
+  dlo/internal/gauss_seidel.cc geometry/segment_distance.cc geometry/convex_polyhedron.cc
+  contact/detection.cc contact/classification.cc contact/composite.cc contact/selection.cc
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
