@@ -71,6 +71,25 @@ bool AllFinite(const DloState& s) {
 
 }  // namespace
 
+void ProjectContacts(const DloModel& model, DloState* s) {
+  for (auto& ct : s->contacts) {
+    Vector3d& xa = s->p_WN[ct.edge];
+    Vector3d& xb = s->p_WN[ct.edge + 1];
+    const double wa = s->w[ct.edge] * (1 - ct.s), wb = s->w[ct.edge + 1] * ct.s;
+    const double W = (1 - ct.s) * wa + ct.s * wb;
+    if (W <= 0) continue;
+    const Vector3d x = (1 - ct.s) * xa + ct.s * xb;
+    const double C = ct.n_W.dot(x - ct.p_WY) - model.radius();
+    if (C < 0 || ct.lambda_n > 0) {
+      const double lambda = std::max(ct.lambda_n - C / W, 0.0);
+      const double dl = lambda - ct.lambda_n;
+      ct.lambda_n = lambda;
+      xa += wa * dl * ct.n_W;
+      xb += wb * dl * ct.n_W;
+    }
+  }
+}
+
 void InitElastic(const DloModel& model, const geometry::Pose& X_WG, DloState* s) {
   const Constants c = Make(model, 1e-3);
   const int n = c.n;

@@ -51,6 +51,12 @@ Matrix3d Skew(const Vector3d& v) {
   return m;
 }
 
+// The quaternion of the same rotation with w >= 0 (the double cover's nearer sheet).
+Quaterniond Positive(Quaterniond q) {
+  if (q.w() < 0) q.coeffs() *= -1.0;
+  return q;
+}
+
 // d Vec(q0* q1) / d theta_1 for q1 <- (1, theta_1 / 2) q1, with Omega = q0* q1 (and -d/d theta_0).
 Matrix3d RelativeJacobian(const Quaterniond& q0, const Quaterniond& omega) {
   return 0.5 * (omega.w() * Matrix3d::Identity() - Skew(omega.vec())) *
@@ -103,25 +109,6 @@ void PrepareDirect(const DloModel& model, DloState* s) {
   for (size_t i = 0; i < s->contacts.size(); ++i) {
     const int e = s->contacts[i].edge;
     ws.contact_order[ws.contact_start[e] + ws.body_fill[e]++] = static_cast<int>(i);
-  }
-}
-
-void ProjectContacts(const DloModel& model, DloState* s) {
-  for (auto& ct : s->contacts) {
-    Vector3d& xa = s->p_WN[ct.edge];
-    Vector3d& xb = s->p_WN[ct.edge + 1];
-    const double wa = s->w[ct.edge] * (1 - ct.s), wb = s->w[ct.edge + 1] * ct.s;
-    const double W = (1 - ct.s) * wa + ct.s * wb;
-    if (W <= 0) continue;
-    const Vector3d x = (1 - ct.s) * xa + ct.s * xb;
-    const double C = ct.n_W.dot(x - ct.p_WY) - model.radius();
-    if (C < 0 || ct.lambda_n > 0) {
-      const double lambda = std::max(ct.lambda_n - C / W, 0.0);
-      const double dl = lambda - ct.lambda_n;
-      ct.lambda_n = lambda;
-      xa += wa * dl * ct.n_W;
-      xb += wb * dl * ct.n_W;
-    }
   }
 }
 
@@ -193,32 +180,24 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
     if (ctx.rot_coupled) {
       const double K = m.options().coupling_rot_stiffness;
       const double ar = 1.0 / (4 * K * h2), gr = m.options().coupling_rot_damping / (K * h);
-      Quaterniond rel = ctx.q_d_frame.conjugate() * s->q_grip;
-      if (rel.w() < 0) rel.coeffs() *= -1.0;
-      Quaterniond relp = ctx.q_d_frame_prev.conjugate() * s->q_grip_prev;
-      if (relp.w() < 0) relp.coeffs() *= -1.0;
+      const Quaterniond rel = Positive(ctx.q_d_frame.conjugate() * s->q_grip);
+      const Quaterniond relp = Positive(ctx.q_d_frame_prev.conjugate() * s->q_grip_prev);
       const int ids[1] = {B.Gripper()};
       const Matrix3d G[1] = {RelativeJacobian(ctx.q_d_frame, rel)};
       ws->crot_group = add3(ids, G, 1, rel.vec(), Vector3d::Constant(ar), gr, rel.vec() - relp.vec(),
                           &s->lambda_cr);
     }
-    // Clamp: bend-twist between the gripper and edge kf over half an edge.
-    Quaterniond omega = s->q_grip.conjugate() * s->q[kf];
-    if (omega.w() < 0) omega.coeffs() *= -1.0;
-    const Matrix3d J = RelativeJacobian(s->q_grip, omega);
-    const int ids[2] = {B.Gripper(), B.Frame(kf)};
-    const Matrix3d G[2] = {-J, J};
-    ws->clamp_group = add3(ids, G, 2, omega.vec(), 0.5 * c.alpha_b, 0.0, Vector3d::Zero(), &s->lambda_cb);
-    if (InteriorGrasp(m)) {
-      // The edge before the grasp node is clamped the same way (symmetric halves).
-      Quaterniond omega2 = s->q_grip.conjugate() * s->q[k - 1];
-      if (omega2.w() < 0) omega2.coeffs() *= -1.0;
-      const Matrix3d J2 = RelativeJacobian(s->q_grip, omega2);
-      const int ids2[2] = {B.Gripper(), B.Frame(k - 1)};
-      const Matrix3d G2[2] = {-J2, J2};
-      ws->clamp2_group = add3(ids2, G2, 2, omega2.vec(), 0.5 * c.alpha_b, 0.0, Vector3d::Zero(),
-                              &s->lambda_cb2);
-    }
+    // Clamp: bend-twist between the gripper and edge kf over half an edge; with an interior
+    // grasp the edge before the grasp node is clamped the same way (symmetric halves).
+    auto clamp = [&](int frame, Vector3d* lambda) {
+      const Quaterniond omega = Positive(s->q_grip.conjugate() * s->q[frame]);
+      const Matrix3d J = RelativeJacobian(s->q_grip, omega);
+      const int ids[2] = {B.Gripper(), B.Frame(frame)};
+      const Matrix3d G[2] = {-J, J};
+      return add3(ids, G, 2, omega.vec(), 0.5 * c.alpha_b, 0.0, Vector3d::Zero(), lambda);
+    };
+    ws->clamp_group = clamp(kf, &s->lambda_cb);
+    if (InteriorGrasp(m)) ws->clamp2_group = clamp(k - 1, &s->lambda_cb2);
   };
 
   for (int j = 0; j < n; ++j) {

@@ -37,6 +37,20 @@ Demonstration LowerOntoBlock(const geometry::Pose& X_AW = geometry::Pose::Identi
   return d;
 }
 
+// How far the free end (V0) of a DLO held level at V1 hangs below the device from the virtual
+// coupling alone: its weight W on the spring (W / K) and the tilt by its moment W L / 2 on the
+// rotational spring (L (W L / 2) / K_r).
+double CouplingHang(const world::DloSpec& spec) {
+  const dlo::ElasticOptions coupling;
+  const double W = spec.density * M_PI * spec.radius * spec.radius * spec.length * 9.81;
+  return W / coupling.coupling_stiffness +
+         spec.length * (W * spec.length / 2) / coupling.coupling_rot_stiffness;
+}
+
+// When LowerOntoBlock's contact appears: the gap drops below delta_on = 0.5 mm after 46 mm - 0.5
+// mm of travel at 2 cm/s, less how far the free end hangs below the device.
+double ContactTime(double hang) { return 0.5 + (0.10 - 0.054 - 0.0005 - hang) / 0.02; }
+
 GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
   world::Scene scene = BlockScene();
   Demonstration demo = LowerOntoBlock();
@@ -47,16 +61,9 @@ GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
   EXPECT_EQ(r->runs[1].state, "E/F,7");
   ASSERT_EQ(r->transitions.size(), 1u);
   EXPECT_EQ(r->transitions[0].skill, "EstablishContact");
-  // The contact appears when the gap drops below delta_on = 0.5 mm: 46 mm - 0.5 mm of travel,
-  // less what the proxy RLO hangs below the device: its weight W on the coupling spring (W / K)
-  // and the tilt of its free end by its moment W L / 2 on the rotational one (L (W L / 2) / K_r).
-  const dlo::ElasticOptions coupling;
-  const world::DloSpec& spec = scene.dlo();
-  const double W = spec.density * M_PI * spec.radius * spec.radius * spec.length * 9.81;
-  const double hang = W / coupling.coupling_stiffness +
-                      spec.length * (W * spec.length / 2) / coupling.coupling_rot_stiffness;
+  // The proxy RLO hangs below the device only by the coupling's compliance.
   const double t_contact = demo.samples[r->transitions[0].first].t;
-  EXPECT_NEAR(t_contact, 0.5 + (0.10 - 0.054 - 0.0005 - hang) / 0.02, 3e-3);
+  EXPECT_NEAR(t_contact, ContactTime(CouplingHang(scene.dlo())), 3e-3);
 
   // Program: TransferTo the approach pose, then EstablishContact downwards.
   const auto& steps = r->program.steps;
@@ -110,11 +117,8 @@ GTEST_TEST(AnalyzeTest, ElasticCableLoweredOntoABlockTouchesEarlierByItsSagThenL
   const double A = M_PI * spec.radius * spec.radius, I = M_PI * std::pow(spec.radius, 4) / 4;
   const double sag = spec.density * A * 9.81 * std::pow(spec.length, 4) / (8 * spec.youngs_modulus * I);
   EXPECT_NEAR(sag, 0.0108, 0.0002);
-  const dlo::ElasticOptions coupling;
-  const double W = spec.density * A * 9.81 * spec.length;
-  const double drop = sag + W / coupling.coupling_stiffness +
-                      spec.length * (W * spec.length / 2) / coupling.coupling_rot_stiffness;
-  const double expected = 0.5 + (0.10 - 0.054 - 0.0005 - drop) / 0.02;
+  const double drop = sag + CouplingHang(spec);
+  const double expected = ContactTime(drop);
   const double t_contact = demo.samples[r->runs[1].first].t;
   std::printf("elastic cable: contact at %.3f s, expected %.3f s (tip %.2f mm below the gripper)\n",
               t_contact, expected, 1e3 * drop);
