@@ -21,10 +21,10 @@ virep_core_library(dlo
        dlo/internal/envelope_ldlt.cc
   PUBLIC_DEPS virep::world virep::geometry)
 virep_core_library(contact
-  SRCS contact/contact.cc contact/detection.cc contact/classification.cc contact/composite.cc contact/selection.cc
+  SRCS contact/contact.cc contact/detection.cc contact/classification.cc contact/composite.cc contact/selection.cc contact/state.cc
   PUBLIC_DEPS virep::world virep::dlo)
 virep_core_library(teach
-  SRCS teach/runs.cc teach/transitions.cc teach/skills.cc teach/tremor.cc teach/pipeline.cc
+  SRCS teach/runs.cc teach/transitions.cc teach/skills.cc teach/tremor.cc teach/trace.cc teach/session.cc teach/pipeline.cc
        teach/simulate.cc
   PUBLIC_DEPS virep::contact virep::program)
 virep_core_library(program SRCS program/program.cc PUBLIC_DEPS virep::world)

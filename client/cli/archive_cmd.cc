@@ -298,7 +298,7 @@ Result<teach::PipelineParams> Params(const Args& a) {
 
 void PrintRuns(const teach::AnalysisResult& r) {
   for (const auto& run : r.runs) {
-    std::printf("  %8ld  %8ld  %s\n", run.first, run.last, run.state.c_str());
+    std::printf("  %8ld  %8ld  %s\n", run.first, run.last, run.state.ToString().c_str());
   }
 }
 

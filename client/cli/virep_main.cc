@@ -152,13 +152,14 @@ void PrintHuman(const virep::teach::AnalysisResult& r) {
   std::printf("  %8s  %8s  %-6s  %s\n", "first", "last", "stable", "state");
   for (const auto& run : r.runs) {
     std::printf("  %8ld  %8ld  %-6s  %s\n", run.first, run.last, run.stable ? "yes" : "no",
-                run.state.c_str());
+                run.state.ToString().c_str());
   }
   std::printf("\nTransitions (%zu)\n", r.transitions.size());
   int i = 1;
   for (const auto& t : r.transitions) {
-    std::printf("  %2d. %s -> %s%s%s  at sample %ld  [%s]%s%s\n", i++, t.from.c_str(),
-                t.via ? (*t.via + " -> ").c_str() : "", t.to.c_str(), "", t.first, t.skill.c_str(),
+    const std::string via = t.via ? t.via->ToString() + " -> " : "";
+    std::printf("  %2d. %s -> %s%s  at sample %ld  [%s]%s%s\n", i++, t.from.ToString().c_str(),
+                via.c_str(), t.to.ToString().c_str(), t.first, t.skill.c_str(),
                 t.valid ? "" : "  INVALID", t.note.empty() ? "" : ("  (" + t.note + ")").c_str());
   }
   std::printf("\nProgram (%s, %zu steps)\n", virep::program::kFormat, r.program.steps.size());

@@ -18,6 +18,7 @@ enum class StatusCode {
   kIoError,
   kCorruption,
   kUnavailable,
+  kResourceExhausted,
   kInternal,
 };
 
@@ -37,6 +38,9 @@ class [[nodiscard]] Status {
   }
   static Status Unavailable(std::string msg) {
     return Status(StatusCode::kUnavailable, std::move(msg));
+  }
+  static Status ResourceExhausted(std::string msg) {
+    return Status(StatusCode::kResourceExhausted, std::move(msg));
   }
   static Status Internal(std::string msg) { return Status(StatusCode::kInternal, std::move(msg)); }
 

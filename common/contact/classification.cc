@@ -21,10 +21,25 @@ double Biased(double base, double mu, bool had_it, bool had_competitor, bool uns
 
 }  // namespace
 
+void ClassifyScratch::Reserve(const world::Scene& scene) {
+  size_t faces = 0;
+  for (const auto& o : scene.objects()) faces = std::max(faces, o.shape.faces().size());
+  active.reserve(faces);
+  covered.reserve(faces);
+}
+
 std::optional<SingleContact> Classify(const world::Scene& scene, const Proximity& proximity,
                                       const std::vector<Eigen::Vector3d>& p_WN,
                                       const dlo::DloModel& model, const ContactParams& params,
                                       const LabelHint* previous) {
+  ClassifyScratch scratch;
+  return Classify(scene, proximity, p_WN, model, params, previous, &scratch);
+}
+
+std::optional<SingleContact> Classify(const world::Scene& scene, const Proximity& proximity,
+                                      const std::vector<Eigen::Vector3d>& p_WN,
+                                      const dlo::DloModel& model, const ContactParams& params,
+                                      const LabelHint* previous, ClassifyScratch* scratch) {
   const world::SceneObject& object = scene.objects().at(proximity.object_index);
   const geometry::ConvexPolyhedron& poly = object.shape;
   const geometry::SegmentClosestPoints& cp = proximity.closest;
@@ -54,7 +69,10 @@ std::optional<SingleContact> Classify(const world::Scene& scene, const Proximity
   // outer face; a point covered deeper than the DLO radius cannot be touched without passing
   // through the other part and is dropped; a shallow one (the DLO pressing slightly into the
   // neighbouring part) still counts.
-  std::vector<int> active, covered;
+  std::vector<int>& active = scratch->active;
+  std::vector<int>& covered = scratch->covered;
+  active.clear();
+  covered.clear();
   for (int f = 0; f < static_cast<int>(poly.faces().size()); ++f) {
     const geometry::Face& face = poly.faces()[f];
     if (face.normal.dot(cp.p_WY) - face.offset < -eps_pos) continue;

@@ -1,106 +1,125 @@
 #include "common/contact/composite.h"
 
 #include <algorithm>
-#include <set>
-#include <sstream>
+#include <charconv>
+#include <cstring>
+
+#include "common/base/check.h"
 #include <tuple>
 
 namespace virep::contact {
 
 namespace {
 
-std::set<int> FacesOf(const geometry::ConvexPolyhedron& poly, FeatureKind kind, int feature) {
-  switch (kind) {
-    case FeatureKind::kFace: return {feature};
-    case FeatureKind::kEdge: return {poly.edges()[feature].f[0], poly.edges()[feature].f[1]};
-    case FeatureKind::kVertex: {
-      const auto& fs = poly.vertex_faces(feature);
-      return std::set<int>(fs.begin(), fs.end());
-    }
-  }
-  return {};
-}
-
 bool IsVertexDlo(const SingleContact& c) { return c.dlo != DloFeature::kE; }
 
-auto SortKey(const SingleContact& c) {
-  return std::make_tuple(IsVertexDlo(c) ? 0 : 1, c.object_id, static_cast<int>(c.kind), c.feature,
-                         static_cast<int>(c.cls));
+bool Contains(const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+// True if A's obstacle feature bounds B's: faces(B) is a proper subset of faces(A), where a
+// face is {f}, an edge {f_a, f_b} and a vertex its incident faces. On a convex polyhedron a
+// face bounds nothing, two distinct vertices never nest, and a vertex has at least 3 faces.
+bool Bounds(const geometry::ConvexPolyhedron& poly, const SingleContact& A, const SingleContact& B) {
+  if (A.kind == FeatureKind::kFace || A.kind == B.kind) return false;
+  if (A.kind == FeatureKind::kEdge) {
+    const auto& e = poly.edges()[A.feature];
+    return B.kind == FeatureKind::kFace && (e.f[0] == B.feature || e.f[1] == B.feature);
+  }
+  const std::vector<int>& vf = poly.vertex_faces(A.feature);
+  if (B.kind == FeatureKind::kFace) return Contains(vf, B.feature);
+  const auto& e = poly.edges()[B.feature];
+  return Contains(vf, e.f[0]) && Contains(vf, e.f[1]);
 }
 
 }  // namespace
 
-std::string ContactState::ToString() const {
-  if (contacts.empty()) return "N";
-  std::string out;
-  for (size_t i = 0; i < contacts.size(); ++i) {
-    if (i) out += " & ";
-    out += contacts[i].Label();
-  }
-  return out;
+CompositeState ContactState::Key() const {
+  std::vector<ContactKey> keys;
+  keys.reserve(contacts.size());
+  for (const SingleContact& c : contacts) keys.push_back(ContactKey::Of(c));
+  return CompositeState(std::move(keys));
 }
+
+std::string ContactState::ToString() const { return Key().ToString(); }
 
 bool ContactState::stable() const {
   return std::all_of(contacts.begin(), contacts.end(),
                      [](const SingleContact& c) { return IsStable(c.cls); });
 }
 
-ContactState Compose(const world::Scene& scene, std::vector<SingleContact> contacts) {
-  std::vector<bool> drop(contacts.size(), false);
-  for (size_t a = 0; a < contacts.size(); ++a) {
-    for (size_t b = 0; b < contacts.size(); ++b) {
-      if (a == b || drop[b]) continue;
-      const SingleContact& A = contacts[a];
-      const SingleContact& B = contacts[b];
+bool ContactState::SameKeys(const ContactState& other) const {
+  return std::equal(contacts.begin(), contacts.end(), other.contacts.begin(), other.contacts.end(),
+                    [](const SingleContact& a, const SingleContact& b) {
+                      return ContactKey::Of(a) == ContactKey::Of(b);
+                    });
+}
+
+size_t FormatState(const ContactState& state, char* out, size_t capacity) {
+  VIREP_THROW_UNLESS(capacity >= 2);
+  size_t n = 0;
+  bool cut = false;
+  const auto put = [&](const char* text, size_t len) {
+    if (cut) return;
+    if (n + len >= capacity) {
+      cut = true;
+      return;
+    }
+    std::memcpy(out + n, text, len);
+    n += len;
+  };
+  if (state.contacts.empty()) put("N", 1);
+  for (size_t i = 0; i < state.contacts.size(); ++i) {
+    if (i) put(" & ", 3);
+    const char* cls = ClassName(state.contacts[i].cls);
+    put(cls, std::strlen(cls));
+    char id[16];
+    const auto [end, ec] = std::to_chars(id, id + sizeof(id), state.contacts[i].object_id);
+    put(",", 1);
+    put(id, ec == std::errc() ? static_cast<size_t>(end - id) : 0);
+  }
+  if (cut) {
+    n = std::min(n, capacity - 2);
+    out[n++] = '~';
+  }
+  out[n] = '\0';
+  return n;
+}
+
+void ComposeInPlace(const world::Scene& scene, std::vector<SingleContact>* contacts,
+                    std::vector<unsigned char>* drop) {
+  std::vector<SingleContact>& cs = *contacts;
+  drop->assign(cs.size(), 0);
+  for (size_t a = 0; a < cs.size(); ++a) {
+    for (size_t b = 0; b < cs.size(); ++b) {
+      if (a == b || (*drop)[b]) continue;
+      const SingleContact& A = cs[a];
+      const SingleContact& B = cs[b];
       if (A.object_index != B.object_index || std::abs(A.segment - B.segment) > 1) continue;
-      const auto& poly = scene.objects()[A.object_index].shape;
-      const std::set<int> fa = FacesOf(poly, A.kind, A.feature);
-      const std::set<int> fb = FacesOf(poly, B.kind, B.feature);
-      // A's feature bounds B's: faces(B) is a proper subset of faces(A).
-      const bool bounds = fb.size() < fa.size() &&
-                          std::includes(fa.begin(), fa.end(), fb.begin(), fb.end());
       const bool end_absorbed = IsVertexDlo(A) && !IsVertexDlo(B) && A.segment != B.segment;
-      if (bounds || end_absorbed) drop[a] = true;
+      if (end_absorbed || Bounds(scene.objects()[A.object_index].shape, A, B)) (*drop)[a] = 1;
     }
   }
-  ContactState state;
-  for (size_t i = 0; i < contacts.size(); ++i) {
-    if (!drop[i]) state.contacts.push_back(std::move(contacts[i]));
+  size_t kept = 0;
+  for (size_t i = 0; i < cs.size(); ++i) {
+    if (!(*drop)[i]) cs[kept++] = cs[i];
   }
-  std::sort(state.contacts.begin(), state.contacts.end(),
-            [](const SingleContact& x, const SingleContact& y) { return SortKey(x) < SortKey(y); });
+  cs.resize(kept);
+  const auto less = [](const SingleContact& x, const SingleContact& y) {
+    return CanonicalLess(ContactKey::Of(x), ContactKey::Of(y));
+  };
+  std::sort(cs.begin(), cs.end(), less);
   // Deduplicate identical (DLO class, obstacle feature) pairs, e.g. two body segments on one
   // face of one object.
   auto same = [](const SingleContact& x, const SingleContact& y) {
     return x.cls == y.cls && x.object_id == y.object_id && x.kind == y.kind &&
            x.feature == y.feature;
   };
-  state.contacts.erase(std::unique(state.contacts.begin(), state.contacts.end(), same),
-                       state.contacts.end());
-  return state;
+  cs.erase(std::unique(cs.begin(), cs.end(), same), cs.end());
 }
 
-bool ParseStateString(const std::string& state, std::vector<std::pair<std::string, int>>* out) {
-  out->clear();
-  if (state == "N") return true;
-  static const std::set<std::string> kClasses = {"V/F", "V/E", "V/V", "E/F", "E/E-1", "E/E-2", "E/V"};
-  size_t pos = 0;
-  while (pos <= state.size()) {
-    size_t end = state.find(" & ", pos);
-    const std::string item = state.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
-    const size_t comma = item.find(',');
-    if (comma == std::string::npos) return false;
-    const std::string cls = item.substr(0, comma);
-    const std::string id = item.substr(comma + 1);
-    if (!kClasses.count(cls) || id.empty() || id.size() > 9 ||
-        !std::all_of(id.begin(), id.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
-      return false;
-    }
-    out->push_back({cls, std::stoi(id)});
-    if (end == std::string::npos) break;
-    pos = end + 3;
-  }
-  return !out->empty();
+ContactState Compose(const world::Scene& scene, std::vector<SingleContact> contacts) {
+  std::vector<unsigned char> drop;
+  ComposeInPlace(scene, &contacts, &drop);
+  return ContactState{std::move(contacts)};
 }
 
 }  // namespace virep::contact

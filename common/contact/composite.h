@@ -1,32 +1,43 @@
-// Composite contact states: per-object merging and the canonical state string.
+// Composite contact states: per-object merging and the canonical order.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "common/contact/contact.h"
+#include "common/contact/state.h"
 #include "common/world/scene.h"
 
 namespace virep::contact {
 
-/// The set of single contacts at one instant, merged and in canonical order.
+/// The set of single contacts at one instant, merged and in canonical order, with their
+/// geometry (contact points, normals, segments).
 struct ContactState {
   std::vector<SingleContact> contacts;
-  /// Canonical string (`architecture.md` §4.3): "N", or labels joined by " & ", V contacts
-  /// first, then by object id, then F < E < V, then feature id.
+  /// The typed state (allocates; not for the haptic tick).
+  CompositeState Key() const;
+  /// Canonical string (`architecture.md` §4.3); allocates, for the edges.
   std::string ToString() const;
   /// True if every contact is stable (N is stable).
   bool stable() const;
+  /// True if both hold the same contacts (class, object, DLO feature, obstacle feature).
+  bool SameKeys(const ContactState& other) const;
 };
 
-/// Merges raw contacts per object (`contact-states.md` §6.4): on one object, a contact whose
-/// obstacle feature bounds another's (edge of a face, vertex of an edge) on the same or an
-/// adjacent segment is absorbed, a DLO-end contact is absorbed by a body contact on the
-/// adjacent segment, duplicates are removed; the result is sorted canonically.
-ContactState Compose(const world::Scene& scene, std::vector<SingleContact> contacts);
+/// Writes the canonical string of `state` into out[0, capacity) without allocating, always
+/// NUL-terminated; a string that does not fit is cut and ends in '~'. Returns its length.
+/// @pre capacity >= 2.
+size_t FormatState(const ContactState& state, char* out, size_t capacity);
 
-/// Parses a canonical state string into (class name, object id) pairs; for validation of
-/// stored or user-given states. Returns false on a malformed string.
-bool ParseStateString(const std::string& state, std::vector<std::pair<std::string, int>>* out);
+/// Merges raw contacts per object (`contact-states.md` §6.4) in place: on one object, a contact
+/// whose obstacle feature bounds another's (edge of a face, vertex of an edge) on the same or
+/// an adjacent segment is absorbed, a DLO-end contact is absorbed by a body contact on the
+/// adjacent segment, duplicates are removed; the result is sorted canonically. Allocation-free
+/// when `drop` has capacity for contacts->size() flags.
+void ComposeInPlace(const world::Scene& scene, std::vector<SingleContact>* contacts,
+                    std::vector<unsigned char>* drop);
+
+/// As ComposeInPlace, returning a new state (allocates).
+ContactState Compose(const world::Scene& scene, std::vector<SingleContact> contacts);
 
 }  // namespace virep::contact

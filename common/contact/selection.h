@@ -1,7 +1,7 @@
 // Contact-state selection over time: one state per sample, using per-contact tracks.
 #pragma once
 
-#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "common/base/check.h"
@@ -24,6 +24,8 @@ class ContactSelector {
   ContactSelector(const world::Scene& scene, const dlo::DloModel& model, ContactParams params);
 
   /// Processes one sample's DLO nodes and returns its selected state (valid until the next call).
+  /// Allocation-free once its buffers have grown to the scene's largest contact set (they are
+  /// reserved for a few contacts per segment at construction).
   /// @pre p_WN has model.num_nodes() finite points. @throws std::exception otherwise.
   const ContactState& Update(const std::vector<Eigen::Vector3d>& p_WN);
 
@@ -35,10 +37,13 @@ class ContactSelector {
   const world::Scene& scene_;
   const dlo::DloModel& model_;
   ContactParams params_;
-  std::unordered_map<long, LabelHint> tracks_;
-  std::unordered_map<long, LabelHint> next_tracks_;
+  using Track = std::pair<long, LabelHint>;  // (object index, segment) key, last label
+  const LabelHint* FindTrack(long key) const;
+  std::vector<Track> tracks_;       // sorted by key
+  std::vector<Track> next_tracks_;
   std::vector<Proximity> proximities_;
-  std::vector<SingleContact> contacts_;
+  ClassifyScratch classify_scratch_;
+  std::vector<unsigned char> drop_;
   ContactState state_;
 };
 

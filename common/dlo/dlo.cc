@@ -5,6 +5,7 @@
 namespace virep::dlo {
 
 Result<DloModel> DloModel::FromSpec(const world::DloSpec& spec, const ElasticOptions& options) {
+  VIREP_RETURN_IF_ERROR(world::ValidateDloSpec(spec));
   DloModel m;
   m.kind_ = spec.model == "elastic" ? DloKind::kElastic : DloKind::kRigid;
   m.length_ = spec.length;
@@ -77,15 +78,19 @@ StepOutput Step(const DloModel& model, const StepInput& input, DloState* state) 
   VIREP_THROW_UNLESS(input.dt > 0 && std::isfinite(input.dt), "dt=" << input.dt);
   VIREP_THROW_UNLESS(static_cast<int>(state->p_WN.size()) == model.num_nodes(),
                      "state has " << state->p_WN.size() << " nodes, model " << model.num_nodes());
+  VIREP_THROW_UNLESS(input.scene != nullptr, "StepInput.scene is required");
   if (model.simulated()) return internal::StepElastic(model, input, state);
-  VIREP_THROW_UNLESS(input.X_WD.matrix().allFinite(), "device pose is not finite");
-  state->time += input.dt;
-  state->X_WG = input.X_WD;
-  state->gripped = input.grip;
-  if (input.grip) PlaceRigid(model, input.X_WD, state);
+  // One policy for every model: a non-finite device pose never reaches the state; the last
+  // accepted pose is held.
   StepOutput out;
-  const Eigen::Vector3d g = input.scene ? input.scene->gravity() : Eigen::Vector3d(0, 0, -9.81);
-  out.clamp = RigidWrench(model, *state, g);
+  out.input_rejected = !input.X_WD.matrix().allFinite();
+  const geometry::Pose& X_WD = out.input_rejected ? state->X_WD_last : input.X_WD;
+  state->X_WD_last = X_WD;
+  state->time += input.dt;
+  state->X_WG = X_WD;
+  state->gripped = input.grip;
+  if (input.grip) PlaceRigid(model, X_WD, state);
+  out.clamp = RigidWrench(model, *state, input.scene->gravity());
   out.device = out.clamp;
   return out;
 }

@@ -168,7 +168,8 @@ struct StepInput {
   geometry::Pose X_WD{geometry::Pose::Identity()};  ///< Device (target gripper) pose.
   bool grip{true};  ///< While true the gripper holds the DLO at arc length grasp.
   double dt{1e-3};  ///< s
-  const world::Scene* scene{nullptr};  ///< Objects to collide with (elastic); null: none.
+  /// Objects to collide with and gravity; required (an empty scene has no objects).
+  const world::Scene* scene{nullptr};
 };
 
 /// What a step reports.
@@ -190,9 +191,9 @@ DloState MakeInitialState(const DloModel& model, const geometry::Pose& X_WG);
 /// input.scene, the gripper coupled to the device pose; the kinematic RLO (rigid_proxy false)
 /// copies the device pose while gripped (the paper's prototype). Deterministic: the same inputs
 /// give bit-identical states; allocation-free in steady state. A non-finite input pose never
-/// reaches the state (input_rejected; the kinematic RLO throws instead); a diverging solve is
-/// detected and undone (recovered).
-/// @pre input.dt > 0; state was made for `model`.
+/// reaches the state, for every model: the last accepted pose is held (input_rejected); a
+/// diverging solve is detected and undone (recovered).
+/// @pre input.dt > 0 and finite; input.scene not null; state was made for `model`.
 /// @throws std::exception if a precondition is violated.
 StepOutput Step(const DloModel& model, const StepInput& input, DloState* state);
 

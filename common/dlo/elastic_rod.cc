@@ -137,14 +137,14 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
   SetHeld(model, c, input.grip, s);
   s->safe_x = s->p_WN;
   s->safe_q = s->q;
-  const Vector3d gravity = input.scene ? input.scene->gravity() : Vector3d(0, 0, -9.81);
+  const Vector3d gravity = input.scene->gravity();
   const double m_k = (k == 0 || k == n) ? c.m_end : c.m_node;
   const double gravity_share_k = (o.coupling && input.grip) ? m_k / (m_k + o.gripper_mass) : 1.0;
 
   // Contacts: candidate planes once per frame with a speculative margin (no tunnelling below
   // the margin per frame: 1 m/s moves 1 mm per 1 ms frame).
   s->contacts.clear();
-  if (input.scene) {
+  {
     double vmax = 0;
     for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
     const double margin = model.radius() + 0.002 + 2.0 * vmax * input.dt;

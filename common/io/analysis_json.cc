@@ -91,19 +91,26 @@ std::string ProgramToJson(const program::Program& program, int indent) {
 std::string AnalysisToJson(const teach::AnalysisResult& r, bool per_sample) {
   Json runs = Json::array();
   for (const auto& run : r.runs) {
-    runs.push_back({{"first", run.first}, {"last", run.last}, {"state", run.state}, {"stable", run.stable}});
+    runs.push_back(
+        {{"first", run.first}, {"last", run.last}, {"state", run.state.ToString()}, {"stable", run.stable}});
   }
   Json transitions = Json::array();
   for (const auto& t : r.transitions) {
     Json changes = Json::array();
     for (const auto& c : t.changes) {
+      const auto cls = [](const auto& k) { return k ? Json(contact::ClassName(k->cls)) : Json(nullptr); };
+      const auto feature = [](const auto& k) {
+        return k && k->feature >= 0 ? Json(k->feature) : Json(nullptr);
+      };
       changes.push_back({{"object", c.object_id},
-                         {"before", c.before.empty() ? Json(nullptr) : Json(c.before)},
-                         {"after", c.after.empty() ? Json(nullptr) : Json(c.after)}});
+                         {"before", cls(c.before)},
+                         {"after", cls(c.after)},
+                         {"before_feature", feature(c.before)},
+                         {"after_feature", feature(c.after)}});
     }
-    Json jt = {{"from", t.from},
-               {"via", t.via ? Json(*t.via) : Json(nullptr)},
-               {"to", t.to},
+    Json jt = {{"from", t.from.ToString()},
+               {"via", t.via ? Json(t.via->ToString()) : Json(nullptr)},
+               {"to", t.to.ToString()},
                {"first", t.first},
                {"to_first", t.to_first},
                {"skill", t.skill},
@@ -117,6 +124,10 @@ std::string AnalysisToJson(const teach::AnalysisResult& r, bool per_sample) {
             {"runs", runs},
             {"transitions", transitions},
             {"program", ProgramJson(r.program)},
+            {"health", {{"steps", r.health.steps},
+                        {"undone_frames", r.health.recovered},
+                        {"rejected_poses", r.health.input_rejected},
+                        {"force_clamped", r.health.force_clamped}}},
             {"warnings", r.warnings}};
   if (per_sample) j["states"] = r.states;
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);

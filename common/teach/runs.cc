@@ -6,14 +6,13 @@
 
 namespace virep::teach {
 
-std::vector<Run> BuildRuns(const std::vector<std::string>& states, const std::vector<bool>& stable) {
-  VIREP_THROW_UNLESS(states.size() == stable.size());
+std::vector<Run> BuildRuns(const std::vector<contact::CompositeState>& states) {
   std::vector<Run> runs;
   for (size_t i = 0; i < states.size(); ++i) {
     if (!runs.empty() && runs.back().state == states[i]) {
       runs.back().last = static_cast<long>(i);
     } else {
-      runs.push_back(Run{static_cast<long>(i), static_cast<long>(i), states[i], stable[i]});
+      runs.push_back(Run{static_cast<long>(i), static_cast<long>(i), states[i], states[i].stable()});
     }
   }
   return runs;
@@ -43,8 +42,8 @@ std::vector<Run> RemoveFlicker(std::vector<Run> runs, const std::vector<double>&
       ++i;
       continue;
     }
-    const std::string& a = runs[i].state;
-    const std::string& b = runs[q].state;
+    const contact::CompositeState& a = runs[i].state;
+    const contact::CompositeState& b = runs[q].state;
     bool two_states = true;
     for (size_t k = i + 1; k < q; ++k) two_states &= runs[k].state == a || runs[k].state == b;
     if (!two_states) {

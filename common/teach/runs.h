@@ -1,22 +1,24 @@
 // Runs of equal contact states and the removal of tremor flicker (`contact-states.md` §6.8).
 #pragma once
 
-#include <string>
 #include <vector>
+
+#include "common/contact/state.h"
 
 namespace virep::teach {
 
-/// A maximal stretch of samples with one selected state.
+/// A maximal stretch of samples with one selected state (typed: a change of obstacle feature
+/// on the same object starts a new run).
 struct Run {
   long first{0};
   long last{0};
-  std::string state;
+  contact::CompositeState state;
   bool stable{true};
   long length() const { return last - first + 1; }
 };
 
-/// Run-length encodes per-sample states. `stable[i]` tells whether states[i] is stable.
-std::vector<Run> BuildRuns(const std::vector<std::string>& states, const std::vector<bool>& stable);
+/// Run-length encodes per-sample states.
+std::vector<Run> BuildRuns(const std::vector<contact::CompositeState>& states);
 
 /// Removes flicker in two passes. (1) A stretch of runs shorter than `window` seconds between
 /// two lasting runs P and Q, whose states are all P's or Q's, is tremor around one change: it

@@ -11,8 +11,6 @@ namespace {
 
 using Eigen::Vector3d;
 
-std::string Cls(const std::string& c) { return c.empty() ? "N" : c; }
-
 const char* KindName(contact::FeatureKind k) {
   switch (k) {
     case contact::FeatureKind::kFace: return "face";
@@ -20,13 +18,6 @@ const char* KindName(contact::FeatureKind k) {
     case contact::FeatureKind::kVertex: return "vertex";
   }
   return "?";
-}
-
-const contact::SingleContact* ContactOn(const contact::ContactState& s, int object_id) {
-  for (const auto& c : s.contacts) {
-    if (c.object_id == object_id) return &c;
-  }
-  return nullptr;
 }
 
 // Unit wrench (F, M / ell) exerted on the gripper by a unit contact force along n at x.
@@ -63,39 +54,44 @@ geometry::Pose FeatureFrame(const world::Scene& scene, const contact::SingleCont
 }  // namespace
 
 std::string SkillFor(const Transition& t) {
+  using C = contact::ContactClass;
   if (t.changes.empty()) return "TransferTo";
   const ContactChange& a = t.changes.front();
-  if (t.changes.size() == 1) {
-    if (a.before.empty()) return "EstablishContact";
-    if (a.after.empty()) return "ReleaseContact";
-    if (a.before == "V/F" && a.after == "E/F") return "LayDown";
-    if (a.before == "E/F" && a.after == "V/F") return "LiftUp";
-    if (a.before == "E/F" && a.after == "E/E-2") return "MoveToEdge";
-    if (a.before == "E/E-2" && a.after == "E/F") return "LayDown";
+  if (t.first_step_changes >= t.changes.size()) {
+    // One contact event; several changes only on the parts of one group, touched or left together.
+    const auto all = [&](auto pred) { return std::all_of(t.changes.begin(), t.changes.end(), pred); };
+    if (all([](const ContactChange& c) { return !c.before; })) return "EstablishContact";
+    if (all([](const ContactChange& c) { return !c.after; })) return "ReleaseContact";
+    if (t.changes.size() > 1) return "ChangeContact";
+    const MaybeClass from = a.before_class(), to = a.after_class();
+    if (from == C::kVF && to == C::kEF) return "LayDown";
+    if (from == C::kEF && to == C::kVF) return "LiftUp";
+    if (from == C::kEF && to == C::kEE2) return "MoveToEdge";
+    if (from == C::kEE2 && to == C::kEF) return "LayDown";
     return "ChangeContact";
   }
   const ContactChange& b = t.changes.back();
-  const std::string from = Cls(a.before), mid = Cls(a.after), to = Cls(b.after);
-  if (from == "N") return "EstablishContact";
-  if (from == "V/F" && mid == "V/E" && to == "N") return "MoveToEdge";
-  if (from == "V/F" && mid == "V/E" && to == "V/F") return "MoveAroundEdge";
-  if (from == "V/F" && mid == "V/E" && to == "E/E-2") return "DrawOverEdge";
-  if (from == "E/E-2" && mid == "V/E" && (to == "N" || to == "V/F")) return "PullOffEdge";
-  if (from == "E/E-2" && mid == "E/V") return "SlideAlongEdge";
-  if (to == "N") return "ReleaseContact";
+  const MaybeClass from = a.before_class(), mid = a.after_class(), to = b.after_class();
+  if (!from) return "EstablishContact";
+  if (from == C::kVF && mid == C::kVE && !to) return "MoveToEdge";
+  if (from == C::kVF && mid == C::kVE && to == C::kVF) return "MoveAroundEdge";
+  if (from == C::kVF && mid == C::kVE && to == C::kEE2) return "DrawOverEdge";
+  if (from == C::kEE2 && mid == C::kVE && (!to || to == C::kVF)) return "PullOffEdge";
+  if (from == C::kEE2 && mid == C::kEV) return "SlideAlongEdge";
+  if (!to) return "ReleaseContact";
   return "ChangeContact";
 }
 
-program::Program GenerateProgram(const world::Scene& scene, const std::vector<SampleRecord>& samples,
+program::Program GenerateProgram(const world::Scene& scene, const DemoTrace& samples,
                                  const std::vector<Run>& runs, std::vector<Transition>* transitions,
                                  const SkillParams& params) {
   VIREP_THROW_UNLESS(transitions != nullptr);
-  VIREP_THROW_UNLESS(runs.empty() || runs.back().last < static_cast<long>(samples.size()));
+  VIREP_THROW_UNLESS(runs.empty() || runs.back().last < samples.size());
   program::Program prog;
   const double ell = scene.dlo().length;
   prog.dlo = {scene.dlo().model, scene.dlo().length, scene.dlo().radius, scene.dlo().grasp};
 
-  auto position = [&](long k) -> Vector3d { return samples[k].X_WG.translation(); };
+  auto position = [&](long k) -> Vector3d { return samples.position(k); };
   // Gripper path length between samples a <= b.
   auto path = [&](long a, long b) {
     double s = 0;
@@ -108,16 +104,16 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
     t.skill = SkillFor(t);
     program::Step s;
     s.skill = t.skill;
-    s.from_state = t.from;
-    s.via_state = t.via;
-    s.to_state = t.to;
+    s.from_state = t.from.ToString();
+    if (t.via) s.via_state = t.via->ToString();
+    s.to_state = t.to.ToString();
     s.demo_sample = t.first;
-    s.demo_time = samples[t.first].t;
+    s.demo_time = samples.t(t.first);
     s.valid = t.valid;
     s.note = t.note;
     const long ti = t.first;
     const long run_start = runs[t.from_run].first;
-    s.goal = samples[t.to_first].X_WG;
+    s.goal = samples.X_WG(t.to_first);
 
     // Motion direction M: mean gripper displacement over the last motion_window of path. The
     // window stops at a pause (the operator's intent starts with the motion after it) and at
@@ -128,7 +124,7 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
     double travelled = 0, moving_time = 0, resting = 0;
     while (back > run_start && travelled < params.motion_window) {
       const double step = (position(back) - position(back - 1)).norm();
-      const double dt = samples[back].t - samples[back - 1].t;
+      const double dt = samples.t(back) - samples.t(back - 1);
       if (step < kStill) {
         resting += dt;
         if (resting >= kPause && travelled > 0) break;
@@ -140,7 +136,7 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
       --back;
     }
     const Vector3d disp = position(ti) - position(back);
-    const bool from_free = t.from == "N";
+    const bool from_free = t.from.empty();
     if (disp.norm() > 5e-4) {
       s.has_direction = true;
       s.direction_W = disp.normalized();
@@ -151,18 +147,18 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
       const double along = (position(ti) - position(run_start)).dot(s.direction_W);
       s.max_travel = from_free ? 2.0 * params.approach_distance
                                : std::max(2.0 * params.approach_distance, 1.5 * along);
-      s.approach = samples[ti].X_WG;
+      s.approach = samples.X_WG(ti);
       s.approach.translation() -= params.approach_distance * s.direction_W;
     } else {
       s.speed = params.min_speed;
       s.max_travel = 2.0 * params.approach_distance;
-      s.approach = samples[run_start].X_WG;
+      s.approach = samples.X_WG(run_start);
     }
 
     // LayDown / LiftUp are rotations: their axis and angle over the from run.
     if (s.skill == "LayDown" || s.skill == "LiftUp") {
-      const Eigen::AngleAxisd rot(samples[ti].X_WG.linear() *
-                                  samples[run_start].X_WG.linear().transpose());
+      const Eigen::AngleAxisd rot(samples.X_WG(ti).linear() *
+                                  samples.X_WG(run_start).linear().transpose());
       if (std::abs(rot.angle()) > 1.0 * M_PI / 180.0) {
         s.has_rotation = true;
         s.rotation_axis_W = rot.axis().normalized();
@@ -174,12 +170,9 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
     const ContactChange& first_change = t.changes.front();
     const ContactChange& last_change = t.changes.back();
     const contact::SingleContact* before =
-        ti > 0 ? ContactOn(samples[ti - 1].state, first_change.object_id) : nullptr;
+        ti > 0 && first_change.before ? samples.ContactOn(ti - 1, first_change.object_id) : nullptr;
     const contact::SingleContact* after =
-        ContactOn(samples[std::min<long>(t.to_first, samples.size() - 1)].state,
-                  last_change.object_id);
-    if (first_change.before.empty()) before = nullptr;
-    if (last_change.after.empty()) after = nullptr;
+        last_change.after ? samples.ContactOn(t.to_first, last_change.object_id) : nullptr;
     const contact::SingleContact* frame_contact = after ? after : before;
     if (frame_contact) {
       s.X_WF = FeatureFrame(scene, *frame_contact);
@@ -188,7 +181,7 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
       if (s.has_direction) s.direction_F = s.X_WF.linear().transpose() * s.direction_W;
       s.orientation_F = geometry::QuaternionWxyz(
           geometry::MakePose(Vector3d::Zero(), s.X_WF.linear().transpose() *
-                                                   samples[ti].X_WG.linear()));
+                                                   samples.X_WG(ti).linear()));
     }
     for (const auto* c : {before, after}) {
       if (!c) continue;
@@ -198,15 +191,15 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
       }
     }
     Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
-    if (after) delta += UnitWrench(*after, samples[t.to_first].X_WG, ell);
-    if (before) delta -= UnitWrench(*before, samples[ti - 1].X_WG, ell);
+    if (after) delta += UnitWrench(*after, samples.X_WG(t.to_first), ell);
+    if (before) delta -= UnitWrench(*before, samples.X_WG(ti - 1), ell);
     if (delta.norm() > 1e-9) {
       delta.normalize();
       for (int i = 0; i < 6; ++i) s.detect.alpha[i] = delta[i];
     }
     s.detect.lever_length = ell;
     s.detect.threshold = params.force_threshold;
-    s.detect.shape = (t.via && last_change.after.empty()) ? "step" : "kink";
+    s.detect.shape = (t.via && !last_change.after) ? "step" : "kink";
     s.detect.source = "geometric: unit contact-wrench change (the rigid RLO computes no forces)";
     s.on_fail.retract_distance = params.approach_distance;
     steps.push_back(std::move(s));
@@ -219,9 +212,9 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
     tr.skill = "TransferTo";
     tr.from_state = tr.to_state = "N";
     tr.demo_sample = first;
-    tr.demo_time = samples[first].t;
+    tr.demo_time = samples.t(first);
     tr.goal = goal;
-    tr.approach = samples[first].X_WG;
+    tr.approach = samples.X_WG(first);
     const Vector3d d = tr.goal.translation() - tr.approach.translation();
     if (d.norm() > 1e-6) {
       tr.has_direction = true;
@@ -237,17 +230,23 @@ program::Program GenerateProgram(const world::Scene& scene, const std::vector<Sa
     tr.on_fail.on_unexpected_state = "stop_and_report";
     return tr;
   };
+  // Only the first transition out of an N run follows free motion; transitions split from one
+  // run boundary follow each other with none.
   std::vector<program::Step> with_transfers;
+  int last_from_run = -1;
   for (size_t i = 0; i < steps.size(); ++i) {
-    const Run& from = runs[(*transitions)[i].from_run];
-    if (from.state == "N" && path(from.first, (*transitions)[i].first) > params.transfer_distance) {
+    const Transition& t = (*transitions)[i];
+    const Run& from = runs[t.from_run];
+    if (from.state.empty() && t.from_run != last_from_run &&
+        path(from.first, t.first) > params.transfer_distance) {
       with_transfers.push_back(transfer(from.first, steps[i].approach));
     }
+    last_from_run = t.from_run;
     with_transfers.push_back(std::move(steps[i]));
   }
-  if (!runs.empty() && runs.back().state == "N" &&
+  if (!runs.empty() && runs.back().state.empty() &&
       path(runs.back().first, runs.back().last) > params.transfer_distance) {
-    with_transfers.push_back(transfer(runs.back().first, samples[runs.back().last].X_WG));
+    with_transfers.push_back(transfer(runs.back().first, samples.X_WG(runs.back().last)));
   }
   for (size_t i = 0; i < with_transfers.size(); ++i) with_transfers[i].index = static_cast<int>(i);
   prog.steps = std::move(with_transfers);

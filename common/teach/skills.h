@@ -9,17 +9,11 @@
 #include "common/geometry/pose.h"
 #include "common/program/program.h"
 #include "common/teach/runs.h"
+#include "common/teach/trace.h"
 #include "common/teach/transitions.h"
 #include "common/world/scene.h"
 
 namespace virep::teach {
-
-/// What the program generator needs of each demonstration sample.
-struct SampleRecord {
-  double t{0.0};
-  geometry::Pose X_WG{geometry::Pose::Identity()};  ///< Gripper pose.
-  contact::ContactState state;
-};
 
 /// Parameters of skill derivation. SI units.
 struct SkillParams {
@@ -37,11 +31,12 @@ struct SkillParams {
 std::string SkillFor(const Transition& transition);
 
 /// Builds the program: one step per transition (skill names written back into
-/// `transitions`), TransferTo steps for N runs with motion, and every parameter derived from
-/// the samples (motion direction in world and feature frame, orientation, approach and goal
-/// poses, speed, maximum travel, features, expected states, detection and failure routine).
-/// @pre samples.size() covers every run index.
-program::Program GenerateProgram(const world::Scene& scene, const std::vector<SampleRecord>& samples,
+/// `transitions`), a TransferTo before the first skill that leaves an N run with motion (never
+/// between transitions with no free motion between them) and at the end, and every parameter
+/// derived from the trace (motion direction in world and feature frame, orientation, approach
+/// and goal poses, speed, maximum travel, features, expected states, detection and failure
+/// routine). @pre the trace covers every run index; run boundaries are raw-run boundaries.
+program::Program GenerateProgram(const world::Scene& scene, const DemoTrace& trace,
                                  const std::vector<Run>& runs, std::vector<Transition>* transitions,
                                  const SkillParams& params);
 

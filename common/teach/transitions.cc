@@ -1,206 +1,305 @@
 #include "common/teach/transitions.h"
 
 #include <algorithm>
-#include <map>
-#include <set>
 #include <utility>
-
-#include "common/contact/composite.h"
 
 namespace virep::teach {
 
 namespace {
 
-using Edge = std::pair<std::string, std::string>;
+using contact::CompositeState;
+using contact::ContactClass;
+using contact::ContactKey;
+using contact::FeatureKind;
+using contact::kUnknownFeature;
 
-const std::set<Edge>& Graph() {
-  // contact-states.md §3.1: solid (stable-stable) and dotted (through unstable) edges, plus
-  // the sub-variant change E/E-2 <-> E/E-1.
-  static const std::set<Edge> kGraph = [] {
-    const std::vector<Edge> edges = {
-        {"N", "V/F"},     {"N", "E/F"},     {"N", "E/E-2"},   {"V/F", "E/F"},
-        {"E/F", "E/E-2"}, {"V/F", "V/E"},   {"V/E", "N"},     {"V/E", "E/E-2"},
-        {"V/E", "E/E-1"}, {"V/E", "V/V"},   {"V/V", "E/V"},   {"E/E-2", "E/V"},
-        {"E/V", "N"},     {"E/F", "E/E-1"}, {"E/E-1", "N"},   {"E/E-1", "E/V"},
-        {"N", "V/V"},     {"E/E-2", "E/E-1"}};
-    std::set<Edge> g;
-    for (const auto& [a, b] : edges) {
-      g.insert({a, b});
-      g.insert({b, a});
+constexpr MaybeClass kN = std::nullopt;
+
+// contact-states.md §3.1: solid (stable-stable) and dotted (through unstable) edges, plus the
+// sub-variant change E/E-2 <-> E/E-1. Each edge is listed once; adjacency is symmetric.
+constexpr std::pair<MaybeClass, MaybeClass> kGraph[] = {
+    {kN, ContactClass::kVF},
+    {kN, ContactClass::kEF},
+    {kN, ContactClass::kEE2},
+    {ContactClass::kVF, ContactClass::kEF},
+    {ContactClass::kEF, ContactClass::kEE2},
+    {ContactClass::kVF, ContactClass::kVE},
+    {ContactClass::kVE, kN},
+    {ContactClass::kVE, ContactClass::kEE2},
+    {ContactClass::kVE, ContactClass::kEE1},
+    {ContactClass::kVE, ContactClass::kVV},
+    {ContactClass::kVV, ContactClass::kEV},
+    {ContactClass::kEE2, ContactClass::kEV},
+    {ContactClass::kEV, kN},
+    {ContactClass::kEF, ContactClass::kEE1},
+    {ContactClass::kEE1, kN},
+    {ContactClass::kEE1, ContactClass::kEV},
+    {kN, ContactClass::kVV},
+    {ContactClass::kEE2, ContactClass::kEE1},
+};
+
+bool IsUnstable(MaybeClass c) { return c && !contact::IsStable(*c); }
+
+std::string ClassText(MaybeClass c) { return c ? contact::ClassName(*c) : "N"; }
+
+const geometry::ConvexPolyhedron* ShapeOf(const world::Scene& scene, int object_id) {
+  const int index = scene.IndexOfId(object_id);
+  return index < 0 ? nullptr : &scene.objects()[index].shape;
+}
+
+// Parts of one composed object form one group; an object without a group is its own.
+std::string GroupOf(const world::Scene& scene, int object_id) {
+  const int index = scene.IndexOfId(object_id);
+  if (index >= 0 && !scene.objects()[index].group.empty()) return "g:" + scene.objects()[index].group;
+  return "#" + std::to_string(object_id);
+}
+
+CompositeState Apply(const CompositeState& state, const std::vector<ContactChange>& changes) {
+  std::vector<ContactKey> items = state.items();
+  for (const ContactChange& c : changes) {
+    if (c.before) {
+      const auto it = std::find(items.begin(), items.end(), *c.before);
+      if (it != items.end()) items.erase(it);
     }
-    return g;
-  }();
-  return kGraph;
-}
-
-bool IsUnstableClass(const std::string& c) {
-  return c == "V/E" || c == "V/V" || c == "E/V" || c == "E/E-1";
-}
-
-std::multiset<std::pair<std::string, int>> Parse(const std::string& state) {
-  std::vector<std::pair<std::string, int>> items;
-  contact::ParseStateString(state, &items);
-  return {items.begin(), items.end()};
-}
-
-std::string Render(const std::multiset<std::pair<std::string, int>>& items) {
-  if (items.empty()) return "N";
-  std::vector<std::pair<std::string, int>> v(items.begin(), items.end());
-  // Canonical order: V contacts first, then object id (the class order within one object is
-  // not recoverable from strings; use the class name).
-  std::sort(v.begin(), v.end(), [](const auto& x, const auto& y) {
-    const bool xv = x.first[0] == 'V', yv = y.first[0] == 'V';
-    if (xv != yv) return xv;
-    if (x.second != y.second) return x.second < y.second;
-    return x.first < y.first;
-  });
-  std::string out;
-  for (size_t i = 0; i < v.size(); ++i) {
-    if (i) out += " & ";
-    out += v[i].first + "," + std::to_string(v[i].second);
+    if (c.after) items.push_back(*c.after);
   }
-  return out;
+  return CompositeState(std::move(items));
+}
+
+// Why a single change is not a valid step, or "" when it is.
+std::string CheckChange(const world::Scene& scene, const ContactChange& c) {
+  if (!ClassesAdjacent(c.before_class(), c.after_class())) {
+    return "impossible: " + ClassText(c.before_class()) + " -> " + ClassText(c.after_class()) +
+           " on object " + std::to_string(c.object_id) + " is not an edge of the transition graph";
+  }
+  const geometry::ConvexPolyhedron* poly = ShapeOf(scene, c.object_id);
+  if (c.before && c.after && poly && !FeaturesIncident(*poly, *c.before, *c.after)) {
+    return "impossible: " + ClassText(c.before_class()) + " -> " + ClassText(c.after_class()) +
+           " on object " + std::to_string(c.object_id) + " between features " +
+           std::to_string(c.before->feature) + " and " + std::to_string(c.after->feature) +
+           " that are not incident";
+  }
+  return "";
+}
+
+// Pairs removed and added contacts on the same object as one change of class or feature.
+std::vector<ContactChange> PairChanges(std::vector<ContactKey> removed, std::vector<ContactKey> added) {
+  std::vector<ContactChange> changes;
+  for (const ContactKey& r : removed) {
+    const auto match = std::find_if(added.begin(), added.end(),
+                                    [&](const ContactKey& a) { return a.object_id == r.object_id; });
+    if (match != added.end()) {
+      changes.push_back({r.object_id, r, *match});
+      added.erase(match);
+    } else {
+      changes.push_back({r.object_id, r, std::nullopt});
+    }
+  }
+  for (const ContactKey& a : added) changes.push_back({a.object_id, std::nullopt, a});
+  return changes;
+}
+
+// Order of events split from one run boundary: disappearances, then changes, then
+// appearances (V contacts first, then by object id).
+int EventRank(const std::vector<ContactChange>& event) {
+  int rank = 0;
+  for (const ContactChange& c : event) rank = std::max(rank, !c.after ? 0 : (!c.before ? 2 : 1));
+  return rank;
 }
 
 struct Step {
-  std::string from, to;
-  ContactChange change;
-  bool valid{true};
+  CompositeState from, to;
+  std::vector<ContactChange> changes;
   std::string note;
+  bool valid{true};
+  bool inserted{false};  // First half of an inserted missed intermediate.
 };
 
-// Splits run-to-run differences into single-contact steps.
-std::vector<Step> Diff(const std::string& from, const std::string& to) {
-  auto a = Parse(from), b = Parse(to);
-  std::multiset<std::pair<std::string, int>> common;
-  std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::inserter(common, common.end()));
-  std::vector<std::pair<std::string, int>> removed, added;
-  std::set_difference(a.begin(), a.end(), common.begin(), common.end(), std::back_inserter(removed));
-  std::set_difference(b.begin(), b.end(), common.begin(), common.end(), std::back_inserter(added));
-
-  // Pair a removed and an added contact on the same object as one change of class.
-  std::vector<ContactChange> changes;
-  for (auto it = removed.begin(); it != removed.end();) {
-    auto match = std::find_if(added.begin(), added.end(),
-                              [&](const auto& x) { return x.second == it->second; });
-    if (match != added.end()) {
-      changes.push_back({it->second, it->first, match->first});
-      added.erase(match);
-      it = removed.erase(it);
-    } else {
-      ++it;
-    }
+// Splits one run boundary into contact events (one per group), each a step.
+std::vector<Step> Diff(const CompositeState& from, const CompositeState& to, const world::Scene& scene) {
+  std::vector<ContactKey> removed, added;
+  std::set_difference(from.items().begin(), from.items().end(), to.items().begin(), to.items().end(),
+                      std::back_inserter(removed), contact::CanonicalLess);
+  std::set_difference(to.items().begin(), to.items().end(), from.items().begin(), from.items().end(),
+                      std::back_inserter(added), contact::CanonicalLess);
+  std::vector<std::pair<std::string, std::vector<ContactChange>>> events;
+  for (ContactChange& c : PairChanges(std::move(removed), std::move(added))) {
+    const std::string group = GroupOf(scene, c.object_id);
+    auto it = std::find_if(events.begin(), events.end(), [&](const auto& e) { return e.first == group; });
+    if (it == events.end()) it = events.insert(events.end(), {group, {}});
+    it->second.push_back(std::move(c));
   }
-  // Additions in canonical order: V contacts first, then by object id.
-  std::sort(added.begin(), added.end(), [](const auto& x, const auto& y) {
-    const bool xv = x.first[0] == 'V', yv = y.first[0] == 'V';
-    if (xv != yv) return xv;
-    return x.second < y.second;
-  });
-  std::vector<ContactChange> ordered;
-  for (const auto& r : removed) ordered.push_back({r.second, r.first, ""});
-  for (const auto& c : changes) ordered.push_back(c);
-  for (const auto& x : added) ordered.push_back({x.second, "", x.first});
-
+  std::stable_sort(events.begin(), events.end(),
+                   [](const auto& a, const auto& b) { return EventRank(a.second) < EventRank(b.second); });
   std::vector<Step> steps;
-  auto current = a;
-  const bool split = ordered.size() > 1;
-  for (const ContactChange& c : ordered) {
+  CompositeState current = from;
+  for (auto& [group, changes] : events) {
     Step s;
-    s.from = Render(current);
-    s.change = c;
-    if (!c.before.empty()) current.erase(current.find({c.before, c.object_id}));
-    if (!c.after.empty()) current.insert({c.after, c.object_id});
-    s.to = Render(current);
-    const std::string before = c.before.empty() ? "N" : c.before;
-    const std::string after = c.after.empty() ? "N" : c.after;
-    if (!ClassesAdjacent(before, after)) {
-      s.valid = false;
-      s.note = "impossible: " + before + " -> " + after + " on object " +
-               std::to_string(c.object_id) + " is not an edge of the transition graph";
+    s.from = current;
+    s.to = Apply(current, changes);
+    for (const ContactChange& c : changes) {
+      const std::string why = CheckChange(scene, c);
+      if (!why.empty() && s.valid) {
+        s.valid = false;
+        s.note = why;
+      }
     }
-    if (split) s.note += std::string(s.note.empty() ? "" : "; ") + "split from simultaneous changes";
+    if (events.size() > 1) s.note += std::string(s.note.empty() ? "" : "; ") + "split from simultaneous changes";
+    s.changes = std::move(changes);
+    current = s.to;
     steps.push_back(std::move(s));
   }
-  if (!steps.empty()) steps.back().to = to;  // Keep the observed string for the final state.
   return steps;
+}
+
+int SharedEdge(const geometry::ConvexPolyhedron& poly, int fa, int fb) {
+  for (int e = 0; e < static_cast<int>(poly.edges().size()); ++e) {
+    const auto& f = poly.edges()[e].f;
+    if ((f[0] == fa && f[1] == fb) || (f[0] == fb && f[1] == fa)) return e;
+  }
+  return kUnknownFeature;
+}
+
+int SharedVertex(const geometry::ConvexPolyhedron& poly, int ea, int eb) {
+  for (int va : poly.edges()[ea].v) {
+    for (int vb : poly.edges()[eb].v) {
+      if (va == vb) return va;
+    }
+  }
+  return kUnknownFeature;
+}
+
+// The missed intermediate contact between `before` and `after` in class `mid`: its obstacle
+// feature is the one of before or after of that kind, or the feature they share.
+ContactKey MidKey(const geometry::ConvexPolyhedron* poly, const ContactChange& c, ContactClass mid) {
+  ContactKey k{mid, c.object_id, contact::DloFeature::kE, kUnknownFeature};
+  if (contact::IsVertexClass(mid)) {
+    k.dlo = c.before && c.before->dlo != contact::DloFeature::kE ? c.before->dlo
+            : c.after && c.after->dlo != contact::DloFeature::kE ? c.after->dlo
+                                                                 : contact::DloFeature::kV0;
+  }
+  const FeatureKind kind = contact::KindOf(mid);
+  if (c.after && c.after->kind() == kind) {
+    k.feature = c.after->feature;
+  } else if (c.before && c.before->kind() == kind) {
+    k.feature = c.before->feature;
+  } else if (poly && c.before && c.after && c.before->feature >= 0 && c.after->feature >= 0) {
+    const FeatureKind kb = c.before->kind(), ka = c.after->kind();
+    if (kind == FeatureKind::kEdge && kb == FeatureKind::kFace && ka == FeatureKind::kFace) {
+      k.feature = SharedEdge(*poly, c.before->feature, c.after->feature);
+    } else if (kind == FeatureKind::kVertex && kb == FeatureKind::kEdge && ka == FeatureKind::kEdge) {
+      k.feature = SharedVertex(*poly, c.before->feature, c.after->feature);
+    }
+  }
+  return k;
+}
+
+// A single invalid change with a missed unstable intermediate becomes two valid steps.
+bool InsertMissed(const world::Scene& scene, const Step& s, std::vector<Step>* out) {
+  if (s.valid || s.changes.size() != 1) return false;
+  const ContactChange& c = s.changes[0];
+  const MaybeClass mid = MissedIntermediate(c.before_class(), c.after_class());
+  if (!mid) return false;
+  const ContactKey k = MidKey(ShapeOf(scene, c.object_id), c, *mid);
+  const ContactChange first{c.object_id, c.before, k}, second{c.object_id, k, c.after};
+  if (!CheckChange(scene, first).empty() || !CheckChange(scene, second).empty()) return false;
+  if (c.before && c.after && c.before->feature >= 0 && k.feature < 0) return false;
+  const std::string note = "inserted missed " + std::string(contact::ClassName(*mid));
+  Step a{s.from, Apply(s.from, {first}), {first}, note, true, true};
+  Step b{a.to, s.to, {second}, note, true, false};
+  out->push_back(std::move(a));
+  out->push_back(std::move(b));
+  return true;
+}
+
+bool IntoUnstable(const Step& s) {
+  if (s.inserted) return true;
+  return std::any_of(s.changes.begin(), s.changes.end(),
+                     [](const ContactChange& c) { return IsUnstable(c.after_class()); });
 }
 
 }  // namespace
 
-bool ClassesAdjacent(const std::string& a, const std::string& b) {
-  return Graph().count({a, b}) > 0;
+bool ClassesAdjacent(MaybeClass a, MaybeClass b) {
+  return std::any_of(std::begin(kGraph), std::end(kGraph), [&](const auto& e) {
+    return (e.first == a && e.second == b) || (e.first == b && e.second == a);
+  });
 }
 
-std::optional<std::string> MissedIntermediate(const std::string& a, const std::string& b) {
-  for (const char* mid : {"V/E", "E/E-1", "E/V", "V/V"}) {
-    if (ClassesAdjacent(a, mid) && ClassesAdjacent(mid, b)) return std::string(mid);
+MaybeClass MissedIntermediate(MaybeClass a, MaybeClass b) {
+  // Prefer an intermediate that keeps the DLO feature: a tip stays a tip (V/F -> V/E -> V/F'),
+  // a body stays a body (E/E-2 -> E/V -> E/E-2').
+  const bool tip = (a && contact::IsVertexClass(*a)) || (b && contact::IsVertexClass(*b));
+  using C = ContactClass;
+  const std::initializer_list<C> tip_first = {C::kVE, C::kVV, C::kEE1, C::kEV};
+  const std::initializer_list<C> body_first = {C::kEV, C::kEE1, C::kVE, C::kVV};
+  for (ContactClass mid : tip ? tip_first : body_first) {
+    if (ClassesAdjacent(a, mid) && ClassesAdjacent(mid, b)) return mid;
   }
   return std::nullopt;
 }
 
-std::vector<Transition> ExtractTransitions(const std::vector<Run>& runs) {
-  // Expand every run boundary into single-change steps, marking where each step starts.
+bool FeaturesIncident(const geometry::ConvexPolyhedron& poly, const ContactKey& a, const ContactKey& b) {
+  if (a.feature < 0 || b.feature < 0) return true;
+  FeatureKind ka = a.kind(), kb = b.kind();
+  int fa = a.feature, fb = b.feature;
+  if (ka == kb) return fa == fb;
+  if (static_cast<int>(ka) > static_cast<int>(kb)) {  // Order: face < edge < vertex.
+    std::swap(ka, kb);
+    std::swap(fa, fb);
+  }
+  const auto within = [](int x, int n) { return x >= 0 && x < n; };
+  if (ka == FeatureKind::kFace && kb == FeatureKind::kEdge) {
+    if (!within(fb, static_cast<int>(poly.edges().size()))) return false;
+    return poly.edges()[fb].f[0] == fa || poly.edges()[fb].f[1] == fa;
+  }
+  if (ka == FeatureKind::kEdge && kb == FeatureKind::kVertex) {
+    if (!within(fa, static_cast<int>(poly.edges().size()))) return false;
+    return poly.edges()[fa].v[0] == fb || poly.edges()[fa].v[1] == fb;
+  }
+  if (!within(fa, static_cast<int>(poly.faces().size()))) return false;
+  const auto& vs = poly.faces()[fa].vertices;
+  return std::find(vs.begin(), vs.end(), fb) != vs.end();
+}
+
+std::vector<Transition> ExtractTransitions(const std::vector<Run>& runs, const world::Scene& scene) {
   struct Boundary {
     Step step;
     long first;
     int from_run;
-    bool unstable_to;
   };
   std::vector<Boundary> steps;
   for (size_t i = 0; i + 1 < runs.size(); ++i) {
-    std::vector<Step> s = Diff(runs[i].state, runs[i + 1].state);
-    for (size_t k = 0; k < s.size(); ++k) {
-      // A class change between non-adjacent classes: insert the missed unstable intermediate.
-      const std::string before = s[k].change.before.empty() ? "N" : s[k].change.before;
-      const std::string after = s[k].change.after.empty() ? "N" : s[k].change.after;
-      if (!s[k].valid) {
-        if (auto mid = MissedIntermediate(before, after)) {
-          Step first = s[k], second = s[k];
-          first.change.after = *mid;
-          auto items = Parse(s[k].from);
-          if (!s[k].change.before.empty()) items.erase(items.find({s[k].change.before, s[k].change.object_id}));
-          items.insert({*mid, s[k].change.object_id});
-          first.to = Render(items);
-          first.valid = true;
-          first.note = "inserted missed " + *mid;
-          second.from = first.to;
-          second.change.before = *mid;
-          second.valid = true;
-          second.note = first.note;
-          steps.push_back({first, runs[i + 1].first, static_cast<int>(i), true});
-          steps.push_back({second, runs[i + 1].first, static_cast<int>(i), false});
-          continue;
-        }
-      }
-      steps.push_back({s[k], runs[i + 1].first, static_cast<int>(i), false});
+    for (Step& s : Diff(runs[i].state, runs[i + 1].state, scene)) {
+      std::vector<Step> inserted;
+      if (!InsertMissed(scene, s, &inserted)) inserted.push_back(std::move(s));
+      for (Step& x : inserted) steps.push_back({std::move(x), runs[i + 1].first, static_cast<int>(i)});
     }
   }
 
-  // Compose: a step into an unstable state followed by another step is one 3-state transition.
+  // Compose: a step into an unstable contact followed by another step is one 3-state transition.
   std::vector<Transition> out;
   for (size_t k = 0; k < steps.size(); ++k) {
+    const Step& s = steps[k].step;
     Transition t;
-    t.from = steps[k].step.from;
+    t.from = s.from;
     t.first = steps[k].first;
     t.from_run = steps[k].from_run;
-    t.changes.push_back(steps[k].step.change);
-    t.valid = steps[k].step.valid;
-    t.note = steps[k].step.note;
-    const std::string after = steps[k].step.change.after;
-    const bool into_unstable = steps[k].unstable_to || IsUnstableClass(after);
-    if (into_unstable && k + 1 < steps.size()) {
-      t.via = steps[k].step.to;
-      t.to = steps[k + 1].step.to;
+    t.changes = s.changes;
+    t.first_step_changes = s.changes.size();
+    t.valid = s.valid;
+    t.note = s.note;
+    if (IntoUnstable(s) && k + 1 < steps.size()) {
+      const Step& next = steps[k + 1].step;
+      t.via = s.to;
+      t.to = next.to;
       t.to_first = steps[k + 1].first;
-      t.changes.push_back(steps[k + 1].step.change);
-      t.valid = t.valid && steps[k + 1].step.valid;
-      if (!steps[k + 1].step.note.empty() && steps[k + 1].step.note != t.note) {
-        t.note += (t.note.empty() ? "" : "; ") + steps[k + 1].step.note;
-      }
+      t.changes.insert(t.changes.end(), next.changes.begin(), next.changes.end());
+      t.valid = t.valid && next.valid;
+      if (!next.note.empty() && next.note != t.note) t.note += (t.note.empty() ? "" : "; ") + next.note;
       ++k;
     } else {
-      t.to = steps[k].step.to;
+      t.to = s.to;
       t.to_first = steps[k].first;
     }
     out.push_back(std::move(t));

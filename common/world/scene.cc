@@ -6,21 +6,7 @@
 
 namespace virep::world {
 
-Result<Scene> Scene::Make(std::string name, Eigen::Vector3d gravity,
-                          std::vector<SceneObject> objects, DloSpec dlo) {
-  if (!gravity.allFinite()) return Status::InvalidArgument("gravity is not finite");
-  std::set<int> ids;
-  for (size_t i = 0; i < objects.size(); ++i) {
-    const int id = objects[i].id;
-    if (id <= 0) {
-      return Status::InvalidArgument("objects[" + std::to_string(i) + "].id must be positive, got " +
-                                     std::to_string(id));
-    }
-    if (!ids.insert(id).second) {
-      return Status::InvalidArgument("objects[" + std::to_string(i) + "].id " + std::to_string(id) +
-                                     " is a duplicate");
-    }
-  }
+Status ValidateDloSpec(const DloSpec& dlo) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (dlo.model != "rigid" && dlo.model != "elastic") {
     return Status::InvalidArgument("dlo.model must be \"rigid\" or \"elastic\", got \"" + dlo.model +
@@ -48,6 +34,29 @@ Result<Scene> Scene::Make(std::string name, Eigen::Vector3d gravity,
     return Status::InvalidArgument("dlo.substeps must be in [1, 10000] and dlo.iterations in [1, 100]");
   }
   if (!std::isfinite(dlo.damping)) return Status::InvalidArgument("dlo.damping must be finite");
+  if (!dlo.solver.empty() && dlo.solver != "direct" && dlo.solver != "gauss-seidel") {
+    return Status::InvalidArgument("dlo.solver must be \"direct\" or \"gauss-seidel\", got \"" +
+                                   dlo.solver.substr(0, 40) + "\"");
+  }
+  return Status::Ok();
+}
+
+Result<Scene> Scene::Make(std::string name, Eigen::Vector3d gravity,
+                          std::vector<SceneObject> objects, DloSpec dlo) {
+  if (!gravity.allFinite()) return Status::InvalidArgument("gravity is not finite");
+  std::set<int> ids;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const int id = objects[i].id;
+    if (id <= 0) {
+      return Status::InvalidArgument("objects[" + std::to_string(i) + "].id must be positive, got " +
+                                     std::to_string(id));
+    }
+    if (!ids.insert(id).second) {
+      return Status::InvalidArgument("objects[" + std::to_string(i) + "].id " + std::to_string(id) +
+                                     " is a duplicate");
+    }
+  }
+  VIREP_RETURN_IF_ERROR(ValidateDloSpec(dlo));
   if (!dlo.initial_gripper.matrix().allFinite()) {
     return Status::InvalidArgument("dlo.initial_gripper is not finite");
   }

@@ -44,6 +44,12 @@ struct DloSpec {
   std::optional<bool> proxy;
 };
 
+/// Checks that a DLO spec is physical and usable: known model and solver, positive finite
+/// length, radius (below half the length), density and stiffness, segments in [1, 1000]
+/// (>= 2 elastic), Poisson ratio in (-1, 0.5), grasp in [0, length].
+/// @returns InvalidArgument naming the field.
+Status ValidateDloSpec(const DloSpec& spec);
+
 /// Immutable scene. Thread safety: immutable after Make(); safe to share.
 class Scene {
  public:

@@ -49,11 +49,10 @@ const Paper& GetPaper() {
       std::exit(1);
     }
     auto* p = new Paper{*std::move(scene), *std::move(demo), {}};
-    const dlo::DloModel model = dlo::DloModel::FromSpec(p->scene.scene.dlo()).value();
-    dlo::DloState state = dlo::MakeInitialState(model, p->scene.scene.dlo().initial_gripper);
+    auto session = teach::TeachingSession::Create(p->scene.scene, "", teach::ReplayOptions(p->demo, {})).value();
     for (const auto& s : p->demo.samples) {
-      dlo::Step(model, dlo::StepInput{s.X_WD, s.grip, 1e-3}, &state);
-      p->shapes.push_back(state.p_WN);
+      session->Step(teach::TeachInput{s.t, s.X_WD, s.grip});
+      p->shapes.push_back(session->dlo_state().p_WN);
     }
     return p;
   }();
@@ -87,7 +86,7 @@ void BM_ContactFrame(benchmark::State& st) {
     const size_t mid = (run.first + run.last) / 2;
     lo = mid - 10;
     hi = mid + 10;
-    st.SetLabel(run.state);
+    st.SetLabel(run.state.ToString());
   }
   size_t i = lo;
   for (auto _ : st) {
@@ -144,6 +143,7 @@ void DloFrame(benchmark::State& st, const dlo::ElasticOptions& options) {
   spec.segments = static_cast<int>(st.range(0));
   spec.grasp = spec.length;
   const dlo::DloModel model = dlo::DloModel::FromSpec(spec, options).value();
+  const world::Scene free_space = world::Scene::Make("free", {0, 0, -9.81}, {}, spec).value();
   dlo::DloState state = dlo::MakeInitialState(model, geometry::Pose::Identity());
   long i = 0;
   // Per-frame p50/p99 as counters: the work per frame is constant, so p99 / p50 is the timing
@@ -153,7 +153,7 @@ void DloFrame(benchmark::State& st, const dlo::ElasticOptions& options) {
   for (auto _ : st) {
     const geometry::Pose X = geometry::MakePose({0, 0.05 * std::sin(0.005 * i++), 0});
     const auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(dlo::Step(model, dlo::StepInput{X, true, 1e-3, nullptr}, &state));
+    benchmark::DoNotOptimize(dlo::Step(model, dlo::StepInput{X, true, 1e-3, &free_space}, &state));
     if (frames.size() < frames.capacity()) {
       frames.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     }

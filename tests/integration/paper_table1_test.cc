@@ -32,7 +32,7 @@ class PaperTest : public ::testing::Test {
     EXPECT_TRUE(r.ok()) << r.status().ToString();
     if (!r.ok()) return {};
     std::vector<std::string> states;
-    for (const auto& run : r->runs) states.push_back(run.state);
+    for (const auto& run : r->runs) states.push_back(run.state.ToString());
     if (out) *out = *std::move(r);
     return states;
   }
@@ -112,10 +112,10 @@ TEST_F(PaperTest, HoveringHandFlickersOnlyInTheRawStates) {
   for (size_t i = 1; i < r->states.size(); ++i) raw_changes += r->states[i] != r->states[i - 1];
   EXPECT_GT(raw_changes, 4);  // The raw signal does flicker ...
   std::string dump;
-  for (const auto& run : r->runs) dump += run.state + " [" + std::to_string(run.first) + "-" + std::to_string(run.last) + "] ";
+  for (const auto& run : r->runs) dump += run.state.ToString() + " [" + std::to_string(run.first) + "-" + std::to_string(run.last) + "] ";
   ASSERT_EQ(r->runs.size(), 2u) << dump;  // ... the runs do not.
-  EXPECT_EQ(r->runs[0].state, "N");
-  EXPECT_EQ(r->runs[1].state, "V/F,4");
+  EXPECT_EQ(r->runs[0].state.ToString(), "N");
+  EXPECT_EQ(r->runs[1].state.ToString(), "V/F,4");
 }
 
 }  // namespace

@@ -11,12 +11,13 @@ virep_add_test(dlo_tests
   DEPS virep::dlo)
 virep_add_test(contact_tests
   SRCS common/contact/classification_test.cc common/contact/composite_test.cc
-       common/contact/selection_test.cc
+       common/contact/selection_test.cc common/contact/state_test.cc
   DEPS virep::contact)
 virep_add_test(teach_tests
   SRCS common/teach/runs_test.cc common/teach/transitions_test.cc common/teach/skills_test.cc
        common/teach/tremor_test.cc common/teach/pipeline_test.cc
-  DEPS virep::teach)
+       common/teach/session_test.cc
+  DEPS virep::teach virep::io)
 virep_add_test(program_tests SRCS common/program/program_test.cc DEPS virep::program)
 virep_add_test(io_tests
   SRCS common/io/scene_io_test.cc common/io/demo_csv_test.cc common/io/analysis_json_test.cc
@@ -25,4 +26,5 @@ virep_add_test(storage_tests
   SRCS storage/sqlite_store_test.cc storage/recorder_test.cc storage/archive_test.cc
   DEPS virep::storage SQLite::SQLite3)
 # Own binary: it replaces the global operator new to count allocations.
-virep_add_test(dlo_allocation_tests SRCS common/dlo/step_allocation_test.cc DEPS virep::dlo virep::io)
+virep_add_test(tick_allocation_tests SRCS common/teach/tick_allocation_test.cc
+  DEPS virep::teach virep::io virep::storage)

@@ -22,6 +22,11 @@ world::Scene MakeScene(std::vector<world::SceneObject> objects, double length, d
   return world::Scene::Make("test", {0, 0, -9.81}, std::move(objects), dlo).value();
 }
 
+const world::Scene& EmptyScene() {
+  static const world::Scene scene = MakeScene({});
+  return scene;
+}
+
 geometry::Pose ArbitraryPose_AW() {
   const Eigen::Matrix3d R =
       Eigen::AngleAxisd(0.9, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();

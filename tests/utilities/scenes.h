@@ -16,6 +16,9 @@ world::SceneObject Box(int id, const Eigen::Vector3d& size, const Eigen::Vector3
 world::Scene MakeScene(std::vector<world::SceneObject> objects, double length = 0.06,
                        double radius = 0.002, int segments = 1);
 
+/// A scene with no objects and standard gravity (0, 0, -9.81), for DLO steps in free space.
+const world::Scene& EmptyScene();
+
 /// A deliberately non-trivial pose for "rotated and off-origin copies".
 geometry::Pose ArbitraryPose_AW();
 

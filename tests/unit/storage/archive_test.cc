@@ -16,7 +16,7 @@ namespace {
 
 std::vector<std::string> States(const std::vector<teach::Run>& runs) {
   std::vector<std::string> out;
-  for (const auto& r : runs) out.push_back(r.state + "@" + std::to_string(r.first));
+  for (const auto& r : runs) out.push_back(r.state.ToString() + "@" + std::to_string(r.first));
   return out;
 }
 

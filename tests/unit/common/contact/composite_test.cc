@@ -67,17 +67,20 @@ GTEST_TEST(ComposeTest, EndVertexAbsorbedByBodyOnAdjacentSegmentAndDuplicatesRem
   EXPECT_EQ(s.ToString(), "E/F,5");
 }
 
-GTEST_TEST(ParseStateStringTest, AcceptsCanonicalRejectsGarbage) {
-  std::vector<std::pair<std::string, int>> items;
-  ASSERT_TRUE(ParseStateString("V/F,1 & E/E-2,5 & E/F,12", &items));
-  ASSERT_EQ(items.size(), 3u);
-  EXPECT_EQ(items[1].first, "E/E-2");
-  EXPECT_EQ(items[2].second, 12);
-  EXPECT_TRUE(ParseStateString("N", &items));
-  EXPECT_TRUE(items.empty());
-  for (const char* bad : {"", "X/F,1", "V/F,", "V/F,a", "V/F,1 &E/F,2", "V/F 1"}) {
-    EXPECT_FALSE(ParseStateString(bad, &items)) << bad;
-  }
+// The allocation-free formatter writes what ToString() does, and cuts with '~' when short of room.
+GTEST_TEST(FormatStateTest, MatchesToStringAndCutsVisibly) {
+  const world::Scene scene = ThreeBoxes();
+  const ContactState s = Compose(scene, {Make(0, 1, DloFeature::kV0, FeatureKind::kFace, 0, ContactClass::kVF, 0),
+                                         Make(1, 2, DloFeature::kE, FeatureKind::kFace, 1, ContactClass::kEF, 1),
+                                         Make(2, 5, DloFeature::kE, FeatureKind::kFace, 2, ContactClass::kEF, 2)});
+  char buf[64];
+  EXPECT_EQ(FormatState(s, buf, sizeof(buf)), s.ToString().size());
+  EXPECT_EQ(std::string(buf), s.ToString());
+  char small[10];
+  FormatState(s, small, sizeof(small));
+  EXPECT_EQ(std::string(small), "V/F,1 & ~");
+  FormatState(ContactState{}, buf, sizeof(buf));
+  EXPECT_EQ(std::string(buf), "N");
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ ElasticOptions Clamped(int substeps = 1, double damping = 20.0,
 }
 
 StepOutput RunFor(const DloModel& m, DloState* s, const std::function<geometry::Pose(double)>& X_WG,
-               double seconds, const world::Scene* scene = nullptr) {
+               double seconds, const world::Scene* scene = &testing::EmptyScene()) {
   StepOutput out;
   for (int i = 0; i < static_cast<int>(std::lround(seconds * 1000)); ++i) {
     out = Step(m, StepInput{X_WG(s->time + 1e-3), true, 1e-3, scene}, s);
@@ -255,7 +255,7 @@ GTEST_TEST(ElasticRodTest, InextensibleUnderFastGripperMotion) {
     // A hand sweeping sideways from rest at up to 1 m/s: y = 0.05 (1 - cos(20 t)).
     const double t = (i + 1) * 1e-3;
     const double y = 0.05 * (1.0 - std::cos(20.0 * t));
-    Step(m, StepInput{geometry::MakePose({0, y, 0}), true, 1e-3, nullptr}, &s);
+    Step(m, StepInput{geometry::MakePose({0, y, 0}), true, 1e-3, &testing::EmptyScene()}, &s);
     for (int j = 0; j < 20; ++j) {
       worst = std::max(worst, std::abs((s.p_WN[j + 1] - s.p_WN[j]).norm() / m.segment_length() - 1));
     }
@@ -366,7 +366,7 @@ GTEST_TEST(ElasticRodTest, FrameAveragedForceIndependentOfSubsteps) {
     Vector3d sum = Vector3d::Zero();
     for (int i = 0; i < 600; ++i) {
       const double t = (i + 1) * 1e-3;
-      const StepOutput out = Step(m, StepInput{geometry::MakePose({0, 0.2 * std::sin(10 * t), 0}), true, 1e-3, nullptr}, &s);
+      const StepOutput out = Step(m, StepInput{geometry::MakePose({0, 0.2 * std::sin(10 * t), 0}), true, 1e-3, &testing::EmptyScene()}, &s);
       if (i >= 300) sum += out.device.force;
     }
     mean.push_back(sum / 300);
@@ -382,12 +382,12 @@ GTEST_TEST(ElasticRodTest, NonFiniteInputNeverReachesTheState) {
   DloState s = MakeInitialState(m, geometry::Pose::Identity());
   geometry::Pose bad = geometry::Pose::Identity();
   bad.translation().x() = NAN;
-  const StepOutput out = Step(m, StepInput{bad, true, 1e-3, nullptr}, &s);
+  const StepOutput out = Step(m, StepInput{bad, true, 1e-3, &testing::EmptyScene()}, &s);
   EXPECT_TRUE(out.input_rejected);
   EXPECT_TRUE(out.device.force.allFinite());
   for (const auto& p : s.p_WN) EXPECT_TRUE(p.allFinite());
   // A wild jump of the device is clamped in force and never diverges.
-  const StepOutput jump = Step(m, StepInput{geometry::MakePose({5, 0, 0}), true, 1e-3, nullptr}, &s);
+  const StepOutput jump = Step(m, StepInput{geometry::MakePose({5, 0, 0}), true, 1e-3, &testing::EmptyScene()}, &s);
   EXPECT_LE(jump.device.force.norm(), m.options().max_force + 1e-9);
   for (const auto& p : s.p_WN) EXPECT_TRUE(p.allFinite());
 }
@@ -399,8 +399,8 @@ GTEST_TEST(ElasticRodTest, DeterministicBitForBit) {
   DloState b = MakeInitialState(m, geometry::Pose::Identity());
   for (int i = 0; i < 200; ++i) {
     const geometry::Pose X = geometry::MakePose({0.001 * i, 0, 0});
-    Step(m, StepInput{X, true, 1e-3, nullptr}, &a);
-    Step(m, StepInput{X, true, 1e-3, nullptr}, &b);
+    Step(m, StepInput{X, true, 1e-3, &testing::EmptyScene()}, &a);
+    Step(m, StepInput{X, true, 1e-3, &testing::EmptyScene()}, &b);
   }
   for (size_t i = 0; i < a.p_WN.size(); ++i) EXPECT_EQ(a.p_WN[i], b.p_WN[i]);
 }

@@ -57,8 +57,8 @@ GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
   Result<AnalysisResult> r = Analyze(scene, "sha", demo, {});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_EQ(r->runs.size(), 2u);
-  EXPECT_EQ(r->runs[0].state, "N");
-  EXPECT_EQ(r->runs[1].state, "E/F,7");
+  EXPECT_EQ(r->runs[0].state.ToString(), "N");
+  EXPECT_EQ(r->runs[1].state.ToString(), "E/F,7");
   ASSERT_EQ(r->transitions.size(), 1u);
   EXPECT_EQ(r->transitions[0].skill, "EstablishContact");
   // The proxy RLO hangs below the device only by the coupling's compliance.
@@ -107,12 +107,12 @@ GTEST_TEST(AnalyzeTest, ElasticCableLoweredOntoABlockTouchesEarlierByItsSagThenL
   Result<AnalysisResult> r = Analyze(scene, "sha", demo, {});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   std::string dump;
-  for (const auto& run : r->runs) dump += run.state + " ";
+  for (const auto& run : r->runs) dump += run.state.ToString() + " ";
   ASSERT_GE(r->runs.size(), 2u) << dump;
-  EXPECT_EQ(r->runs.front().state, "N") << dump;
-  for (size_t i = 1; i + 1 < r->runs.size(); ++i) EXPECT_EQ(r->runs[i].state, "V/F,7") << dump;
-  EXPECT_EQ(r->runs.back().state, "E/F,7") << dump;
-  for (const auto& t : r->transitions) EXPECT_TRUE(t.valid) << t.from << " -> " << t.to;
+  EXPECT_EQ(r->runs.front().state.ToString(), "N") << dump;
+  for (size_t i = 1; i + 1 < r->runs.size(); ++i) EXPECT_EQ(r->runs[i].state.ToString(), "V/F,7") << dump;
+  EXPECT_EQ(r->runs.back().state.ToString(), "E/F,7") << dump;
+  for (const auto& t : r->transitions) EXPECT_TRUE(t.valid) << t.from.ToString() << " -> " << t.to.ToString();
   EXPECT_EQ(r->program.steps.back().to_state, "E/F,7");
   const double A = M_PI * spec.radius * spec.radius, I = M_PI * std::pow(spec.radius, 4) / 4;
   const double sag = spec.density * A * 9.81 * std::pow(spec.length, 4) / (8 * spec.youngs_modulus * I);
@@ -135,7 +135,7 @@ GTEST_TEST(AnalyzeTest, InvariantUnderRigidMotionOfTheCell) {
   ASSERT_TRUE(a.ok() && b.ok());
   ASSERT_EQ(a->runs.size(), b->runs.size());
   for (size_t i = 0; i < a->runs.size(); ++i) {
-    EXPECT_EQ(a->runs[i].state, b->runs[i].state);
+    EXPECT_EQ(a->runs[i].state.ToString(), b->runs[i].state.ToString());
     EXPECT_NEAR(a->runs[i].first, b->runs[i].first, 1);
   }
   EXPECT_TRUE(CompareVectors(b->program.steps[1].direction_W,

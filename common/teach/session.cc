@@ -1,0 +1,185 @@
+#include "common/teach/session.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace virep::teach {
+
+namespace {
+
+// A straight approach: the net displacement over R is most of the path travelled in it.
+constexpr double kStraightness = 0.8;
+
+std::string GroupKey(const world::Scene& scene, int object_id) {
+  const int i = scene.IndexOfId(object_id);
+  if (i >= 0 && !scene.objects()[i].group.empty()) return "g:" + scene.objects()[i].group;
+  return "#" + std::to_string(object_id);
+}
+
+bool Includes(const contact::CompositeState& big, const contact::CompositeState& small) {
+  return std::includes(big.items().begin(), big.items().end(), small.items().begin(),
+                       small.items().end(), contact::CanonicalLess);
+}
+
+// Every contact in which a and b differ is on the parts of one group.
+bool DiffersWithinOneGroup(const contact::CompositeState& a, const contact::CompositeState& b,
+                           const world::Scene& scene) {
+  std::vector<contact::ContactKey> diff;
+  std::set_symmetric_difference(a.items().begin(), a.items().end(), b.items().begin(), b.items().end(),
+                                std::back_inserter(diff), contact::CanonicalLess);
+  if (diff.empty()) return false;
+  const std::string g = GroupKey(scene, diff.front().object_id);
+  return std::all_of(diff.begin(), diff.end(),
+                     [&](const contact::ContactKey& k) { return GroupKey(scene, k.object_id) == g; });
+}
+
+std::string Plural(long n, const char* what) {
+  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+}
+
+}  // namespace
+
+std::vector<Run> FoldApproachRuns(std::vector<Run> runs, const DemoTrace& trace,
+                                  const world::Scene& scene, double fold_distance) {
+  for (size_t k = 1; k + 1 < runs.size();) {
+    const Run &P = runs[k - 1], &R = runs[k], &Q = runs[k + 1];
+    const bool approach = Includes(R.state, P.state) && Includes(Q.state, R.state);
+    const bool retreat = Includes(P.state, R.state) && Includes(R.state, Q.state);
+    double path = 0;
+    const long end = std::min(R.last + 1, trace.size() - 1);
+    for (long i = R.first; i < end; ++i) path += (trace.position(i + 1) - trace.position(i)).norm();
+    const double net = (trace.position(end) - trace.position(R.first)).norm();
+    const bool straight = path > 0 && net >= kStraightness * path;
+    if (!(approach || retreat) || !straight || path >= fold_distance ||
+        !DiffersWithinOneGroup(P.state, Q.state, scene)) {
+      ++k;
+      continue;
+    }
+    if (approach) {
+      runs[k + 1].first = R.first;
+    } else {
+      runs[k - 1].last = R.last;
+    }
+    runs.erase(runs.begin() + static_cast<long>(k));
+    if (k > 1) --k;  // The merged run may now fold with its neighbour.
+  }
+  return runs;
+}
+
+Result<std::unique_ptr<TeachingSession>> TeachingSession::Create(const world::Scene& scene,
+                                                                 std::string scene_sha256,
+                                                                 const SessionOptions& options) {
+  if (!(options.nominal_dt > 0) || !std::isfinite(options.nominal_dt)) {
+    return Status::InvalidArgument("nominal_dt must be a positive finite step (s)");
+  }
+  if (options.limits.max_samples < 1 || options.limits.max_runs < 1 || options.limits.max_run_contacts < 0) {
+    return Status::InvalidArgument("session limits must be positive");
+  }
+  Result<dlo::DloModel> model = dlo::DloModel::FromSpec(scene.dlo(), options.params.dlo);
+  if (!model.ok()) return model.status();
+  return std::unique_ptr<TeachingSession>(
+      new TeachingSession(scene, std::move(scene_sha256), options, *std::move(model)));
+}
+
+TeachingSession::TeachingSession(const world::Scene& scene, std::string sha,
+                                 const SessionOptions& options, dlo::DloModel model)
+    : scene_(scene),
+      scene_sha256_(std::move(sha)),
+      options_(options),
+      model_(std::move(model)),
+      state_(dlo::MakeInitialState(model_, scene.dlo().initial_gripper)),
+      selector_(scene, model_, options.params.contact),
+      trace_(options.limits) {}
+
+void TeachingSession::Reset() {
+  state_ = dlo::MakeInitialState(model_, scene_.dlo().initial_gripper);
+  selector_.Reset();
+  trace_.Clear();
+  health_ = SessionHealth{};
+  last_t_ = 0.0;
+}
+
+TeachOutput TeachingSession::Step(const TeachInput& in) {
+  VIREP_THROW_UNLESS(std::isfinite(in.t), "t is not finite");
+  VIREP_THROW_UNLESS(health_.steps == 0 || in.t > last_t_, "t=" << in.t << " does not increase");
+  const double dt = health_.steps == 0 ? options_.nominal_dt : in.t - last_t_;
+  TeachOutput out;
+  out.index = health_.steps;
+  out.dlo = dlo::Step(model_, dlo::StepInput{in.X_WD, in.grip, dt, &scene_}, &state_);
+  out.state = &selector_.Update(state_.p_WN);
+  out.overflow = !trace_.Append(in.t, state_.X_WG, out.dlo.clamp, *out.state);
+  last_t_ = in.t;
+  ++health_.steps;
+  health_.input_rejected += out.dlo.input_rejected;
+  health_.recovered += out.dlo.recovered;
+  health_.force_clamped += out.dlo.force_clamped;
+  health_.overflowed += out.overflow;
+  return out;
+}
+
+Result<AnalysisResult> TeachingSession::Finish(const std::string& demo_name,
+                                               const std::string& demo_sha256) const {
+  if (health_.steps == 0) return Status::InvalidArgument("the demonstration has no samples");
+  if (health_.overflowed > 0) {
+    return Status::ResourceExhausted(
+        Plural(health_.overflowed, "sample") + " did not fit the session's trace (" +
+        std::to_string(options_.limits.max_samples) + " samples, " +
+        std::to_string(options_.limits.max_runs) + " runs, " +
+        std::to_string(options_.limits.max_run_contacts) + " run contacts); the analysis would be partial");
+  }
+  const PipelineParams& params = options_.params;
+  AnalysisResult out;
+  out.samples = trace_.size();
+  out.health = health_;
+  out.clamp = trace_.clamp();
+  out.gripper.reserve(out.samples);
+  for (long k = 0; k < out.samples; ++k) out.gripper.push_back(trace_.X_WG(k));
+  std::vector<Run> raw;
+  raw.reserve(trace_.raw_runs().size());
+  out.states.reserve(out.samples);
+  for (size_t i = 0; i < trace_.raw_runs().size(); ++i) {
+    const RawRun& r = trace_.raw_runs()[i];
+    raw.push_back(Run{r.first, r.last, trace_.RunState(i), r.stable});
+    out.states.insert(out.states.end(), r.last - r.first + 1, raw.back().state.ToString());
+  }
+  out.runs = FoldApproachRuns(RemoveFlicker(std::move(raw), trace_.times(), params.flicker_window),
+                              trace_, scene_, params.fold_distance);
+  out.transitions = ExtractTransitions(out.runs, scene_);
+  out.program = GenerateProgram(scene_, trace_, out.runs, &out.transitions, params.skill);
+  out.program.name = scene_.name() + (demo_name.empty() ? "" : " / " + demo_name);
+  auto& prov = out.program.provenance;
+  prov.scene_name = scene_.name();
+  prov.scene_sha256 = scene_sha256_;
+  prov.demonstration = demo_name;
+  prov.demonstration_sha256 = demo_sha256;
+  prov.samples = out.samples;
+  prov.parameters = {{"delta_on", params.contact.delta_on},
+                     {"delta_off", params.contact.delta_off},
+                     {"theta_n", params.contact.theta_n},
+                     {"theta_par", params.contact.theta_par},
+                     {"mu", params.contact.mu},
+                     {"flicker_window", params.flicker_window},
+                     {"fold_distance", params.fold_distance},
+                     {"motion_window", params.skill.motion_window},
+                     {"approach_distance", params.skill.approach_distance},
+                     {"transfer_distance", params.skill.transfer_distance},
+                     {"force_threshold", params.skill.force_threshold}};
+  if (health_.recovered > 0) {
+    out.warnings.push_back("the solver undid " + Plural(health_.recovered, "frame") + " of " +
+                           std::to_string(health_.steps) + " (diverged); the result is built on them");
+  }
+  if (health_.input_rejected > 0) {
+    out.warnings.push_back(Plural(health_.input_rejected, "device pose") +
+                           " not finite; the last good pose was held");
+  }
+  for (const auto& t : out.transitions) {
+    if (!t.valid) out.warnings.push_back("transition at sample " + std::to_string(t.first) + ": " + t.note);
+  }
+  if (Status s = program::ValidateProgram(out.program); !s.ok()) {
+    return Status::Internal("generated program is invalid: " + s.message());
+  }
+  return out;
+}
+
+}  // namespace virep::teach
