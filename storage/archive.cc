@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
+
 #include "common/io/analysis_json.h"
 
 namespace virep::storage {
@@ -46,45 +48,9 @@ Result<std::int64_t> StoreAnalysis(Store& store, std::int64_t demo, const teach:
   return store.AddProgram(p);
 }
 
-}  // namespace
-
-std::string ParamsToJson(const teach::PipelineParams& p) {
-  char buf[512];
-  std::snprintf(buf, sizeof(buf),
-                "{\"delta_on\": %.9g, \"delta_off\": %.9g, \"theta_n\": %.9g, \"theta_par\": %.9g, "
-                "\"mu\": %.9g, \"flicker_window\": %.9g, \"motion_window\": %.9g, "
-                "\"approach_distance\": %.9g, \"transfer_distance\": %.9g, \"force_threshold\": %.9g}",
-                p.contact.delta_on, p.contact.delta_off, p.contact.theta_n, p.contact.theta_par,
-                p.contact.mu, p.flicker_window, p.skill.motion_window, p.skill.approach_distance,
-                p.skill.transfer_distance, p.skill.force_threshold);
-  return buf;
-}
-
-Result<ImportResult> ImportDemonstration(Store& store, const io::LoadedScene& scene,
-                                         const teach::Demonstration& demo, const ImportOptions& options,
-                                         const teach::PipelineParams& params, const Progress& progress) {
-  Result<teach::AnalysisResult> analysis = teach::Analyze(scene.scene, scene.sha256, demo, params);
-  if (!analysis.ok()) return analysis.status();
-  Result<std::int64_t> scene_id = store.PutScene(scene.scene.name(), scene.canonical_json, scene.sha256);
-  if (!scene_id.ok()) return scene_id.status();
-  NewDemonstration nd;
-  nd.scene_id = *scene_id;
-  nd.operator_name = options.operator_name;
-  nd.started = Now();
-  nd.parameters = ParamsToJson(params);
-  nd.notes = options.notes;
-  nd.source = options.source;
-  nd.tags = options.tags;
-  nd.status = DemoStatus::kRecording;
-  Result<std::int64_t> id = store.CreateDemonstration(nd);
-  if (!id.ok()) return id.status();
-
-  auto fail = [&](const Status& s) -> Status {
-    // All or nothing: remove the partial demonstration (the original error is what matters).
-    (void)store.FinishDemonstration(*id, DemoStatus::kInterrupted, Now());
-    (void)store.DeleteDemonstration(*id);
-    return s;
-  };
+// Appends the demonstration's samples with the simulated gripper, clamp wrench and state.
+Status AppendAnalysedSamples(Store& store, std::int64_t id, const teach::Demonstration& demo,
+                             const teach::AnalysisResult& analysis, const Progress& progress) {
   constexpr std::size_t kChunk = 10000;
   std::vector<SampleRow> rows;
   rows.reserve(kChunk);
@@ -94,25 +60,69 @@ Result<ImportResult> ImportDemonstration(Store& store, const io::LoadedScene& sc
     row.seq = static_cast<std::int64_t>(i);
     row.t = s.t;
     row.device = PoseArray(s.X_WD);
-    row.proxy = PoseArray(analysis->gripper[i]);  // the simulated gripper (god-object)
-    const dlo::Wrench& w = analysis->clamp[i];
+    row.proxy = PoseArray(analysis.gripper[i]);  // the simulated gripper (god-object)
+    const dlo::Wrench& w = analysis.clamp[i];
     row.wrench = {w.force.x(), w.force.y(), w.force.z(), w.torque.x(), w.torque.y(), w.torque.z()};
     row.buttons = s.grip ? 1u : 0u;
-    row.state = analysis->states[i];
+    row.state = analysis.states[i];
     rows.push_back(std::move(row));
     if (rows.size() == kChunk || i + 1 == demo.samples.size()) {
-      if (Status st = store.AppendSamples(*id, rows); !st.ok()) return fail(st);
+      VIREP_RETURN_IF_ERROR(store.AppendSamples(id, rows));
       rows.clear();
       if (progress) progress(static_cast<std::int64_t>(i + 1), static_cast<std::int64_t>(demo.samples.size()));
     }
   }
-  Result<std::int64_t> program = StoreAnalysis(store, *id, *analysis, params, std::nullopt);
-  if (!program.ok()) return fail(program.status());
-  const double duration = demo.samples.back().t - demo.samples.front().t;
-  if (Status st = store.FinishDemonstration(*id, DemoStatus::kComplete, nd.started + duration); !st.ok()) {
-    return fail(st);
-  }
-  return ImportResult{*id, *program, *std::move(analysis)};
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::string ParamsToJson(const teach::PipelineParams& p) {
+  const nlohmann::json j = {{"delta_on", p.contact.delta_on},
+                            {"delta_off", p.contact.delta_off},
+                            {"theta_n", p.contact.theta_n},
+                            {"theta_par", p.contact.theta_par},
+                            {"mu", p.contact.mu},
+                            {"flicker_window", p.flicker_window},
+                            {"fold_distance", p.fold_distance},
+                            {"motion_window", p.skill.motion_window},
+                            {"approach_distance", p.skill.approach_distance},
+                            {"transfer_distance", p.skill.transfer_distance},
+                            {"force_threshold", p.skill.force_threshold}};
+  return j.dump();
+}
+
+Result<ImportResult> ImportDemonstration(Store& store, const io::LoadedScene& scene,
+                                         const teach::Demonstration& demo, const ImportOptions& options,
+                                         const teach::PipelineParams& params, const Progress& progress) {
+  Result<teach::AnalysisResult> analysis = teach::Analyze(scene.scene, scene.sha256, demo, params);
+  if (!analysis.ok()) return analysis.status();
+  // All or nothing: one transaction around scene, demonstration, samples, runs and program.
+  std::int64_t id = 0, program = 0;
+  Status st = store.InTransaction([&]() -> Status {
+    Result<std::int64_t> scene_id = store.PutScene(scene.scene.name(), scene.canonical_json, scene.sha256);
+    if (!scene_id.ok()) return scene_id.status();
+    NewDemonstration nd;
+    nd.scene_id = *scene_id;
+    nd.operator_name = options.operator_name;
+    nd.started = Now();
+    nd.parameters = ParamsToJson(params);
+    nd.notes = options.notes;
+    nd.source = options.source;
+    nd.tags = options.tags;
+    nd.status = DemoStatus::kRecording;
+    Result<std::int64_t> created = store.CreateDemonstration(nd);
+    if (!created.ok()) return created.status();
+    id = *created;
+    VIREP_RETURN_IF_ERROR(AppendAnalysedSamples(store, id, demo, *analysis, progress));
+    Result<std::int64_t> p = StoreAnalysis(store, id, *analysis, params, std::nullopt);
+    if (!p.ok()) return p.status();
+    program = *p;
+    const double duration = demo.samples.back().t - demo.samples.front().t;
+    return store.FinishDemonstration(id, DemoStatus::kComplete, nd.started + duration);
+  });
+  if (!st.ok()) return st;
+  return ImportResult{id, program, *std::move(analysis)};
 }
 
 Result<teach::Demonstration> LoadDemonstration(Store& store, std::int64_t id, const Progress& progress) {
@@ -147,9 +157,14 @@ Result<ImportResult> Reanalyze(Store& store, std::int64_t id, const teach::Pipel
   if (!programs.ok()) return programs.status();
   std::optional<std::int64_t> parent;
   if (!programs->empty()) parent = programs->back().id;
-  Result<std::int64_t> program = StoreAnalysis(store, id, *analysis, params, parent);
-  if (!program.ok()) return program.status();
-  return ImportResult{id, *program, *std::move(analysis)};
+  std::int64_t program = 0;
+  VIREP_RETURN_IF_ERROR(store.InTransaction([&]() -> Status {
+    Result<std::int64_t> p = StoreAnalysis(store, id, *analysis, params, parent);
+    if (!p.ok()) return p.status();
+    program = *p;
+    return Status::Ok();
+  }));
+  return ImportResult{id, program, *std::move(analysis)};
 }
 
 Result<std::string> ExportCsv(Store& store, std::int64_t id, const Progress& progress) {

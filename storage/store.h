@@ -174,6 +174,9 @@ class Store {
   /// Marks demonstrations left `recording` by a process that is gone as `interrupted`; returns
   /// how many.
   virtual Result<int> RecoverInterrupted() = 0;
+  /// Runs `body` as one transaction: all of its writes land, or (when it returns an error or
+  /// the commit fails) none. Store calls inside it are savepoints of it.
+  virtual Status InTransaction(const std::function<Status()>& body) = 0;
   /// PRAGMA integrity_check: OK or Corruption with SQLite's report.
   virtual Status CheckIntegrity() = 0;
   /// The schema version of the open database.

@@ -24,3 +24,8 @@ endif()
 
 add_test(NAME lint.core_include_rules
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_includes.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME lint.include_rules_catch_planted_includes
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_includes_selftest.sh ${PROJECT_SOURCE_DIR})
+# A process that only records (the recorder tool) links no pipeline code.
+add_test(NAME lint.recorder_links_no_pipeline
+         COMMAND bash -c "! nm -C \"$<TARGET_FILE:record_stream>\" | grep -qE 'virep::teach::|virep::dlo::|virep::contact::'")

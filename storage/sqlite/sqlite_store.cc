@@ -9,10 +9,12 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include "common/base/sha256.h"
 
@@ -175,6 +177,8 @@ class SqliteStore final : public Store {
   }
 
   Status Init(const SqliteOptions& options);
+  Result<int> ReadUserVersion();
+  Status EnableWal();
 
   Result<std::int64_t> PutScene(const std::string& name, const std::string& json,
                                 const std::string& sha256) override;
@@ -197,6 +201,7 @@ class SqliteStore final : public Store {
   Result<std::int64_t> AddArtifact(const ArtifactRecord& artifact) override;
   Result<std::vector<ArtifactRecord>> ListArtifacts(std::int64_t program_id) override;
   Result<int> RecoverInterrupted() override;
+  Status InTransaction(const std::function<Status()>& body) override;
   Status CheckIntegrity() override;
   int schema_version() const override { return schema_version_; }
 
@@ -247,30 +252,81 @@ class SqliteStore final : public Store {
   std::unique_ptr<Stmt> insert_sample_;  // Cached; finalized before the connection closes.
 };
 
-// A transaction that rolls back unless committed.
+// A transaction that rolls back unless committed. Inside another transaction it is a
+// savepoint, so store operations compose into one all-or-nothing InTransaction().
 class Txn {
  public:
   explicit Txn(sqlite3* db) : db_(db) {}
-  ~Txn() {
-    if (open_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
+  ~Txn() { Rollback(); }
   int Begin() {
+    nested_ = sqlite3_get_autocommit(db_) == 0;
     // IMMEDIATE takes the write lock up front, so a busy database fails here, with the retry,
     // instead of half-way through.
-    const int rc = sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    const int rc = sqlite3_exec(db_, nested_ ? "SAVEPOINT virep_txn" : "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
     open_ = rc == SQLITE_OK;
     return rc;
   }
   int Commit() {
-    const int rc = sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+    const int rc = sqlite3_exec(db_, nested_ ? "RELEASE virep_txn" : "COMMIT", nullptr, nullptr, nullptr);
     if (rc == SQLITE_OK) open_ = false;
     return rc;
+  }
+  void Rollback() {
+    if (!open_) return;
+    sqlite3_exec(db_, nested_ ? "ROLLBACK TO virep_txn; RELEASE virep_txn" : "ROLLBACK", nullptr, nullptr, nullptr);
+    open_ = false;
   }
 
  private:
   sqlite3* db_;
   bool open_{false};
+  bool nested_{false};
 };
+
+Result<int> SqliteStore::ReadUserVersion() {
+  Stmt s(db_, "PRAGMA user_version");
+  if (!s.ok()) return Error("open (is this a ViRep archive?)", s.prepare_rc());
+  const int rc = s.Step();
+  if (rc != SQLITE_ROW) return Error("open (is this a ViRep archive?)", rc);
+  return static_cast<int>(s.Int(0));
+}
+
+// Switching to WAL needs an exclusive lock, and SQLite returns BUSY at once (without the busy
+// handler) when another connection's first use holds a lock: retry within the busy timeout.
+Status SqliteStore::EnableWal() {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(busy_timeout_ms_);
+  for (;;) {
+    const int rc = sqlite3_exec(db_, "PRAGMA journal_mode=WAL", nullptr, nullptr, nullptr);
+    if (rc == SQLITE_OK) return Status::Ok();
+    if ((rc & 0xff) != SQLITE_BUSY || std::chrono::steady_clock::now() > deadline) return Error("enable WAL", rc);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+Status SqliteStore::InTransaction(const std::function<Status()>& body) {
+  Txn txn(db_);
+  if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("begin transaction", rc);
+  std::vector<std::int64_t> leased_before;
+  for (const auto& [id, fd] : leases_) leased_before.push_back(id);
+  Status st = body();
+  if (st.ok()) {
+    if (int rc = txn.Commit(); rc != SQLITE_OK) st = Error("commit", rc);
+  }
+  if (!st.ok()) {
+    txn.Rollback();
+    // Recording leases taken for rows that no longer exist are released with them.
+    for (auto it = leases_.begin(); it != leases_.end();) {
+      if (std::find(leased_before.begin(), leased_before.end(), it->first) == leased_before.end()) {
+        ::close(it->second);
+        ::unlink(LeasePath(it->first).c_str());
+        it = leases_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  return st;
+}
 
 Status SqliteStore::Init(const SqliteOptions& options) {
   busy_timeout_ms_ = options.busy_timeout_ms;
@@ -279,11 +335,9 @@ Status SqliteStore::Init(const SqliteOptions& options) {
   // Reading the schema version first detects a file that is not SQLite before anything is
   // written to it.
   {
-    Stmt s(db_, "PRAGMA user_version");
-    if (!s.ok()) return Error("open (is this a ViRep archive?)", s.prepare_rc());
-    const int rc = s.Step();
-    if (rc != SQLITE_ROW) return Error("open (is this a ViRep archive?)", rc);
-    schema_version_ = static_cast<int>(s.Int(0));
+    Result<int> version = ReadUserVersion();
+    if (!version.ok()) return version.status();
+    schema_version_ = *version;
   }
   if (schema_version_ > kSchemaVersion) {
     return Status::InvalidArgument(path_ + ": the archive has schema version " +
@@ -295,10 +349,15 @@ Status SqliteStore::Init(const SqliteOptions& options) {
     Stmt s(db_, "SELECT count(*) FROM sqlite_master");
     if (!s.ok() || s.Step() != SQLITE_ROW) return Error("open", SQLITE_ERROR);
     if (s.Int(0) != 0) {
-      return Status::InvalidArgument(path_ + ": an SQLite database that is not a ViRep archive");
+      // Tables and version are committed together: tables with version 0 on a second read
+      // too is somebody else's database; a version now is another process's first use.
+      Result<int> again = ReadUserVersion();
+      if (!again.ok()) return again.status();
+      if (*again == 0) return Status::InvalidArgument(path_ + ": an SQLite database that is not a ViRep archive");
+      schema_version_ = *again;
     }
   }
-  if (!in_memory()) VIREP_RETURN_IF_ERROR(Exec("PRAGMA journal_mode=WAL", "enable WAL"));
+  if (!in_memory()) VIREP_RETURN_IF_ERROR(EnableWal());
   // NORMAL in WAL mode: a power loss may drop the last commits but never corrupts the file;
   // a process crash (kill -9) loses nothing that was committed.
   VIREP_RETURN_IF_ERROR(Exec("PRAGMA synchronous=NORMAL", "set synchronous"));
@@ -310,6 +369,13 @@ Status SqliteStore::Init(const SqliteOptions& options) {
   while (schema_version_ < kSchemaVersion) {
     Txn txn(db_);
     if (int rc = txn.Begin(); rc != SQLITE_OK) return Error("migrate: begin", rc);
+    // Another process may have migrated between our first read and taking the write lock.
+    Result<int> current = ReadUserVersion();
+    if (!current.ok()) return current.status();
+    if (*current != schema_version_) {
+      schema_version_ = *current;
+      continue;
+    }
     VIREP_RETURN_IF_ERROR(Exec(kMigrations[schema_version_],
                                "migrate " + std::to_string(schema_version_) + " -> " +
                                    std::to_string(schema_version_ + 1)));

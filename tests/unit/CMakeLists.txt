@@ -24,7 +24,7 @@ virep_add_test(io_tests
   DEPS virep::io)
 virep_add_test(storage_tests
   SRCS storage/sqlite_store_test.cc storage/recorder_test.cc storage/archive_test.cc
-  DEPS virep::storage SQLite::SQLite3)
+  DEPS virep::archive SQLite::SQLite3)
 # Own binary: it replaces the global operator new to count allocations.
 virep_add_test(tick_allocation_tests SRCS common/teach/tick_allocation_test.cc
   DEPS virep::teach virep::io virep::storage)

@@ -2,6 +2,11 @@
 // the stored samples gives the runs that `virep analyze` gives on the exported file.
 #include "storage/archive.h"
 
+#include <unistd.h>
+
+#include <atomic>
+#include <thread>
+
 #include <gtest/gtest.h>
 
 #include "common/io/demo_csv.h"
@@ -80,7 +85,59 @@ GTEST_TEST(ArchiveTest, FailedImportLeavesNothingBehind) {
   auto r = ImportDemonstration(*store, scene, testing::MakePaperDemo(), {}, {});
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(store->ListDemonstrations({}).value().empty());
+  // One transaction: the scene row goes too, and no recording lease is left on disk.
+  EXPECT_EQ(store->GetScene(1).status().code(), StatusCode::kNotFound);
+  EXPECT_NE(::access((path + ".recording-1.lock").c_str(), F_OK), 0);
   EXPECT_TRUE(store->CheckIntegrity().ok());
+}
+
+// Store calls inside InTransaction are savepoints of it: an error rolls every one back, and
+// an inner failure that the body handles keeps the rest.
+GTEST_TEST(ArchiveTest, TransactionsComposeAndRollBackWhole) {
+  auto store = OpenSqliteStore(testing::FreshTempDb("txn")).value();
+  Status st = store->InTransaction([&]() -> Status {
+    VIREP_RETURN_IF_ERROR(store->PutScene("a", "{}", "sha-a").status());
+    NewDemonstration d;
+    d.scene_id = 1;
+    VIREP_RETURN_IF_ERROR(store->CreateDemonstration(d).status());
+    return Status::Internal("the body fails late");
+  });
+  EXPECT_EQ(st.code(), StatusCode::kInternal);
+  EXPECT_EQ(store->GetScene(1).status().code(), StatusCode::kNotFound);
+  EXPECT_TRUE(store->ListDemonstrations({}).value().empty());
+  st = store->InTransaction([&]() -> Status {
+    VIREP_RETURN_IF_ERROR(store->PutScene("b", "{}", "sha-b").status());
+    NewDemonstration bad;
+    bad.scene_id = 999;  // Fails inside (foreign key), handled by the body.
+    EXPECT_FALSE(store->CreateDemonstration(bad).ok());
+    return Status::Ok();
+  });
+  EXPECT_TRUE(st.ok()) << st.ToString();
+  EXPECT_EQ(store->GetScene(store->PutScene("b", "{}", "sha-b").value()).value().name, "b");
+}
+
+// Concurrent first use: several connections open (and so migrate) a database that does not
+// exist yet at the same moment; every one succeeds and the schema is migrated once.
+GTEST_TEST(ArchiveTest, ConcurrentFirstUseMigratesOnce) {
+  for (int trial = 0; trial < 5; ++trial) {
+    const std::string path = testing::FreshTempDb("first-use-" + std::to_string(trial));
+    std::vector<std::thread> threads;
+    std::atomic<int> ok{0};
+    std::vector<std::string> errors(4);
+    for (int i = 0; i < 4; ++i) {
+      threads.emplace_back([&, i] {
+        auto s = OpenSqliteStore(path);
+        if (s.ok() && (*s)->PutScene("s", "{}", "sha").ok()) {
+          ++ok;
+        } else {
+          errors[i] = s.ok() ? "put scene failed" : s.status().ToString();
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    EXPECT_EQ(ok.load(), 4) << errors[0] << errors[1] << errors[2] << errors[3];
+    EXPECT_EQ(OpenSqliteStore(path).value()->schema_version(), kSchemaVersion);
+  }
 }
 
 }  // namespace
