@@ -61,6 +61,22 @@ GTEST_TEST(CliTest, AnalyzeJsonFollowsTheContract) {
   EXPECT_EQ(j["program"]["format"], "virep-program/1");
 }
 
+// Replay is deterministic across processes: the same demonstration analysed by two processes
+// (on the rigid proxy and the elastic scene) prints byte-identical JSON, per-sample states
+// included; the health of the result is part of it.
+GTEST_TEST(CliTest, ReplayInASecondProcessIsByteIdentical) {
+  for (const char* scene : {"deploy/scenes/paper-fig4.json", "deploy/scenes/paper-fig4-elastic.json"}) {
+    const std::string args = "analyze --scene " + virep::testing::SourcePath(scene) + " --demo " + kDemo +
+                             " --json --per-sample";
+    const Output a = RunCli(args), b = RunCli(args);
+    ASSERT_EQ(a.code, 0) << a.out.substr(0, 300);
+    EXPECT_TRUE(a.out == b.out) << scene;
+    const auto j = nlohmann::json::parse(a.out);
+    EXPECT_EQ(j["health"]["steps"], j["samples"]);
+    EXPECT_TRUE(j["health"]["undone_frames"].is_number());
+  }
+}
+
 GTEST_TEST(CliTest, SceneValidateAndHelp) {
   EXPECT_EQ(RunCli("scene validate " + kScene).code, 0);
   EXPECT_EQ(RunCli("--help").code, 0);

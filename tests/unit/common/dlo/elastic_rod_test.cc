@@ -431,6 +431,29 @@ world::Scene BlockScene(const world::DloSpec& dlo) {
   return world::Scene::Make("block", {0, 0, -9.81}, std::move(objects), dlo).value();
 }
 
+// A released cable lying on a face, with gravity tilted by theta along the cable (the same as a
+// slope): between the friction angles (atan mu_d = 21.8 deg, atan mu_s = 31.0 deg) static
+// friction holds it, above atan mu_s it slides. Static friction must use mu_s, not mu_d.
+double SlideOnSlope(double theta_deg) {
+  const world::DloSpec spec = Cable();
+  const double th = theta_deg * M_PI / 180;
+  std::vector<world::SceneObject> objects = {testing::Box(7, {0.6, 0.2, 0.1}, {0, 0, 0})};
+  world::DloSpec lying = spec;
+  lying.initial_gripper = geometry::MakePose({0.15, 0, 0.05 + spec.radius});
+  const world::Scene scene =
+      world::Scene::Make("slope", {9.81 * std::sin(th), 0, -9.81 * std::cos(th)}, std::move(objects), lying).value();
+  const DloModel m = DloModel::FromSpec(lying).value();
+  DloState s = MakeInitialState(m, lying.initial_gripper);
+  const double x0 = s.p_WN[0].x();
+  for (int i = 0; i < 1000; ++i) Step(m, StepInput{lying.initial_gripper, false, 1e-3, &scene}, &s);
+  return s.p_WN[0].x() - x0;
+}
+
+GTEST_TEST(ElasticContactTest, StaticFrictionHoldsBetweenTheFrictionAnglesAndSlidesAbove) {
+  EXPECT_LT(std::abs(SlideOnSlope(27.0)), 0.01);  // tan 27 = 0.51: mu_d < 0.51 < mu_s.
+  EXPECT_GT(SlideOnSlope(36.0), 0.05);            // tan 36 = 0.73 > mu_s.
+}
+
 // Lowered onto a block, a cable held at one end first touches with its (sagging) free end, then
 // lies down along the face.
 GTEST_TEST(ElasticContactTest, LoweredCableTouchesWithItsFreeEndThenLiesDown) {
