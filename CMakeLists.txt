@@ -15,6 +15,7 @@ option(VIREP_BUILD_BENCH "Build virep-bench (needs Google Benchmark)" ON)
 option(VIREP_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(VIREP_WERROR "Treat warnings as errors" OFF)
 option(VIREP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VIREP_TSAN "Build with ThreadSanitizer" OFF)
 
 find_program(VIREP_CCACHE ccache)
 if(VIREP_CCACHE)
@@ -27,6 +28,10 @@ add_library(virep_warnings INTERFACE)
 add_library(virep::warnings ALIAS virep_warnings)
 target_compile_options(virep_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        $<$<BOOL:${VIREP_WERROR}>:-Werror>)
+# GCC 12 reports -Wrestrict inside libstdc++'s std::string operator+ once it is inlined at -O3
+# (GCC bug 105329, fixed in GCC 13); it is a false positive in the library, not in our code.
+target_compile_options(virep_warnings INTERFACE
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
 
 if(VIREP_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
@@ -37,6 +42,11 @@ if(VIREP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(VIREP_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -34,9 +34,11 @@ virep_core_library(io
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The haptic-rate kernels (rod solver, narrow phase) run 1000 times a second per session:
-# -O3 in every build type, and sqrt without errno (nothing reads errno) so it inlines.
+# -O3 in the optimised build types (a Debug build stays debuggable), and sqrt without errno
+# (nothing reads errno) so it inlines.
 set_source_files_properties(
   dlo/elastic_rod.cc dlo/internal/direct_solver.cc dlo/internal/envelope_ldlt.cc
   dlo/internal/gauss_seidel.cc geometry/segment_distance.cc geometry/convex_polyhedron.cc
   contact/detection.cc contact/classification.cc contact/composite.cc contact/selection.cc
-  PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+  teach/session.cc teach/trace.cc
+  PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O3>;-fno-math-errno")

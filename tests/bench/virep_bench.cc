@@ -131,9 +131,46 @@ BENCHMARK(BM_NarrowPhaseGjk)->Unit(benchmark::kMicrosecond);
 
 // ---- DLO simulation ------------------------------------------------------------------------
 
+struct Percentiles {
+  double p50{0}, p99{0}, max{0};
+};
+Percentiles Summarize(std::vector<double> v) {
+  if (v.empty()) return {};
+  std::sort(v.begin(), v.end());
+  return {v[v.size() / 2], v[std::min(v.size() - 1, v.size() * 99 / 100)], v.back()};
+}
+double Micros(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Accuracy of a solver setting, reported next to its time: the static tip drop of a clamped
+// steel cantilever (1 m, r = 5 mm) against Euler-Bernoulli, relative error after 0.8 s.
+double CantileverError(int segments, dlo::ElasticOptions o) {
+  world::DloSpec spec;
+  spec.model = "elastic";
+  spec.length = 1.0;
+  spec.radius = 0.005;
+  spec.density = 7850;
+  spec.youngs_modulus = 2e11;
+  spec.poisson = 0.3;
+  spec.segments = segments;
+  spec.grasp = 0.0;
+  o.coupling = false;
+  o.damping = 20.0;
+  const dlo::DloModel model = dlo::DloModel::FromSpec(spec, o).value();
+  const world::Scene free_space = world::Scene::Make("free", {0, 0, -9.81}, {}, spec).value();
+  dlo::DloState state = dlo::MakeInitialState(model, geometry::Pose::Identity());
+  for (int i = 0; i < 800; ++i) dlo::Step(model, dlo::StepInput{geometry::Pose::Identity(), true, 1e-3, &free_space}, &state);
+  const double A = M_PI * spec.radius * spec.radius, I = M_PI * std::pow(spec.radius, 4) / 4;
+  const double reference = spec.density * A * 9.81 * std::pow(spec.length, 4) / (8 * spec.youngs_modulus * I);
+  return std::abs(-state.p_WN.back().z() / reference - 1.0);
+}
+
 // One 1 ms frame of a free elastic cable (0.5 m, the paper's material) held by the coupled
-// gripper, which sways sideways; default solver (direct, 1 substep x 1 Newton step).
-void DloFrame(benchmark::State& st, const dlo::ElasticOptions& options) {
+// gripper, which sways sideways, in a scene without objects (no contacts). Per-frame p50/p99
+// as counters (the work per frame is constant, so p99 / p50 is the machine's timing jitter),
+// and the solver setting's cantilever error (tip_error) next to its time.
+void DloFrameFree(benchmark::State& st, const dlo::ElasticOptions& options) {
   world::DloSpec spec;
   spec.model = "elastic";
   spec.length = 0.5;
@@ -146,70 +183,140 @@ void DloFrame(benchmark::State& st, const dlo::ElasticOptions& options) {
   const world::Scene free_space = world::Scene::Make("free", {0, 0, -9.81}, {}, spec).value();
   dlo::DloState state = dlo::MakeInitialState(model, geometry::Pose::Identity());
   long i = 0;
-  // Per-frame p50/p99 as counters: the work per frame is constant, so p99 / p50 is the timing
-  // jitter of the machine, the baseline for BM_HapticTick's p99.
   std::vector<double> frames;
   frames.reserve(1 << 16);
   for (auto _ : st) {
     const geometry::Pose X = geometry::MakePose({0, 0.05 * std::sin(0.005 * i++), 0});
     const auto t0 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(dlo::Step(model, dlo::StepInput{X, true, 1e-3, &free_space}, &state));
-    if (frames.size() < frames.capacity()) {
-      frames.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-    }
+    if (frames.size() < frames.capacity()) frames.push_back(Micros(t0));
   }
-  std::sort(frames.begin(), frames.end());
-  if (!frames.empty()) {
-    st.counters["p50_us"] = frames[frames.size() / 2];
-    st.counters["p99_us"] = frames[std::min(frames.size() - 1, frames.size() * 99 / 100)];
-  }
+  const Percentiles p = Summarize(std::move(frames));
+  st.counters["p50_us"] = p.p50;
+  st.counters["p99_us"] = p.p99;
+  st.counters["tip_error"] = CantileverError(spec.segments, options);
 }
-void BM_DloFrame(benchmark::State& st) { DloFrame(st, {}); }
-// Baseline side by side: Gauss-Seidel XPBD at the budget it used before the direct solver
-// (20 substeps x 1 sweep; it does not converge for stiff rods at 50 segments, see decisions).
-void BM_DloFrameGaussSeidel(benchmark::State& st) {
+void BM_DloFrameFree(benchmark::State& st) { DloFrameFree(st, {}); }
+// Baseline side by side: Gauss-Seidel XPBD with range(1) substeps. At the budget it used before
+// the direct solver (20) it does not converge for stiff rods; at equal accuracy (400 at N = 20,
+// 2500 at N = 50: a budget growing like N^2) its cost is shown with its error.
+void BM_DloFrameFreeGaussSeidel(benchmark::State& st) {
   dlo::ElasticOptions o;
   o.solver = dlo::RodSolver::kGaussSeidel;
-  o.substeps = 20;
-  DloFrame(st, o);
+  o.substeps = static_cast<int>(st.range(1));
+  DloFrameFree(st, o);
 }
-BENCHMARK(BM_DloFrame)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_DloFrameGaussSeidel)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DloFrameFree)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DloFrameFreeGaussSeidel)
+    ->Args({20, 20})->Args({20, 400})->Args({50, 20})->Args({50, 2500})->Unit(benchmark::kMicrosecond);
 
-// One full haptic tick of the paper scene with a 50-segment elastic cable replaying the paper's
-// demonstration: simulation with contacts + contact detection and classification + wrench.
-// Reports the p99 of the tick over the demonstration as a counter.
-void BM_HapticTick(benchmark::State& st) {
+world::Scene PaperElastic(int segments) {
   auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value();
   world::DloSpec spec = scene.scene.dlo();
-  spec.segments = 50;
-  auto objects = scene.scene.objects();
-  const world::Scene s50 = world::Scene::Make("paper_elastic", scene.scene.gravity(), objects, spec).value();
-  const dlo::DloModel model = dlo::DloModel::FromSpec(s50.dlo()).value();
+  spec.segments = segments;
+  return world::Scene::Make("paper_elastic", scene.scene.gravity(), scene.scene.objects(), spec).value();
+}
+
+// One DLO frame (simulation only: contacts, friction, coupling) on the paper scene, the elastic
+// cable replaying the paper demonstration: counters p50/p99 over the frames with contacts and
+// over all frames, and the share of frames with contacts.
+void BM_DloFramePaper(benchmark::State& st) {
+  const world::Scene scene = PaperElastic(static_cast<int>(st.range(0)));
+  const dlo::DloModel model = dlo::DloModel::FromSpec(scene.dlo()).value();
   const Paper& p = GetPaper();
-  dlo::DloState state = dlo::MakeInitialState(model, s50.dlo().initial_gripper);
-  contact::ContactSelector selector(s50, model, contact::ContactParams{});
+  dlo::DloState state = dlo::MakeInitialState(model, scene.dlo().initial_gripper);
+  std::vector<double> all, touching;
+  all.reserve(p.demo.samples.size());
+  touching.reserve(p.demo.samples.size());
+  size_t i = 0;
+  for (auto _ : st) {
+    const auto& s = p.demo.samples[i];
+    const auto t0 = std::chrono::steady_clock::now();
+    const dlo::StepOutput out = dlo::Step(model, dlo::StepInput{s.X_WD, s.grip, 1e-3, &scene}, &state);
+    const double us = Micros(t0);
+    benchmark::DoNotOptimize(out);
+    all.push_back(us);
+    if (out.contacts > 0) touching.push_back(us);
+    if (++i == p.demo.samples.size()) {
+      i = 0;
+      state = dlo::MakeInitialState(model, scene.dlo().initial_gripper);
+    }
+  }
+  const double share = all.empty() ? 0.0 : static_cast<double>(touching.size()) / all.size();
+  const Percentiles a = Summarize(std::move(all)), c = Summarize(std::move(touching));
+  st.counters["p50_us"] = a.p50;
+  st.counters["p99_us"] = a.p99;
+  st.counters["contact_p50_us"] = c.p50;
+  st.counters["contact_p99_us"] = c.p99;
+  st.counters["contact_share"] = share;
+}
+BENCHMARK(BM_DloFramePaper)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond)->Iterations(14201);
+
+std::string FreshDb(const char* name);
+
+// The whole server tick on the paper demonstration, as virep-server runs it: the teaching
+// session's step (DLO with contacts, detection, classification, selection, trace, clamp of the
+// rendered force) + the state formatted for the recorder + the push into a live recorder
+// (its writer thread commits to a WAL file meanwhile). Counters: tick p50/p99/max, and the
+// stages measured separately on the same samples (dlo_, select_, record_ p50).
+void HapticTick(benchmark::State& st, const world::Scene& scene) {
+  const Paper& p = GetPaper();
+  auto session = teach::TeachingSession::Create(scene, "", teach::ReplayOptions(p.demo, {})).value();
+  const std::string path = FreshDb("tick");
+  auto control = storage::OpenSqliteStore(path).value();
+  storage::NewDemonstration nd;
+  nd.scene_id = control->PutScene("bench", "{}", "bench").value();
+  auto recorder = storage::Recorder::Start(storage::OpenSqliteStore(path).value(), {16384, 0.05}).value();
+  storage::RecorderStream* stream = recorder->AddStream(control->CreateDemonstration(nd).value()).value();
+  storage::RecordedSample rec;
   std::vector<double> ticks;
   ticks.reserve(p.demo.samples.size());
   size_t i = 0;
   for (auto _ : st) {
+    const auto& s = p.demo.samples[i];
     const auto t0 = std::chrono::steady_clock::now();
-    const auto& sample = p.demo.samples[i];
-    const dlo::StepOutput out = dlo::Step(model, dlo::StepInput{sample.X_WD, sample.grip, 1e-3, &s50}, &state);
-    benchmark::DoNotOptimize(out);
-    benchmark::DoNotOptimize(selector.Update(state.p_WN));
-    ticks.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    const teach::TeachOutput out = session->Step(teach::TeachInput{s.t, s.X_WD, s.grip});
+    rec.seq = out.index;
+    rec.t = s.t;
+    for (int k = 0; k < 3; ++k) rec.wrench[k] = out.dlo.device.force[k];
+    contact::FormatState(*out.state, rec.state, sizeof(rec.state));
+    stream->Push(rec);
+    ticks.push_back(Micros(t0));
     if (++i == p.demo.samples.size()) {
       i = 0;
-      state = dlo::MakeInitialState(model, s50.dlo().initial_gripper);
-      selector.Reset();
+      session->Reset();
     }
   }
-  std::sort(ticks.begin(), ticks.end());
-  st.counters["p50_us"] = ticks[ticks.size() / 2];
-  st.counters["p99_us"] = ticks[std::min(ticks.size() - 1, ticks.size() * 99 / 100)];
+  (void)recorder->Finish(stream, storage::DemoStatus::kComplete, 0);
+  const Percentiles t = Summarize(std::move(ticks));
+  st.counters["p50_us"] = t.p50;
+  st.counters["p99_us"] = t.p99;
+  st.counters["max_us"] = t.max;
+  // Stages, one after the other on the same samples.
+  const dlo::DloModel model = dlo::DloModel::FromSpec(scene.dlo()).value();
+  dlo::DloState state = dlo::MakeInitialState(model, scene.dlo().initial_gripper);
+  contact::ContactSelector selector(scene, model, contact::ContactParams{});
+  std::vector<double> dlo_us, select_us, record_us;
+  for (const auto& s : p.demo.samples) {
+    auto t0 = std::chrono::steady_clock::now();
+    dlo::Step(model, dlo::StepInput{s.X_WD, s.grip, 1e-3, &scene}, &state);
+    dlo_us.push_back(Micros(t0));
+    t0 = std::chrono::steady_clock::now();
+    const contact::ContactState& cs = selector.Update(state.p_WN);
+    select_us.push_back(Micros(t0));
+    t0 = std::chrono::steady_clock::now();
+    contact::FormatState(cs, rec.state, sizeof(rec.state));
+    benchmark::DoNotOptimize(rec);
+    record_us.push_back(Micros(t0));
+  }
+  st.counters["dlo_p50_us"] = Summarize(std::move(dlo_us)).p50;
+  st.counters["select_p50_us"] = Summarize(std::move(select_us)).p50;
+  st.counters["format_p50_us"] = Summarize(std::move(record_us)).p50;
 }
-BENCHMARK(BM_HapticTick)->Name("BM_HapticTick/paper_elastic")->Unit(benchmark::kMicrosecond)->Iterations(14201);
+void BM_HapticTickElastic(benchmark::State& st) { HapticTick(st, PaperElastic(50)); }
+void BM_HapticTickRigid(benchmark::State& st) { HapticTick(st, GetPaper().scene.scene); }
+BENCHMARK(BM_HapticTickElastic)->Name("BM_HapticTick/paper_elastic")->Unit(benchmark::kMicrosecond)->Iterations(14201);
+BENCHMARK(BM_HapticTickRigid)->Name("BM_HapticTick/paper_rigid")->Unit(benchmark::kMicrosecond)->Iterations(14201);
 
 // ---- Recorder ----------------------------------------------------------------------------
 
@@ -230,6 +337,8 @@ storage::RecordedSample BenchSample(std::int64_t seq) {
 }
 
 constexpr int kIngestSamples = 200000;
+// Mean rows per commit of the last BM_RecorderIngest run: the raw baseline batches the same.
+double g_recorder_batch_rows = 0;
 
 // Sustained samples/s through ring + writer thread into a WAL database on disk. Counters: p99
 // commit latency (s) and ring high-water mark (samples).
@@ -255,22 +364,25 @@ void BM_RecorderIngest(benchmark::State& st) {
     st.PauseTiming();
     p99 = std::max(p99, stats.commit_p99);
     high = std::max(high, static_cast<double>(stats.ring_high_water));
+    if (stats.batches > 0) g_recorder_batch_rows = static_cast<double>(stats.committed) / stats.batches;
     recorder.reset();
     st.ResumeTiming();
   }
   st.SetItemsProcessed(st.iterations() * kIngestSamples);
   st.counters["commit_p99_s"] = p99;
   st.counters["ring_high_water"] = high;
+  st.counters["batch_rows"] = g_recorder_batch_rows;
 }
 BENCHMARK(BM_RecorderIngest)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Baseline: plain SQLite, the same 25-column row, prepared insert, one transaction per 50 rows,
-// WAL and synchronous=NORMAL like the archive.
-void BM_RawSqliteIngest(benchmark::State& st) {
-  for (auto _ : st) {
-    st.PauseTiming();
-    const std::string path = FreshDb("raw");
-    sqlite3* db = nullptr;
+// Baseline: plain SQLite on the producer thread, the same 25-column row, prepared insert, WAL
+// and synchronous=NORMAL like the archive. Arg: rows per transaction; 0 = exactly the
+// recorder's mean batch of its last BM_RecorderIngest run (run that first), 50 = one commit per
+// 50 ms at 1 kHz.
+struct RawDb {
+  sqlite3* db{nullptr};
+  sqlite3_stmt* ins{nullptr};
+  explicit RawDb(const std::string& path) {
     sqlite3_open(path.c_str(), &db);
     sqlite3_exec(db, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
                      "CREATE TABLE samples (demonstration_id INTEGER, seq INTEGER, t REAL,"
@@ -279,35 +391,99 @@ void BM_RawSqliteIngest(benchmark::State& st) {
                      "fx REAL, fy REAL, fz REAL, mx REAL, my REAL, mz REAL, buttons INTEGER, state TEXT,"
                      "PRIMARY KEY (demonstration_id, seq)) WITHOUT ROWID;",
                  nullptr, nullptr, nullptr);
-    sqlite3_stmt* ins = nullptr;
     sqlite3_prepare_v2(db, "INSERT INTO samples VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", -1, &ins, nullptr);
-    st.ResumeTiming();
-    for (int i = 0; i < kIngestSamples; i += 50) {
-      sqlite3_exec(db, "BEGIN", nullptr, nullptr, nullptr);
-      for (int k = i; k < i + 50; ++k) {
-        const auto r = BenchSample(k);
-        int c = 1;
-        sqlite3_bind_int64(ins, c++, 1);
-        sqlite3_bind_int64(ins, c++, r.seq);
-        sqlite3_bind_double(ins, c++, r.t);
-        for (double v : r.device) sqlite3_bind_double(ins, c++, v);
-        for (double v : r.proxy) sqlite3_bind_double(ins, c++, v);
-        for (double v : r.wrench) sqlite3_bind_double(ins, c++, v);
-        sqlite3_bind_int64(ins, c++, r.buttons);
-        sqlite3_bind_text(ins, c++, r.state, -1, SQLITE_TRANSIENT);
-        sqlite3_step(ins);
-        sqlite3_reset(ins);
-      }
-      sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
-    }
-    st.PauseTiming();
+  }
+  ~RawDb() {
     sqlite3_finalize(ins);
     sqlite3_close(db);
+  }
+  void Insert(const storage::RecordedSample& r) {
+    int c = 1;
+    sqlite3_bind_int64(ins, c++, 1);
+    sqlite3_bind_int64(ins, c++, r.seq);
+    sqlite3_bind_double(ins, c++, r.t);
+    for (double v : r.device) sqlite3_bind_double(ins, c++, v);
+    for (double v : r.proxy) sqlite3_bind_double(ins, c++, v);
+    for (double v : r.wrench) sqlite3_bind_double(ins, c++, v);
+    sqlite3_bind_int64(ins, c++, r.buttons);
+    sqlite3_bind_text(ins, c++, r.state, -1, SQLITE_TRANSIENT);
+    sqlite3_step(ins);
+    sqlite3_reset(ins);
+  }
+};
+
+void BM_RawSqliteIngest(benchmark::State& st) {
+  const int batch = st.range(0) > 0 ? static_cast<int>(st.range(0))
+                                     : std::max(1, static_cast<int>(std::lround(g_recorder_batch_rows)));
+  for (auto _ : st) {
+    st.PauseTiming();
+    auto db = std::make_unique<RawDb>(FreshDb("raw"));
+    st.ResumeTiming();
+    for (int i = 0; i < kIngestSamples; i += batch) {
+      sqlite3_exec(db->db, "BEGIN", nullptr, nullptr, nullptr);
+      for (int k = i; k < std::min(kIngestSamples, i + batch); ++k) db->Insert(BenchSample(k));
+      sqlite3_exec(db->db, "COMMIT", nullptr, nullptr, nullptr);
+    }
+    st.PauseTiming();
+    db.reset();
     st.ResumeTiming();
   }
   st.SetItemsProcessed(st.iterations() * kIngestSamples);
+  st.counters["batch_rows"] = batch;
 }
-BENCHMARK(BM_RawSqliteIngest)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RawSqliteIngest)->Arg(0)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Paced at 1 kHz for 2 s, one stream: what the haptic thread pays per sample (p50/p99/max of
+// the producer's time per sample, us). The recorder: a push into its ring. The baseline: the
+// same rows inserted by the haptic thread itself, committed every 50 rows (50 ms).
+constexpr int kPacedSamples = 2000;
+template <typename PerSample>
+void Paced(benchmark::State& st, PerSample per_sample) {
+  std::vector<double> cost;
+  cost.reserve(kPacedSamples);
+  auto next = std::chrono::steady_clock::now();
+  for (int i = 0; i < kPacedSamples; ++i) {
+    const auto sample = BenchSample(i);
+    const auto t0 = std::chrono::steady_clock::now();
+    per_sample(i, sample);
+    cost.push_back(Micros(t0));
+    next += std::chrono::milliseconds(1);
+    std::this_thread::sleep_until(next);
+  }
+  const Percentiles p = Summarize(std::move(cost));
+  st.counters["per_sample_p50_us"] = p.p50;
+  st.counters["per_sample_p99_us"] = p.p99;
+  st.counters["per_sample_max_us"] = p.max;
+}
+
+void BM_RecorderPaced(benchmark::State& st) {
+  for (auto _ : st) {
+    const std::string path = FreshDb("paced");
+    auto control = storage::OpenSqliteStore(path).value();
+    storage::NewDemonstration d;
+    d.scene_id = control->PutScene("bench", "{}", "bench").value();
+    auto recorder = storage::Recorder::Start(storage::OpenSqliteStore(path).value(), {4096, 0.05}).value();
+    storage::RecorderStream* stream = recorder->AddStream(control->CreateDemonstration(d).value()).value();
+    Paced(st, [&](int, const storage::RecordedSample& r) { stream->Push(r); });
+    storage::StreamStats stats;
+    (void)recorder->Finish(stream, storage::DemoStatus::kComplete, 0, &stats);
+    st.counters["dropped"] = static_cast<double>(stats.dropped);
+  }
+}
+BENCHMARK(BM_RecorderPaced)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_RawSqlitePaced(benchmark::State& st) {
+  for (auto _ : st) {
+    RawDb db(FreshDb("raw-paced"));
+    sqlite3_exec(db.db, "BEGIN", nullptr, nullptr, nullptr);
+    Paced(st, [&](int i, const storage::RecordedSample& r) {
+      db.Insert(r);
+      if (i % 50 == 49) sqlite3_exec(db.db, "COMMIT; BEGIN", nullptr, nullptr, nullptr);
+    });
+    sqlite3_exec(db.db, "COMMIT", nullptr, nullptr, nullptr);
+  }
+}
+BENCHMARK(BM_RawSqlitePaced)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // N concurrent 1 kHz streams for one second, paced by two producer threads (as haptic loops
 // would be), into one archive. Counters: dropped samples (must be 0), worst p99 commit latency.

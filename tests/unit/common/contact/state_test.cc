@@ -74,7 +74,9 @@ GTEST_TEST(StateTest, ParseOfRenderIsIdentityOnRandomStates) {
       EXPECT_FALSE(CanonicalLess(s.items()[i], s.items()[i - 1]));
       const bool v_prev = IsVertexClass(s.items()[i - 1].cls), v = IsVertexClass(s.items()[i].cls);
       EXPECT_TRUE(v_prev || !v) << s.ToString();  // V contacts first.
-      if (v_prev == v) EXPECT_LE(s.items()[i - 1].object_id, s.items()[i].object_id) << s.ToString();
+      if (v_prev == v) {
+        EXPECT_LE(s.items()[i - 1].object_id, s.items()[i].object_id) << s.ToString();
+      }
     }
     auto parsed = ParseState(s.ToString());
     ASSERT_TRUE(parsed.ok()) << s.ToString();
