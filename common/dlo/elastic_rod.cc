@@ -118,12 +118,174 @@ void InitElastic(const DloModel& model, const geometry::Pose& X_WG, DloState* s)
   SetHeld(model, c, true, s);
 }
 
+namespace {
+
+// Speculative contact margin beyond the radius (m): no tunnelling below it per frame.
+constexpr double kContactMargin = 0.002;
+// A frame is undone when a segment is stretched by more than this (relative) ...
+constexpr double kTornStrain = 0.5;
+// ... or a node moves faster than this (m/s): no cable in a hand does.
+constexpr double kAbsurdSpeed = 100.0;
+
+// Stage 1: contact candidates once per frame, with a speculative margin (1 m/s moves 1 mm per
+// 1 ms frame). Every node is a contact point of its own (a segment lying on a face is held at
+// both ends, so its closest point cannot flip between frames), and a segment crossing an edge
+// or a vertex touches between its nodes; both ends near the object with the same normal means
+// nothing to cross (a cable lying on a face), so that query is skipped.
+void GatherContacts(const DloModel& model, const world::Scene& scene, double dt, DloState* s) {
+  const int n = model.num_segments();
+  s->contacts.clear();
+  double vmax = 0;
+  for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
+  const double margin = model.radius() + kContactMargin + 2.0 * vmax * dt;
+  const auto& objects = scene.objects();
+  // Grows once per scene (n + 1 node and n crossing candidates per object), then never.
+  s->contacts.reserve((2 * n + 1) * objects.size());
+  auto add = [&](int ob, int edge, double t, const geometry::SegmentClosestPoints& cp) {
+    SimContact sc;
+    sc.object_index = ob;
+    sc.edge = edge;
+    sc.s = t;
+    if (cp.distance > 1e-9 && !cp.penetrating) {
+      sc.n_W = (cp.p_WX - cp.p_WY) / cp.distance;
+    } else {
+      int f = -1;
+      objects[ob].shape.SignedPlaneDistance(cp.p_WX, &f);
+      sc.n_W = objects[ob].shape.faces()[f].normal;
+    }
+    sc.p_WY = cp.p_WY;
+    s->contacts.push_back(sc);
+  };
+  for (size_t ob = 0; ob < objects.size(); ++ob) {
+    const int o_i = static_cast<int>(ob);
+    for (int i = 0; i <= n; ++i) {
+      auto cp = geometry::SegmentToPolyhedron(s->p_WN[i], s->p_WN[i], objects[ob].shape, margin);
+      s->node_normal[i].setZero();
+      if (cp) {
+        add(o_i, i == n ? n - 1 : i, i == n ? 1.0 : 0.0, *cp);
+        s->node_normal[i] = s->contacts.back().n_W;
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      const Vector3d& na = s->node_normal[j];
+      const Vector3d& nb = s->node_normal[j + 1];
+      if (na.squaredNorm() > 0 && nb.squaredNorm() > 0 && na.dot(nb) > 1 - 1e-9) continue;
+      auto cp = geometry::SegmentToPolyhedron(s->p_WN[j], s->p_WN[j + 1], objects[ob].shape, margin);
+      if (cp && cp->t > 0.05 && cp->t < 0.95) add(o_i, j, cp->t, *cp);
+    }
+  }
+}
+
+// Stage 2a: explicit prediction of nodes, edge frames and the gripper; multipliers reset.
+void Predict(const DloModel& model, const Constants& c, const Vector3d& gravity, double gravity_share_k,
+             bool grip, bool rot_coupled, const Vector3d& p_d, const Quaterniond& q_d_frame, DloState* s) {
+  const ElasticOptions& o = model.options();
+  const int n = c.n, k = model.grasp_node();
+  const double h = c.h;
+  for (int i = 0; i <= n; ++i) {
+    s->x_prev[i] = s->p_WN[i];
+    if (s->w[i] == 0.0) continue;
+    s->v[i] += h * (i == k ? gravity_share_k : 1.0) * gravity;
+    s->p_WN[i] += h * s->v[i];
+  }
+  if (grip && !o.coupling) s->p_WN[k] = p_d;
+  for (int p : o.pinned_nodes) s->p_WN[p] = s->pinned_at[p];
+  for (int j = 0; j < n; ++j) {
+    s->q_prev[j] = s->q[j];
+    if (s->wq[j] == 0.0) continue;
+    s->q[j] = Add(s->q[j], Pure(s->omega[j]) * s->q[j], 0.5 * h).normalized();
+  }
+  s->q_grip_prev = s->q_grip;
+  if (grip && rot_coupled) {
+    s->q_grip = Add(s->q_grip, Pure(s->omega_grip) * s->q_grip, 0.5 * h).normalized();
+  } else {
+    s->q_grip = q_d_frame;
+  }
+  for (auto& v : s->lambda_s) v.setZero();
+  for (auto& v : s->lambda_b) v.setZero();
+  s->lambda_c.setZero();
+  s->lambda_cr.setZero();
+  s->lambda_cb.setZero();
+  s->lambda_cb2.setZero();
+  for (auto& ct : s->contacts) {
+    ct.lambda_n = 0;
+    // Static friction compares with where the contact point was at the substep start.
+    ct.x0 = (1 - ct.s) * s->x_prev[ct.edge] + ct.s * s->x_prev[ct.edge + 1];
+  }
+}
+
+Vector3d AngularVelocity(const Quaterniond& q, const Quaterniond& q_prev, double h) {
+  Quaterniond dq = q * q_prev.conjugate();
+  if (dq.w() < 0) dq.coeffs() *= -1.0;
+  return 2.0 * dq.vec() / h;
+}
+
+// Stage 2c: velocities from positions; Coulomb friction at the velocity level (it only ever
+// removes tangential speed, so it cannot add energy: the normal impulse lambda_n / h changed
+// the contact point's velocity by W lambda_n / h; below mu_s times that the point sticks, above
+// it slides with mu_d); then damping.
+void VelocityPass(const DloModel& model, double h, DloState* s) {
+  const ElasticOptions& o = model.options();
+  const int n = model.num_segments();
+  for (int i = 0; i <= n; ++i) s->v[i] = (s->p_WN[i] - s->x_prev[i]) / h;
+  for (int j = 0; j < n; ++j) s->omega[j] = AngularVelocity(s->q[j], s->q_prev[j], h);
+  s->omega_grip = AngularVelocity(s->q_grip, s->q_grip_prev, h);
+  for (const auto& ct : s->contacts) {
+    if (ct.lambda_n <= 0) continue;
+    const double wa = s->w[ct.edge] * (1 - ct.s), wb = s->w[ct.edge + 1] * ct.s;
+    const double W = (1 - ct.s) * wa + ct.s * wb;
+    if (W <= 0) continue;
+    const Vector3d vc = (1 - ct.s) * s->v[ct.edge] + ct.s * s->v[ct.edge + 1];
+    Vector3d dv = Vector3d::Zero();
+    const double vn = vc.dot(ct.n_W);
+    if (vn < 0) dv -= vn * ct.n_W;  // No restitution.
+    const Vector3d vt = vc - vn * ct.n_W;
+    const double vt_norm = vt.norm();
+    const double limit = W * ct.lambda_n / h;
+    if (vt_norm <= o.friction_static * limit) {
+      dv -= vt;
+    } else if (vt_norm > 1e-12) {
+      dv -= vt / vt_norm * std::min(o.friction_dynamic * limit, vt_norm);
+    }
+    // Spread the contact-point velocity change over the edge's nodes by their mobility.
+    s->v[ct.edge] += wa * dv / W;
+    s->v[ct.edge + 1] += wb * dv / W;
+  }
+  const double keep = std::max(0.0, 1.0 - o.damping * h);
+  for (auto& v : s->v) v *= keep;
+  for (auto& w : s->omega) w *= keep;
+}
+
+// Stage 3: non-finite values, a torn rod or absurd speeds mean the solve diverged.
+bool Diverged(const Constants& c, const DloState& s, const StepOutput& out, bool factor_failed) {
+  double worst_strain = 0, vmax = 0;
+  for (int j = 0; j < c.n; ++j) {
+    worst_strain = std::max(worst_strain, std::abs((s.p_WN[j + 1] - s.p_WN[j]).norm() / c.l - 1.0));
+  }
+  for (const auto& v : s.v) vmax = std::max(vmax, v.norm());
+  return factor_failed || !AllFinite(s) || worst_strain > kTornStrain || vmax > kAbsurdSpeed ||
+         !out.device.force.allFinite() || !out.device.torque.allFinite();
+}
+
+// Undoes the frame: back to the snapshot, at rest. The flags of the input survive.
+void Recover(DloState* s, StepOutput* out) {
+  s->p_WN = s->safe_x;
+  s->q = s->safe_q;
+  for (auto& v : s->v) v.setZero();
+  for (auto& w : s->omega) w.setZero();
+  const bool rejected = out->input_rejected;
+  *out = StepOutput{};
+  out->input_rejected = rejected;
+  out->recovered = true;
+}
+
+}  // namespace
+
 StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* s) {
   StepOutput out;
   const ElasticOptions& o = model.options();
   const Constants c = Make(model, input.dt);
   const int n = c.n, k = model.grasp_node();
-  const double h = c.h;
 
   // A non-finite device pose never enters the simulation.
   geometry::Pose target = input.X_WD;
@@ -137,105 +299,25 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
   SetHeld(model, c, input.grip, s);
   s->safe_x = s->p_WN;
   s->safe_q = s->q;
-  const Vector3d gravity = input.scene->gravity();
   const double m_k = (k == 0 || k == n) ? c.m_end : c.m_node;
   const double gravity_share_k = (o.coupling && input.grip) ? m_k / (m_k + o.gripper_mass) : 1.0;
-
-  // Contacts: candidate planes once per frame with a speculative margin (no tunnelling below
-  // the margin per frame: 1 m/s moves 1 mm per 1 ms frame).
-  s->contacts.clear();
-  {
-    double vmax = 0;
-    for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
-    const double margin = model.radius() + 0.002 + 2.0 * vmax * input.dt;
-    const auto& objects = input.scene->objects();
-    // Grows once per scene (n + 1 node and n crossing candidates per object), then never.
-    s->contacts.reserve((2 * n + 1) * objects.size());
-    auto add = [&](int ob, int edge, double t, const geometry::SegmentClosestPoints& cp) {
-      SimContact sc;
-      sc.object_index = ob;
-      sc.edge = edge;
-      sc.s = t;
-      if (cp.distance > 1e-9 && !cp.penetrating) {
-        sc.n_W = (cp.p_WX - cp.p_WY) / cp.distance;
-      } else {
-        int f = -1;
-        objects[ob].shape.SignedPlaneDistance(cp.p_WX, &f);
-        sc.n_W = objects[ob].shape.faces()[f].normal;
-      }
-      sc.p_WY = cp.p_WY;
-      s->contacts.push_back(sc);
-    };
-    for (size_t ob = 0; ob < objects.size(); ++ob) {
-      const int o_i = static_cast<int>(ob);
-      // Every node is a contact point of its own (a segment lying on a face is held at both
-      // ends, so its closest point cannot flip from one end to the other between frames) ...
-      for (int i = 0; i <= n; ++i) {
-        auto cp = geometry::SegmentToPolyhedron(s->p_WN[i], s->p_WN[i], objects[ob].shape, margin);
-        s->node_normal[i].setZero();
-        if (cp) {
-          add(o_i, i == n ? n - 1 : i, i == n ? 1.0 : 0.0, *cp);
-          s->node_normal[i] = s->contacts.back().n_W;
-        }
-      }
-      // ... and a segment crossing an edge or a vertex of the object touches between its nodes.
-      // Both ends near the object with the same normal: nothing to cross (a cable lying on a
-      // face), so the query is skipped.
-      for (int j = 0; j < n; ++j) {
-        const Vector3d& na = s->node_normal[j];
-        const Vector3d& nb = s->node_normal[j + 1];
-        if (na.squaredNorm() > 0 && nb.squaredNorm() > 0 && na.dot(nb) > 1 - 1e-9) continue;
-        auto cp = geometry::SegmentToPolyhedron(s->p_WN[j], s->p_WN[j + 1], objects[ob].shape, margin);
-        if (cp && cp->t > 0.05 && cp->t < 0.95) add(o_i, j, cp->t, *cp);
-      }
-    }
-  }
+  GatherContacts(model, *input.scene, input.dt, s);
 
   if (o.solver == RodSolver::kDirect) PrepareDirect(model, s);
   Wrench clamp_sum, device_sum;
   bool factor_failed = false;
+  const bool rot_coupled = o.coupling && o.coupling_rotation;
+  const double wq_grip = rot_coupled ? 1.0 / (4 * GripperInertia(model)) : 0.0;
   for (int sub = 0; sub < o.substeps; ++sub) {
+    // The device target moves linearly (slerp in rotation) across the frame's substeps.
     const double a = double(sub + 1) / o.substeps;
     const double a_prev = double(sub) / o.substeps;
     const Vector3d p_d = (1 - a) * start.translation() + a * target.translation();
-    const Quaterniond q_d = q_start.slerp(a, q_target).normalized();
-    const Quaterniond q_d_frame = q_d * FrameFromGripper();
+    const Quaterniond q_d_frame = q_start.slerp(a, q_target).normalized() * FrameFromGripper();
     const Vector3d p_d_prev = (1 - a_prev) * start.translation() + a_prev * target.translation();
     const Quaterniond q_d_frame_prev = q_start.slerp(a_prev, q_target).normalized() * FrameFromGripper();
-
-    // Predict.
-    for (int i = 0; i <= n; ++i) {
-      s->x_prev[i] = s->p_WN[i];
-      if (s->w[i] == 0.0) continue;
-      s->v[i] += h * (i == k ? gravity_share_k : 1.0) * gravity;
-      s->p_WN[i] += h * s->v[i];
-    }
-    if (input.grip && !o.coupling) s->p_WN[k] = p_d;
-    for (int p : o.pinned_nodes) s->p_WN[p] = s->pinned_at[p];
-    for (int j = 0; j < n; ++j) {
-      s->q_prev[j] = s->q[j];
-      if (s->wq[j] == 0.0) continue;
-      s->q[j] = Add(s->q[j], Pure(s->omega[j]) * s->q[j], 0.5 * h).normalized();
-    }
-    const bool rot_coupled = o.coupling && o.coupling_rotation;
-    const double wq_grip = rot_coupled ? 1.0 / (4 * GripperInertia(model)) : 0.0;
-    s->q_grip_prev = s->q_grip;
-    if (input.grip && rot_coupled) {
-      s->q_grip = Add(s->q_grip, Pure(s->omega_grip) * s->q_grip, 0.5 * h).normalized();
-    } else {
-      s->q_grip = q_d_frame;
-    }
-    for (auto& v : s->lambda_s) v.setZero();
-    for (auto& v : s->lambda_b) v.setZero();
-    s->lambda_c.setZero();
-    s->lambda_cr.setZero();
-    s->lambda_cb.setZero();
-    s->lambda_cb2.setZero();
-    for (auto& ct : s->contacts) {
-      ct.lambda_n = 0;
-      // Static friction compares with where the contact point was at the substep start.
-      ct.x0 = (1 - ct.s) * s->x_prev[ct.edge] + ct.s * s->x_prev[ct.edge + 1];
-    }
+    Predict(model, c, input.scene->gravity(), gravity_share_k, input.grip, rot_coupled, p_d, q_d_frame, s);
+    // Stage 2b: the constraints of the substep.
     const SubstepContext ctx{&model, &c, input.grip, input.grip && o.coupling,
                              input.grip && rot_coupled, wq_grip, p_d, q_d_frame,
                              p_d_prev, q_d_frame_prev};
@@ -248,48 +330,7 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     } else {
       f = ProjectGaussSeidel(ctx, s);
     }
-
-    // Velocities from positions; friction and damping in the velocity pass.
-    for (int i = 0; i <= n; ++i) s->v[i] = (s->p_WN[i] - s->x_prev[i]) / h;
-    for (int j = 0; j < n; ++j) {
-      Quaterniond dq = s->q[j] * s->q_prev[j].conjugate();
-      if (dq.w() < 0) dq.coeffs() *= -1.0;
-      s->omega[j] = 2.0 * dq.vec() / h;
-    }
-    {
-      Quaterniond dq = s->q_grip * s->q_grip_prev.conjugate();
-      if (dq.w() < 0) dq.coeffs() *= -1.0;
-      s->omega_grip = 2.0 * dq.vec() / h;
-    }
-    for (const auto& ct : s->contacts) {
-      if (ct.lambda_n <= 0) continue;
-      const double wa = s->w[ct.edge] * (1 - ct.s), wb = s->w[ct.edge + 1] * ct.s;
-      const double W = (1 - ct.s) * wa + ct.s * wb;
-      if (W <= 0) continue;
-      const Vector3d vc = (1 - ct.s) * s->v[ct.edge] + ct.s * s->v[ct.edge + 1];
-      Vector3d dv = Vector3d::Zero();
-      const double vn = vc.dot(ct.n_W);
-      if (vn < 0) dv -= vn * ct.n_W;  // No restitution.
-      const Vector3d vt = vc - vn * ct.n_W;
-      const double vt_norm = vt.norm();
-      // Coulomb friction at the velocity level (only ever removes tangential speed, so it
-      // cannot add energy): the normal impulse lambda_n / h changed the contact point's
-      // velocity by W lambda_n / h; below mu_s times that the point sticks, above it slides
-      // with mu_d.
-      const double limit = W * ct.lambda_n / h;
-      if (vt_norm <= o.friction_static * limit) {
-        dv -= vt;
-      } else if (vt_norm > 1e-12) {
-        dv -= vt / vt_norm * std::min(o.friction_dynamic * limit, vt_norm);
-      }
-      // Spread the contact-point velocity change over the edge's nodes by their mobility.
-      s->v[ct.edge] += wa * dv / W;
-      s->v[ct.edge + 1] += wb * dv / W;
-    }
-    const double keep = std::max(0.0, 1.0 - o.damping * h);
-    for (auto& v : s->v) v *= keep;
-    for (auto& w : s->omega) w *= keep;
-
+    VelocityPass(model, c.h, s);
     clamp_sum.force += f.clamp_force;
     clamp_sum.torque += f.clamp_torque;
     device_sum.force += f.device_force;
@@ -305,21 +346,7 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
   }
   for (const auto& ct : s->contacts) out.contacts += ct.lambda_n > 0;
 
-  // Divergence: non-finite values, a torn rod or absurd speeds undo the frame.
-  double worst_strain = 0, vmax = 0;
-  for (int j = 0; j < n; ++j) {
-    worst_strain = std::max(worst_strain, std::abs((s->p_WN[j + 1] - s->p_WN[j]).norm() / c.l - 1.0));
-  }
-  for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
-  if (factor_failed || !AllFinite(*s) || worst_strain > 0.5 || vmax > 100.0 || !out.device.force.allFinite() ||
-      !out.device.torque.allFinite()) {
-    s->p_WN = s->safe_x;
-    s->q = s->safe_q;
-    for (auto& v : s->v) v.setZero();
-    for (auto& w : s->omega) w.setZero();
-    out = StepOutput{};
-    out.recovered = true;
-  }
+  if (Diverged(c, *s, out, factor_failed)) Recover(s, &out);
   if (out.device.force.norm() > o.max_force) {
     out.device.force *= o.max_force / out.device.force.norm();
     out.force_clamped = true;

@@ -82,174 +82,197 @@ std::string SkillFor(const Transition& t) {
   return "ChangeContact";
 }
 
-program::Program GenerateProgram(const world::Scene& scene, const DemoTrace& samples,
+namespace {
+
+// Gripper path length between samples a <= b.
+double PathLength(const DemoTrace& trace, long a, long b) {
+  double s = 0;
+  for (long k = a; k < b; ++k) s += (trace.position(k + 1) - trace.position(k)).norm();
+  return s;
+}
+
+// Stage 1: what the transition says (skill, states, where in the demonstration, goal).
+program::Step StepHeader(const DemoTrace& trace, const Transition& t) {
+  program::Step s;
+  s.skill = t.skill;
+  s.from_state = t.from.ToString();
+  if (t.via) s.via_state = t.via->ToString();
+  s.to_state = t.to.ToString();
+  s.demo_sample = t.first;
+  s.demo_time = trace.t(t.first);
+  s.valid = t.valid;
+  s.note = t.note;
+  s.goal = trace.X_WG(t.to_first);
+  return s;
+}
+
+// Stage 2: motion direction M = mean gripper displacement over the last motion_window of path
+// before the transition. The window stops at a pause (the operator's intent starts with the
+// motion after it) and at the start of the from run; speed is path over moving time.
+void SetMotion(const DemoTrace& trace, const Transition& t, long run_start, const SkillParams& params,
+               program::Step* s) {
+  constexpr double kStill = 1e-6;    // m per sample: below this the hand is at rest.
+  constexpr double kPause = 0.05;    // s of rest that separates two motions.
+  constexpr double kMinMotion = 5e-4;  // m: less net displacement gives no direction.
+  const long ti = t.first;
+  long back = ti;
+  double travelled = 0, moving_time = 0, resting = 0;
+  while (back > run_start && travelled < params.motion_window) {
+    const double step = (trace.position(back) - trace.position(back - 1)).norm();
+    const double dt = trace.t(back) - trace.t(back - 1);
+    if (step < kStill) {
+      resting += dt;
+      if (resting >= kPause && travelled > 0) break;
+    } else {
+      resting = 0;
+      travelled += step;
+      moving_time += dt;
+    }
+    --back;
+  }
+  const Vector3d disp = trace.position(ti) - trace.position(back);
+  if (disp.norm() <= kMinMotion) {
+    s->speed = params.min_speed;
+    s->max_travel = 2.0 * params.approach_distance;
+    s->approach = trace.X_WG(run_start);
+    return;
+  }
+  s->has_direction = true;
+  s->direction_W = disp.normalized();
+  s->speed = std::clamp(moving_time > 0 ? travelled / moving_time : params.min_speed, params.min_speed,
+                        params.max_speed);
+  // From free space a TransferTo brings the gripper to the approach pose first, so the search
+  // is 2 d_app; in contact the skill may need the demonstrated travel and more.
+  const double along = (trace.position(ti) - trace.position(run_start)).dot(s->direction_W);
+  s->max_travel = t.from.empty() ? 2.0 * params.approach_distance
+                                 : std::max(2.0 * params.approach_distance, 1.5 * along);
+  s->approach = trace.X_WG(ti);
+  s->approach.translation() -= params.approach_distance * s->direction_W;
+}
+
+// Stage 3: LayDown / LiftUp are rotations: their axis and angle over the from run.
+void SetRotation(const DemoTrace& trace, long ti, long run_start, program::Step* s) {
+  constexpr double kMinAngle = 1.0 * M_PI / 180.0;
+  if (s->skill != "LayDown" && s->skill != "LiftUp") return;
+  const Eigen::AngleAxisd rot(trace.X_WG(ti).linear() * trace.X_WG(run_start).linear().transpose());
+  if (std::abs(rot.angle()) <= kMinAngle) return;
+  s->has_rotation = true;
+  s->rotation_axis_W = rot.axis().normalized();
+  s->rotation_angle = rot.angle();
+}
+
+// Stage 4: feature frame, features and detection, from the changing contact after (or before)
+// the transition.
+void SetFeaturesAndDetection(const world::Scene& scene, const DemoTrace& trace, const Transition& t,
+                             const SkillParams& params, program::Step* s) {
+  const double ell = scene.dlo().length;
+  const long ti = t.first;
+  const ContactChange& first_change = t.changes.front();
+  const ContactChange& last_change = t.changes.back();
+  const contact::SingleContact* before =
+      ti > 0 && first_change.before ? trace.ContactOn(ti - 1, first_change.object_id) : nullptr;
+  const contact::SingleContact* after =
+      last_change.after ? trace.ContactOn(t.to_first, last_change.object_id) : nullptr;
+  if (const contact::SingleContact* frame_contact = after ? after : before) {
+    s->X_WF = FeatureFrame(scene, *frame_contact);
+    s->frame_feature =
+        program::FeatureRef{frame_contact->object_id, KindName(frame_contact->kind), frame_contact->feature};
+    if (s->has_direction) s->direction_F = s->X_WF.linear().transpose() * s->direction_W;
+    s->orientation_F = geometry::QuaternionWxyz(
+        geometry::MakePose(Vector3d::Zero(), s->X_WF.linear().transpose() * trace.X_WG(ti).linear()));
+  }
+  for (const auto* c : {before, after}) {
+    if (!c) continue;
+    program::FeatureRef ref{c->object_id, KindName(c->kind), c->feature};
+    if (std::find(s->features.begin(), s->features.end(), ref) == s->features.end()) s->features.push_back(ref);
+  }
+  Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
+  if (after) delta += UnitWrench(*after, trace.X_WG(t.to_first), ell);
+  if (before) delta -= UnitWrench(*before, trace.X_WG(ti - 1), ell);
+  if (delta.norm() > 1e-9) {
+    delta.normalize();
+    for (int i = 0; i < 6; ++i) s->detect.alpha[i] = delta[i];
+  }
+  s->detect.lever_length = ell;
+  s->detect.threshold = params.force_threshold;
+  s->detect.shape = (t.via && !last_change.after) ? "step" : "kink";
+  s->detect.source = "geometric: unit contact-wrench change (the rigid RLO computes no forces)";
+  s->on_fail.retract_distance = params.approach_distance;
+}
+
+// A free motion from sample `first` to `goal` under position control; an unexpected contact
+// stops it.
+program::Step TransferTo(const DemoTrace& trace, long first, const geometry::Pose& goal,
+                         const SkillParams& params) {
+  program::Step tr;
+  tr.skill = "TransferTo";
+  tr.from_state = tr.to_state = "N";
+  tr.demo_sample = first;
+  tr.demo_time = trace.t(first);
+  tr.goal = goal;
+  tr.approach = trace.X_WG(first);
+  const Vector3d d = tr.goal.translation() - tr.approach.translation();
+  if (d.norm() > 1e-6) {
+    tr.has_direction = true;
+    tr.direction_W = d.normalized();
+  }
+  tr.speed = params.max_speed * 4.0;  // Free motion: position control.
+  tr.max_travel = std::max(d.norm(), 1e-3);
+  tr.detect.shape = "none";
+  tr.detect.threshold = params.force_threshold;
+  tr.detect.alpha = {0, 0, 0, 0, 0, 0};
+  tr.detect.source = "unexpected contact stops a transfer";
+  tr.on_fail.on_no_transition = "none";
+  tr.on_fail.on_unexpected_state = "stop_and_report";
+  return tr;
+}
+
+// Stage 5: a TransferTo before the first skill out of an N run with motion (to the skill's
+// approach pose) and at the end if the demonstration ends with such a move. Transitions split
+// from one run boundary follow each other with no free motion and get none between them.
+std::vector<program::Step> WithTransfers(const DemoTrace& trace, const std::vector<Run>& runs,
+                                         const std::vector<Transition>& transitions,
+                                         std::vector<program::Step> steps, const SkillParams& params) {
+  std::vector<program::Step> out;
+  int last_from_run = -1;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const Transition& t = transitions[i];
+    const Run& from = runs[t.from_run];
+    if (from.state.empty() && t.from_run != last_from_run &&
+        PathLength(trace, from.first, t.first) > params.transfer_distance) {
+      out.push_back(TransferTo(trace, from.first, steps[i].approach, params));
+    }
+    last_from_run = t.from_run;
+    out.push_back(std::move(steps[i]));
+  }
+  if (!runs.empty() && runs.back().state.empty() &&
+      PathLength(trace, runs.back().first, runs.back().last) > params.transfer_distance) {
+    out.push_back(TransferTo(trace, runs.back().first, trace.X_WG(runs.back().last), params));
+  }
+  for (size_t i = 0; i < out.size(); ++i) out[i].index = static_cast<int>(i);
+  return out;
+}
+
+}  // namespace
+
+program::Program GenerateProgram(const world::Scene& scene, const DemoTrace& trace,
                                  const std::vector<Run>& runs, std::vector<Transition>* transitions,
                                  const SkillParams& params) {
   VIREP_THROW_UNLESS(transitions != nullptr);
-  VIREP_THROW_UNLESS(runs.empty() || runs.back().last < samples.size());
+  VIREP_THROW_UNLESS(runs.empty() || runs.back().last < trace.size());
   program::Program prog;
-  const double ell = scene.dlo().length;
   prog.dlo = {scene.dlo().model, scene.dlo().length, scene.dlo().radius, scene.dlo().grasp};
-
-  auto position = [&](long k) -> Vector3d { return samples.position(k); };
-  // Gripper path length between samples a <= b.
-  auto path = [&](long a, long b) {
-    double s = 0;
-    for (long k = a; k < b; ++k) s += (position(k + 1) - position(k)).norm();
-    return s;
-  };
-
   std::vector<program::Step> steps;
   for (Transition& t : *transitions) {
     t.skill = SkillFor(t);
-    program::Step s;
-    s.skill = t.skill;
-    s.from_state = t.from.ToString();
-    if (t.via) s.via_state = t.via->ToString();
-    s.to_state = t.to.ToString();
-    s.demo_sample = t.first;
-    s.demo_time = samples.t(t.first);
-    s.valid = t.valid;
-    s.note = t.note;
-    const long ti = t.first;
     const long run_start = runs[t.from_run].first;
-    s.goal = samples.X_WG(t.to_first);
-
-    // Motion direction M: mean gripper displacement over the last motion_window of path. The
-    // window stops at a pause (the operator's intent starts with the motion after it) and at
-    // the start of the from run; speed is path over moving time.
-    constexpr double kStill = 1e-6;    // m per sample: below this the hand is at rest.
-    constexpr double kPause = 0.05;    // s of rest that separates two motions.
-    long back = ti;
-    double travelled = 0, moving_time = 0, resting = 0;
-    while (back > run_start && travelled < params.motion_window) {
-      const double step = (position(back) - position(back - 1)).norm();
-      const double dt = samples.t(back) - samples.t(back - 1);
-      if (step < kStill) {
-        resting += dt;
-        if (resting >= kPause && travelled > 0) break;
-      } else {
-        resting = 0;
-        travelled += step;
-        moving_time += dt;
-      }
-      --back;
-    }
-    const Vector3d disp = position(ti) - position(back);
-    const bool from_free = t.from.empty();
-    if (disp.norm() > 5e-4) {
-      s.has_direction = true;
-      s.direction_W = disp.normalized();
-      s.speed = std::clamp(moving_time > 0 ? travelled / moving_time : params.min_speed,
-                           params.min_speed, params.max_speed);
-      // From free space a TransferTo brings the gripper to the approach pose first, so the
-      // search is 2 d_app; in contact the skill may need the demonstrated travel and more.
-      const double along = (position(ti) - position(run_start)).dot(s.direction_W);
-      s.max_travel = from_free ? 2.0 * params.approach_distance
-                               : std::max(2.0 * params.approach_distance, 1.5 * along);
-      s.approach = samples.X_WG(ti);
-      s.approach.translation() -= params.approach_distance * s.direction_W;
-    } else {
-      s.speed = params.min_speed;
-      s.max_travel = 2.0 * params.approach_distance;
-      s.approach = samples.X_WG(run_start);
-    }
-
-    // LayDown / LiftUp are rotations: their axis and angle over the from run.
-    if (s.skill == "LayDown" || s.skill == "LiftUp") {
-      const Eigen::AngleAxisd rot(samples.X_WG(ti).linear() *
-                                  samples.X_WG(run_start).linear().transpose());
-      if (std::abs(rot.angle()) > 1.0 * M_PI / 180.0) {
-        s.has_rotation = true;
-        s.rotation_axis_W = rot.axis().normalized();
-        s.rotation_angle = rot.angle();
-      }
-    }
-
-    // Feature frame, features, detection: from the changing contact, after (or before) it.
-    const ContactChange& first_change = t.changes.front();
-    const ContactChange& last_change = t.changes.back();
-    const contact::SingleContact* before =
-        ti > 0 && first_change.before ? samples.ContactOn(ti - 1, first_change.object_id) : nullptr;
-    const contact::SingleContact* after =
-        last_change.after ? samples.ContactOn(t.to_first, last_change.object_id) : nullptr;
-    const contact::SingleContact* frame_contact = after ? after : before;
-    if (frame_contact) {
-      s.X_WF = FeatureFrame(scene, *frame_contact);
-      s.frame_feature = program::FeatureRef{frame_contact->object_id,
-                                            KindName(frame_contact->kind), frame_contact->feature};
-      if (s.has_direction) s.direction_F = s.X_WF.linear().transpose() * s.direction_W;
-      s.orientation_F = geometry::QuaternionWxyz(
-          geometry::MakePose(Vector3d::Zero(), s.X_WF.linear().transpose() *
-                                                   samples.X_WG(ti).linear()));
-    }
-    for (const auto* c : {before, after}) {
-      if (!c) continue;
-      program::FeatureRef ref{c->object_id, KindName(c->kind), c->feature};
-      if (std::find(s.features.begin(), s.features.end(), ref) == s.features.end()) {
-        s.features.push_back(ref);
-      }
-    }
-    Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
-    if (after) delta += UnitWrench(*after, samples.X_WG(t.to_first), ell);
-    if (before) delta -= UnitWrench(*before, samples.X_WG(ti - 1), ell);
-    if (delta.norm() > 1e-9) {
-      delta.normalize();
-      for (int i = 0; i < 6; ++i) s.detect.alpha[i] = delta[i];
-    }
-    s.detect.lever_length = ell;
-    s.detect.threshold = params.force_threshold;
-    s.detect.shape = (t.via && !last_change.after) ? "step" : "kink";
-    s.detect.source = "geometric: unit contact-wrench change (the rigid RLO computes no forces)";
-    s.on_fail.retract_distance = params.approach_distance;
+    program::Step s = StepHeader(trace, t);
+    SetMotion(trace, t, run_start, params, &s);
+    SetRotation(trace, t.first, run_start, &s);
+    SetFeaturesAndDetection(scene, trace, t, params, &s);
     steps.push_back(std::move(s));
   }
-
-  // TransferTo before skills that start from a moving N run, to the skill's approach pose, and
-  // at the end if the demonstration ends with such a move.
-  auto transfer = [&](long first, const geometry::Pose& goal) {
-    program::Step tr;
-    tr.skill = "TransferTo";
-    tr.from_state = tr.to_state = "N";
-    tr.demo_sample = first;
-    tr.demo_time = samples.t(first);
-    tr.goal = goal;
-    tr.approach = samples.X_WG(first);
-    const Vector3d d = tr.goal.translation() - tr.approach.translation();
-    if (d.norm() > 1e-6) {
-      tr.has_direction = true;
-      tr.direction_W = d.normalized();
-    }
-    tr.speed = params.max_speed * 4.0;  // Free motion: position control.
-    tr.max_travel = std::max(d.norm(), 1e-3);
-    tr.detect.shape = "none";
-    tr.detect.threshold = params.force_threshold;
-    tr.detect.alpha = {0, 0, 0, 0, 0, 0};
-    tr.detect.source = "unexpected contact stops a transfer";
-    tr.on_fail.on_no_transition = "none";
-    tr.on_fail.on_unexpected_state = "stop_and_report";
-    return tr;
-  };
-  // Only the first transition out of an N run follows free motion; transitions split from one
-  // run boundary follow each other with none.
-  std::vector<program::Step> with_transfers;
-  int last_from_run = -1;
-  for (size_t i = 0; i < steps.size(); ++i) {
-    const Transition& t = (*transitions)[i];
-    const Run& from = runs[t.from_run];
-    if (from.state.empty() && t.from_run != last_from_run &&
-        path(from.first, t.first) > params.transfer_distance) {
-      with_transfers.push_back(transfer(from.first, steps[i].approach));
-    }
-    last_from_run = t.from_run;
-    with_transfers.push_back(std::move(steps[i]));
-  }
-  if (!runs.empty() && runs.back().state.empty() &&
-      path(runs.back().first, runs.back().last) > params.transfer_distance) {
-    with_transfers.push_back(transfer(runs.back().first, samples.X_WG(runs.back().last)));
-  }
-  for (size_t i = 0; i < with_transfers.size(); ++i) with_transfers[i].index = static_cast<int>(i);
-  prog.steps = std::move(with_transfers);
+  prog.steps = WithTransfers(trace, runs, *transitions, std::move(steps), params);
   return prog;
 }
 
