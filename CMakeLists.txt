@@ -55,6 +55,7 @@ find_package(Qhull REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(spdlog QUIET)
 
 add_subdirectory(common)
 add_subdirectory(proto)

@@ -1,4 +1,15 @@
-# Client side: the `virep` CLI now; virep-teach and virep-robot (DDS) arrive with live teaching.
+# Client side: the `virep` CLI, and (with Fast DDS) the haptic station virep-teach, which links
+# no simulation: the safety chain, the devices and the DDS adapter only.
 add_executable(virep cli/virep_main.cc cli/archive_cmd.cc)
 target_include_directories(virep PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(virep PRIVATE virep::io virep::teach virep::archive virep::warnings)
+
+add_library(virep_client teach/safety.cc teach/device.cc)
+add_library(virep::client ALIAS virep_client)
+target_include_directories(virep_client PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(virep_client PUBLIC virep::io_demo Eigen3::Eigen PRIVATE virep::warnings)
+
+if(VIREP_HAVE_DDS)
+  add_executable(virep-teach teach/teach_main.cc)
+  target_link_libraries(virep-teach PRIVATE virep::client virep::proto virep::warnings)
+endif()

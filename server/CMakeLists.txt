@@ -1,1 +1,10 @@
-# server: see README.md in this folder.
+# virep-server: sessions, 1 kHz haptic loops, archive over DDS (needs Fast DDS: see proto/).
+if(NOT VIREP_HAVE_DDS)
+  return()
+endif()
+find_package(spdlog REQUIRED)
+add_library(virep_server_lib live_session.cc server.cc)
+target_include_directories(virep_server_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(virep_server_lib PUBLIC virep::proto_sim virep::archive spdlog::spdlog PRIVATE virep::warnings)
+add_executable(virep-server main.cc)
+target_link_libraries(virep-server PRIVATE virep_server_lib virep::warnings)

@@ -31,23 +31,6 @@ std::string CsvQuote(const std::string& s) {
   return out + "\"";
 }
 
-// Stores runs and a new program version for an analysis.
-Result<std::int64_t> StoreAnalysis(Store& store, std::int64_t demo, const teach::AnalysisResult& r,
-                                   const teach::PipelineParams& params,
-                                   std::optional<std::int64_t> parent) {
-  std::vector<RunRow> runs;
-  for (const auto& run : r.runs) runs.push_back(RunRow{run.first, run.last, run.state.ToString(), run.stable});
-  VIREP_RETURN_IF_ERROR(store.PutRuns(demo, runs));
-  NewProgram p;
-  p.demonstration_id = demo;
-  p.parent_id = parent;
-  p.ir_json = io::ProgramToJson(r.program, 2);
-  p.generator_version = r.program.provenance.generator_version;
-  p.parameters = ParamsToJson(params);
-  p.created = Now();
-  return store.AddProgram(p);
-}
-
 // Appends the demonstration's samples with the simulated gripper, clamp wrench and state.
 Status AppendAnalysedSamples(Store& store, std::int64_t id, const teach::Demonstration& demo,
                              const teach::AnalysisResult& analysis, const Progress& progress) {
@@ -76,6 +59,22 @@ Status AppendAnalysedSamples(Store& store, std::int64_t id, const teach::Demonst
 }
 
 }  // namespace
+
+Result<std::int64_t> StoreAnalysis(Store& store, std::int64_t demo, const teach::AnalysisResult& r,
+                                   const teach::PipelineParams& params,
+                                   std::optional<std::int64_t> parent) {
+  std::vector<RunRow> runs;
+  for (const auto& run : r.runs) runs.push_back(RunRow{run.first, run.last, run.state.ToString(), run.stable});
+  VIREP_RETURN_IF_ERROR(store.PutRuns(demo, runs));
+  NewProgram p;
+  p.demonstration_id = demo;
+  p.parent_id = parent;
+  p.ir_json = io::ProgramToJson(r.program, 2);
+  p.generator_version = r.program.provenance.generator_version;
+  p.parameters = ParamsToJson(params);
+  p.created = Now();
+  return store.AddProgram(p);
+}
 
 std::string ParamsToJson(const teach::PipelineParams& p) {
   const nlohmann::json j = {{"delta_on", p.contact.delta_on},

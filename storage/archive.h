@@ -50,4 +50,9 @@ Result<std::string> ExportCsv(Store& store, std::int64_t demonstration_id, const
 /// Pipeline parameters as JSON (lineage) and back.
 std::string ParamsToJson(const teach::PipelineParams& params);
 
+/// Stores the runs of `analysis` and a new program version (parent: the previous version) for
+/// demonstration `demo`. Call inside Store::InTransaction for all or nothing.
+Result<std::int64_t> StoreAnalysis(Store& store, std::int64_t demo, const teach::AnalysisResult& analysis,
+                                   const teach::PipelineParams& params, std::optional<std::int64_t> parent);
+
 }  // namespace virep::storage

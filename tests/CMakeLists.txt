@@ -18,6 +18,7 @@ target_link_libraries(virep_test_utilities PUBLIC virep::teach virep::io GTest::
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(tools)
+add_subdirectory(e2e)
 if(VIREP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

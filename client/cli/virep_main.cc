@@ -11,6 +11,7 @@
 
 #include "client/cli/archive_cmd.h"
 #include "common/io/analysis_json.h"
+#include "common/io/analysis_text.h"
 #include "common/io/demo_csv.h"
 #include "common/io/scene_io.h"
 #include "common/teach/pipeline.h"
@@ -146,41 +147,7 @@ std::string Vec(const Eigen::Vector3d& v, int precision = 4) {
   return buf;
 }
 
-void PrintHuman(const virep::teach::AnalysisResult& r) {
-  std::printf("Contact states (%ld samples; first and last index of each run, as in Table 1)\n",
-              r.samples);
-  std::printf("  %8s  %8s  %-6s  %s\n", "first", "last", "stable", "state");
-  for (const auto& run : r.runs) {
-    std::printf("  %8ld  %8ld  %-6s  %s\n", run.first, run.last, run.stable ? "yes" : "no",
-                run.state.ToString().c_str());
-  }
-  std::printf("\nTransitions (%zu)\n", r.transitions.size());
-  int i = 1;
-  for (const auto& t : r.transitions) {
-    const std::string via = t.via ? t.via->ToString() + " -> " : "";
-    std::printf("  %2d. %s -> %s%s  at sample %ld  [%s]%s%s\n", i++, t.from.ToString().c_str(),
-                via.c_str(), t.to.ToString().c_str(), t.first, t.skill.c_str(),
-                t.valid ? "" : "  INVALID", t.note.empty() ? "" : ("  (" + t.note + ")").c_str());
-  }
-  std::printf("\nProgram (%s, %zu steps)\n", virep::program::kFormat, r.program.steps.size());
-  for (const auto& s : r.program.steps) {
-    if (s.skill == "TransferTo") {
-      std::printf("  %2d  %-16s goal p=%s\n", s.index, s.skill.c_str(),
-                  Vec(s.goal.translation()).c_str());
-      continue;
-    }
-    std::string motion = s.has_direction ? "M=" + Vec(s.direction_W, 3) : "M=-";
-    if (s.has_rotation) {
-      char buf[96];
-      std::snprintf(buf, sizeof(buf), " rot=%.1f deg about %s", s.rotation_angle * 180.0 / M_PI,
-                    Vec(s.rotation_axis_W, 2).c_str());
-      motion += buf;
-    }
-    std::printf("  %2d  %-16s %s  expect %s  v=%.3f m/s  max %.3f m\n", s.index, s.skill.c_str(),
-                motion.c_str(), s.to_state.c_str(), s.speed, s.max_travel);
-  }
-  for (const auto& w : r.warnings) std::printf("\nwarning: %s\n", w.c_str());
-}
+void PrintHuman(const virep::teach::AnalysisResult& r) { std::fputs(virep::io::AnalysisToText(r).c_str(), stdout); }
 
 int Analyze(const std::vector<std::string>& args) {
   if (HasHelp(args)) {

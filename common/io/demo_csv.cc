@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "common/base/sha256.h"
-#include "common/io/scene_io.h"
+#include "common/io/file.h"
 
 namespace virep::io {
 

@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "common/base/status.h"
+#include "common/io/file.h"
 #include "common/world/scene.h"
 
 namespace virep::io {
@@ -22,7 +23,5 @@ Result<LoadedScene> ParseScene(std::string_view text, const std::string& source)
 /// Reads and parses a scene file; errors are prefixed with the path.
 Result<LoadedScene> ReadSceneFile(const std::string& path);
 
-/// Reads a whole file. @returns IoError naming the path.
-Result<std::string> ReadFile(const std::string& path);
 
 }  // namespace virep::io

@@ -1,0 +1,242 @@
+// virep-teach: the haptic station. Streams the device pose at 1 kHz to a virep-server session,
+// renders the force it sends back through the client-side safety chain, prints the live
+// contact state, and at the end the stored demonstration's runs and program.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "client/teach/device.h"
+#include "client/teach/safety.h"
+#include "common/io/file.h"
+#include "proto/dds/bus.h"
+#include "proto/gen/Virep.h"
+#include "proto/wire.h"
+
+namespace {
+
+using namespace virep;
+using Clock = std::chrono::steady_clock;
+constexpr int kOk = 0, kRuntime = 1, kUsage = 2;
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+struct Station {
+  std::unique_ptr<proto::Bus> bus;
+  std::unique_ptr<proto::Writer<msg::SessionRequest>> requests;
+  std::unique_ptr<proto::Reader<msg::SessionReply>> replies;
+  std::unique_ptr<proto::Writer<msg::HapticPose>> poses;
+  std::unique_ptr<proto::Reader<msg::ForceFeedback>> forces;
+  std::unique_ptr<proto::Reader<msg::SceneFrame>> frames;
+  std::string client_id = "teach-" + std::to_string(::getpid());
+  std::uint64_t next_correlation{0};
+  std::atomic<std::uint32_t> session{0};
+  std::string interruption;  // an unsolicited note from the server
+};
+
+Status Connect(Station* st, const proto::BusOptions& options) {
+  auto bus = proto::Bus::Create(options);
+  if (!bus.ok()) return bus.status();
+  st->bus = *std::move(bus);
+  auto requests = st->bus->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest);
+  auto replies = st->bus->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply);
+  auto poses = st->bus->MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose);
+  auto forces = st->bus->MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback);
+  auto frames = st->bus->MakeReader<msg::SceneFrame>(proto::Topic::kSceneFrame);
+  for (const Status& s : {requests.status(), replies.status(), poses.status(), forces.status(), frames.status()}) {
+    VIREP_RETURN_IF_ERROR(s);
+  }
+  st->requests = *std::move(requests);
+  st->replies = *std::move(replies);
+  st->poses = *std::move(poses);
+  st->forces = *std::move(forces);
+  st->frames = *std::move(frames);
+  return Status::Ok();
+}
+
+bool WaitForServer(Station* st, double timeout) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
+  while (Clock::now() < deadline) {
+    if (st->requests->matched() > 0 && st->replies->counters().matched > 0 && st->poses->matched() > 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+// Sends a request and waits for its reply (other clients' replies are skipped; a note for us
+// with correlation 0 is kept as the interruption).
+Result<msg::SessionReply> Call(Station* st, std::uint8_t kind, const std::string& scene_json,
+                               const std::string& operator_name, double timeout) {
+  msg::SessionRequest req;
+  req.client_id(st->client_id);
+  req.correlation_id(++st->next_correlation);
+  req.kind(kind);
+  req.session_id(st->session);
+  req.scene_json(scene_json);
+  req.operator_name(operator_name.substr(0, 64));
+  if (!st->requests->Write(req)) return Status::Unavailable("the request could not be sent");
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
+  msg::SessionReply reply;
+  while (Clock::now() < deadline) {
+    while (st->replies->Take(&reply)) {
+      if (reply.client_id().to_string() != st->client_id) continue;
+      if (reply.correlation_id() == 0) {
+        st->interruption = reply.error().to_string();
+        continue;
+      }
+      if (reply.correlation_id() == req.correlation_id()) return reply;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return Status::Unavailable("no reply from virep-server within " + std::to_string(timeout) + " s");
+}
+
+// The 1 kHz station loop: device pose out, force in through the safety chain, state printed.
+class Streamer {
+ public:
+  Streamer(Station* st, client::Device* device, bool quiet) : st_(st), device_(device), quiet_(quiet) {}
+  void Start() { thread_ = std::thread([this] { Loop(); }); }
+  void Play() {
+    play_start_ns_ = NowNs();
+    playing_ = true;
+  }
+  bool finished() const { return finished_.load(); }
+  void Quit() {
+    quit_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  ~Streamer() { Quit(); }
+  std::uint64_t sent() const { return seq_; }
+
+ private:
+  void Loop() {
+    auto next = Clock::now();
+    const std::int64_t t0 = NowNs();
+    msg::ForceFeedback force;
+    msg::SceneFrame frame;
+    while (!quit_.load()) {
+      next += std::chrono::milliseconds(1);
+      client::DeviceSample s = device_->Home();
+      if (playing_.load()) {
+        const double t = static_cast<double>(NowNs() - play_start_ns_) * 1e-9;
+        if (!device_->Read(t, &s)) finished_ = true;
+      }
+      st_->poses->Write(proto::PoseToWire(st_->session, ++seq_, NowNs(), s.X_WD, s.grip));
+      std::optional<Eigen::Vector3d> update;
+      while (st_->forces->Take(&force)) {
+        if (force.session_id() == st_->session) update = Eigen::Vector3d(force.force()[0], force.force()[1], force.force()[2]);
+      }
+      const double t = static_cast<double>(NowNs() - t0) * 1e-9;
+      device_->Command(safety_.Tick(t, update));
+      // Fading, tripped and re-arming are worth a line; ok <-> holding (a late packet) is not.
+      const client::SafetyState ss = safety_.state();
+      const bool notable = ss != client::SafetyState::kOk && ss != client::SafetyState::kHolding;
+      if (notable && ss != last_safety_ && !quiet_ && playing_) std::printf("  [safety] %s\n", client::SafetyStateName(ss));
+      last_safety_ = ss;
+      while (st_->frames->Take(&frame)) {
+        if (frame.session_id() != st_->session || !frame.recording()) continue;
+        const std::string state = frame.state().to_string();
+        if (state != last_state_) {
+          if (!quiet_) std::printf("  t = %7.3f s  %s\n", frame.t(), state.c_str());
+          last_state_ = state;
+        }
+      }
+      std::this_thread::sleep_until(next);
+    }
+  }
+  Station* st_;
+  client::Device* device_;
+  bool quiet_;
+  client::ForceSafety safety_;
+  client::SafetyState last_safety_{client::SafetyState::kTripped};
+  std::string last_state_;
+  std::atomic<bool> quit_{false}, playing_{false}, finished_{false};
+  std::atomic<std::int64_t> play_start_ns_{0};
+  std::uint64_t seq_{0};
+  std::thread thread_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"virep-teach: demonstrate a DLO task to a virep-server over DDS"};
+  std::string device_spec, scene_file, operator_name;
+  proto::BusOptions bus;
+  double connect_timeout = 10.0;
+  bool quiet = false;
+  app.add_option("--device", device_spec, "replay:FILE (plays a demonstration CSV in real time)")->required();
+  app.add_option("--scene", scene_file, "scene file (virep-scene/1) the session opens on")->required()->check(CLI::ExistingFile);
+  app.add_option("--operator", operator_name, "operator name stored with the demonstration");
+  app.add_option("--domain", bus.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--dds-profile", bus.profile_file, "Fast DDS XML with a participant profile \"virep\"")->check(CLI::ExistingFile);
+  app.add_option("--connect-timeout", connect_timeout, "seconds to wait for a server")->check(CLI::Range(0.1, 600.0));
+  app.add_flag("--quiet", quiet, "print only the result");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kOk : kUsage;
+  }
+  auto device = client::OpenDevice(device_spec);
+  if (!device.ok()) {
+    std::cerr << "virep-teach: " << device.status().message() << "\n";
+    return kUsage;
+  }
+  Result<std::string> scene_json = io::ReadFile(scene_file);
+  if (!scene_json.ok()) {
+    std::cerr << "virep-teach: " << scene_json.status().message() << "\n";
+    return kUsage;
+  }
+  bus.participant_name = "virep-teach";
+  Station st;
+  if (Status s = Connect(&st, bus); !s.ok()) {
+    std::cerr << "virep-teach: " << s.message() << "\n";
+    return kRuntime;
+  }
+  if (!WaitForServer(&st, connect_timeout)) {
+    std::cerr << "virep-teach: no virep-server on DDS domain " << bus.domain << " within " << connect_timeout << " s\n";
+    return kRuntime;
+  }
+  auto fail = [&](const std::string& what, const Result<msg::SessionReply>& r) {
+    std::cerr << "virep-teach: " << what << ": "
+              << (r.ok() ? r->error().to_string() : r.status().message()) << "\n";
+    return kRuntime;
+  };
+  auto open = Call(&st, msg::kOpen, *scene_json, operator_name, 10.0);
+  if (!open.ok() || !open->ok()) return fail("open session", open);
+  st.session = open->session_id();
+  std::printf("virep-teach: session %u on %s, device %s\n", st.session.load(), scene_file.c_str(),
+              (*device)->name().c_str());
+  Streamer streamer(&st, device->get(), quiet);
+  streamer.Start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // The server holds the home pose.
+  auto start = Call(&st, msg::kStart, "", operator_name, 10.0);
+  if (!start.ok() || !start->ok()) return fail("start demonstration", start);
+  std::printf("virep-teach: demonstration %lld recording\n", static_cast<long long>(start->demonstration_id()));
+  streamer.Play();
+  while (!streamer.finished() && st.interruption.empty()) {
+    msg::SessionReply note;
+    while (st.replies->Take(&note)) {
+      if (note.client_id().to_string() == st.client_id && note.correlation_id() == 0) st.interruption = note.error().to_string();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!st.interruption.empty()) {
+    std::cerr << "virep-teach: " << st.interruption << "\n";
+    return kRuntime;
+  }
+  auto stop = Call(&st, msg::kStop, "", operator_name, 60.0);
+  streamer.Quit();
+  if (!stop.ok() || !stop->ok()) return fail("stop demonstration", stop);
+  std::printf("virep-teach: demonstration %lld stored (%llu poses sent), program %lld\n\n%s",
+              static_cast<long long>(stop->demonstration_id()), static_cast<unsigned long long>(streamer.sent()),
+              static_cast<long long>(stop->program_id()), stop->summary().c_str());
+  (void)Call(&st, msg::kClose, "", operator_name, 5.0);
+  return kOk;
+}

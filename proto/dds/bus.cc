@@ -1,0 +1,297 @@
+// The only translation unit that includes Fast DDS participant, writer and reader headers.
+#include "proto/dds/bus.h"
+
+#include <map>
+#include <mutex>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include "proto/gen/VirepPubSubTypes.h"
+
+namespace virep::proto {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+// Participant lease (s): a dead peer is dropped in seconds, not the default 20 s.
+constexpr int kParticipantLeaseS = 3;
+// Haptic pose: deadline 5 ms, liveliness lease 50 ms asserted by each write
+// (reliability-and-security.md §2.3: below ~5 ms a loaded 2-core host misses deadlines falsely).
+constexpr std::uint32_t kPoseDeadlineNs = 5'000'000;
+constexpr std::uint32_t kPoseLeaseNs = 50'000'000;
+// The portless initial peer covers this many participants per host (dds-practice.md §1).
+constexpr std::uint32_t kMaxParticipantsPerHost = 32;
+
+dds::DomainParticipantQos LoopbackQos() {
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  using eprosima::fastrtps::rtps::IPLocator;
+  using eprosima::fastrtps::rtps::Locator_t;
+  // Built in code so no XML file or environment can change it. UDPv4 only: the Debian 2.9.1
+  // build sends best-effort samples twice over SHM + UDP (dds-practice.md §3.1), and shared
+  // memory segments outlive killed processes.
+  dds::DomainParticipantQos pq;
+  pq.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  udp->maxInitialPeersRange = kMaxParticipantsPerHost;
+  pq.transport().user_transports.push_back(udp);
+  Locator_t lo;
+  IPLocator::setIPv4(lo, 127, 0, 0, 1);
+  pq.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(lo);  // no multicast locator
+  pq.wire_protocol().builtin.initialPeersList.push_back(lo);
+  pq.wire_protocol().builtin.discovery_config.leaseDuration = Duration_t(kParticipantLeaseS, 0);
+  pq.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(1, 0);
+  return pq;
+}
+
+bool IsReliable(Topic t) { return t == Topic::kSessionRequest || t == Topic::kSessionReply; }
+
+template <typename Q>
+void ApplyQos(Topic topic, Q* q) {
+  q->data_sharing().off();
+  q->durability().kind = dds::VOLATILE_DURABILITY_QOS;
+  if (IsReliable(topic)) {
+    q->reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q->history().kind = dds::KEEP_LAST_HISTORY_QOS;
+    q->history().depth = 32;
+    return;
+  }
+  q->reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  q->history().kind = dds::KEEP_LAST_HISTORY_QOS;  // per instance (session)
+  q->history().depth = 1;
+  if (topic == Topic::kHapticPose) {
+    q->deadline().period = Duration_t(0, kPoseDeadlineNs);
+    q->liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    q->liveliness().lease_duration = Duration_t(0, kPoseLeaseNs);
+  }
+}
+
+std::uint64_t HandleId(const dds::InstanceHandle_t& h) {
+  std::uint64_t x = 1469598103934665603ull;  // FNV-1a over the 16 bytes of the GUID
+  for (int i = 0; i < 16; ++i) x = (x ^ h.value[i]) * 1099511628211ull;
+  return x;
+}
+
+template <typename T> struct TypeOf;
+template <> struct TypeOf<msg::SessionRequest> { using Type = msg::SessionRequestPubSubType; };
+template <> struct TypeOf<msg::SessionReply> { using Type = msg::SessionReplyPubSubType; };
+template <> struct TypeOf<msg::HapticPose> { using Type = msg::HapticPosePubSubType; };
+template <> struct TypeOf<msg::ForceFeedback> { using Type = msg::ForceFeedbackPubSubType; };
+template <> struct TypeOf<msg::SceneFrame> { using Type = msg::SceneFramePubSubType; };
+
+}  // namespace
+
+const char* WireName(Topic topic) {
+  switch (topic) {
+    case Topic::kSessionRequest: return "rq/virep/sessionRequest";
+    case Topic::kSessionReply: return "rr/virep/sessionReply";
+    case Topic::kHapticPose: return "rt/virep/haptic/pose";
+    case Topic::kForceFeedback: return "rt/virep/haptic/force";
+    case Topic::kSceneFrame: return "rt/virep/scene/frame";
+  }
+  return "?";
+}
+
+struct Bus::Impl {
+  dds::DomainParticipant* participant{nullptr};
+  dds::Publisher* publisher{nullptr};
+  dds::Subscriber* subscriber{nullptr};
+  std::mutex mu;  // topics
+  std::map<Topic, dds::Topic*> topics;
+
+  Result<dds::Topic*> TopicFor(Topic topic, dds::TypeSupport type) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (auto it = topics.find(topic); it != topics.end()) return it->second;
+    if (participant->find_type(type.get_type_name()).empty()) {
+      if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+        return Status::Internal(std::string("cannot register type ") + type.get_type_name());
+      }
+    }
+    dds::Topic* t = participant->create_topic(WireName(topic), type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (!t) return Status::Internal(std::string("cannot create topic ") + WireName(topic));
+    topics[topic] = t;
+    return t;
+  }
+  ~Impl() {
+    if (!participant) return;
+    participant->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+};
+
+template <typename T>
+struct Writer<T>::Impl : dds::DataWriterListener {
+  dds::Publisher* publisher{nullptr};
+  dds::DataWriter* writer{nullptr};
+  std::atomic<int> matched{0};
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    matched = s.current_count;
+  }
+  ~Impl() override {
+    if (writer) publisher->delete_datawriter(writer);
+  }
+};
+
+template <typename T>
+struct Reader<T>::Impl : dds::DataReaderListener {
+  dds::Subscriber* subscriber{nullptr};
+  dds::DataReader* reader{nullptr};
+  ReaderCounters counters;
+  std::mutex mu;  // callbacks
+  std::function<void()> on_data;
+  std::function<void(std::uint64_t)> on_lost;
+  void on_data_available(dds::DataReader*) override {
+    std::function<void()> cb;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      cb = on_data;
+    }
+    if (cb) cb();
+  }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    counters.matched = s.current_count;
+  }
+  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus&) override {
+    ++counters.deadline_missed;
+  }
+  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
+    if (s.not_alive_count_change <= 0) return;
+    ++counters.liveliness_lost;
+    std::function<void(std::uint64_t)> cb;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      cb = on_lost;
+    }
+    if (cb) cb(HandleId(s.last_publication_handle));
+  }
+  ~Impl() override {
+    if (reader) {
+      reader->set_listener(nullptr);
+      subscriber->delete_datareader(reader);
+    }
+  }
+};
+
+template <typename T>
+Writer<T>::Writer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+template <typename T>
+Writer<T>::~Writer() = default;
+template <typename T>
+bool Writer<T>::Write(const T& sample) {
+  return impl_->writer->write(const_cast<T*>(&sample));
+}
+template <typename T>
+int Writer<T>::matched() const {
+  return impl_->matched.load();
+}
+
+template <typename T>
+Reader<T>::Reader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+template <typename T>
+Reader<T>::~Reader() = default;
+template <typename T>
+bool Reader<T>::Take(T* sample, std::uint64_t* writer_id) {
+  dds::SampleInfo info;
+  while (impl_->reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;  // instance state changes
+    ++impl_->counters.received;
+    if (writer_id) *writer_id = HandleId(info.publication_handle);
+    return true;
+  }
+  return false;
+}
+template <typename T>
+void Reader<T>::OnData(std::function<void()> callback) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->on_data = std::move(callback);
+}
+template <typename T>
+void Reader<T>::OnLivelinessLost(std::function<void(std::uint64_t)> callback) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  impl_->on_lost = std::move(callback);
+}
+template <typename T>
+const ReaderCounters& Reader<T>::counters() const {
+  return impl_->counters;
+}
+
+Bus::Bus(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Bus::~Bus() = default;
+
+Result<std::unique_ptr<Bus>> Bus::Create(const BusOptions& options) {
+  if (options.domain < 0 || options.domain > 232) return Status::InvalidArgument("DDS domain must be in [0, 232]");
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos pq;
+  if (options.profile_file.empty()) {
+    pq = LoopbackQos();
+  } else {
+    if (factory->load_XML_profiles_file(options.profile_file) != ReturnCode_t::RETCODE_OK) {
+      return Status::InvalidArgument(options.profile_file + ": not a loadable Fast DDS XML profile file");
+    }
+    if (factory->get_participant_qos_from_profile("virep", pq) != ReturnCode_t::RETCODE_OK) {
+      return Status::InvalidArgument(options.profile_file + ": has no participant profile named \"virep\"");
+    }
+  }
+  pq.name(options.participant_name);
+  auto impl = std::make_unique<Impl>();
+  impl->participant = factory->create_participant(options.domain, pq);
+  if (!impl->participant) return Status::Unavailable("cannot create the DDS participant (transports?)");
+  impl->publisher = impl->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  impl->subscriber = impl->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!impl->publisher || !impl->subscriber) return Status::Internal("cannot create the DDS publisher/subscriber");
+  return std::unique_ptr<Bus>(new Bus(std::move(impl)));
+}
+
+template <typename T>
+Result<std::unique_ptr<Writer<T>>> Bus::MakeWriter(Topic topic) {
+  Result<dds::Topic*> t = impl_->TopicFor(topic, dds::TypeSupport(new typename TypeOf<T>::Type()));
+  if (!t.ok()) return t.status();
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  ApplyQos(topic, &q);
+  auto w = std::make_unique<typename Writer<T>::Impl>();
+  w->publisher = impl_->publisher;
+  w->writer = impl_->publisher->create_datawriter(*t, q, w.get(), dds::StatusMask::all());
+  if (!w->writer) return Status::Internal(std::string("cannot create a writer on ") + WireName(topic));
+  return std::make_unique<Writer<T>>(std::move(w));
+}
+
+template <typename T>
+Result<std::unique_ptr<Reader<T>>> Bus::MakeReader(Topic topic) {
+  Result<dds::Topic*> t = impl_->TopicFor(topic, dds::TypeSupport(new typename TypeOf<T>::Type()));
+  if (!t.ok()) return t.status();
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  ApplyQos(topic, &q);
+  auto r = std::make_unique<typename Reader<T>::Impl>();
+  r->subscriber = impl_->subscriber;
+  r->reader = impl_->subscriber->create_datareader(*t, q, r.get(), dds::StatusMask::all());
+  if (!r->reader) return Status::Internal(std::string("cannot create a reader on ") + WireName(topic));
+  return std::make_unique<Reader<T>>(std::move(r));
+}
+
+#define VIREP_BUS_TYPE(T)                                                         \
+  template class Writer<T>;                                                       \
+  template class Reader<T>;                                                       \
+  template Result<std::unique_ptr<Writer<T>>> Bus::MakeWriter<T>(Topic topic);   \
+  template Result<std::unique_ptr<Reader<T>>> Bus::MakeReader<T>(Topic topic);
+VIREP_BUS_TYPE(msg::SessionRequest)
+VIREP_BUS_TYPE(msg::SessionReply)
+VIREP_BUS_TYPE(msg::HapticPose)
+VIREP_BUS_TYPE(msg::ForceFeedback)
+VIREP_BUS_TYPE(msg::SceneFrame)
+#undef VIREP_BUS_TYPE
+
+}  // namespace virep::proto

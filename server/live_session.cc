@@ -1,0 +1,148 @@
+#include "server/live_session.h"
+
+#include <chrono>
+
+namespace virep::server {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+constexpr std::chrono::nanoseconds kTick{1'000'000};  // 1 kHz
+constexpr double kDt = 1e-3;                           // s, the fixed step
+constexpr int kFrameEvery = 16;                        // ticks per scene frame (~60 Hz)
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+void CopyPose(const geometry::Pose& X, double* out) {
+  const auto q = geometry::QuaternionWxyz(X);
+  for (int i = 0; i < 3; ++i) out[i] = X.translation()[i];
+  for (int i = 0; i < 4; ++i) out[3 + i] = q[i];
+}
+}  // namespace
+
+Result<std::unique_ptr<LiveSession>> LiveSession::Open(std::uint32_t id, io::LoadedScene scene, Outputs outputs,
+                                                       double silence_timeout) {
+  std::unique_ptr<LiveSession> s(new LiveSession(id, std::move(scene), outputs, silence_timeout));
+  auto teaching = teach::TeachingSession::Create(s->scene_.scene, s->scene_.sha256, teach::SessionOptions{});
+  if (!teaching.ok()) return teaching.status();
+  s->teaching_ = *std::move(teaching);
+  s->thread_ = std::thread([p = s.get()] { p->Loop(); });
+  return s;
+}
+
+LiveSession::LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout)
+    : id_(id), scene_(std::move(scene)), out_(outputs), silence_timeout_(silence_timeout) {
+  const geometry::Pose& X = scene_.scene.dlo().initial_gripper;
+  pose_.session = id;
+  pose_.X_WD = X;
+  pose_.p = {X.translation().x(), X.translation().y(), X.translation().z()};
+  pose_.wxyz = geometry::QuaternionWxyz(X);
+  // The recorded pose is rebuilt from these numbers on replay: make the held initial pose the
+  // same rebuilt one.
+  pose_.X_WD = geometry::PoseFromPositionQuaternion({pose_.p[0], pose_.p[1], pose_.p[2]}, pose_.wxyz).value();
+  frame_msg_.nodes().reserve(3 * 1001);
+  frame_msg_.contacts().reserve(64);
+}
+
+LiveSession::~LiveSession() {
+  quit_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void LiveSession::OfferPose(const proto::PoseIn& pose, std::uint64_t writer_id) {
+  std::lock_guard<std::mutex> lock(pose_mu_);
+  if (have_pose_ && pose.seq <= pose_.seq) {
+    ++stats_.poses_out_of_order;
+    return;
+  }
+  pose_ = pose;
+  have_pose_ = true;
+  pose_time_ns_ = NowNs();
+  writer_id_ = writer_id;
+}
+
+proto::PoseIn LiveSession::LatestPose(std::int64_t* age_ns) {
+  std::lock_guard<std::mutex> lock(pose_mu_);
+  *age_ns = have_pose_ ? NowNs() - pose_time_ns_ : 0;
+  return pose_;
+}
+
+void LiveSession::Start(storage::RecorderStream* stream) {
+  stream_ = stream;
+  state_ = State::kStarting;
+  while (state_.load() == State::kStarting) std::this_thread::sleep_for(std::chrono::microseconds(200));
+}
+
+void LiveSession::Stop() {
+  State expected = State::kRecording;
+  if (!state_.compare_exchange_strong(expected, State::kStopping)) return;
+  while (state_.load() == State::kStopping) std::this_thread::sleep_for(std::chrono::microseconds(200));
+}
+
+void LiveSession::Interrupt() {
+  State expected = State::kRecording;
+  state_.compare_exchange_strong(expected, State::kInterrupted);
+}
+
+void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
+  const double t = static_cast<double>(k) * kDt;
+  const teach::TeachOutput out = teaching_->Step(teach::TeachInput{t, pose.X_WD, pose.grip});
+  const dlo::DloState& dlo = teaching_->dlo_state();
+  // Local stiffness for client-side rendering over slow links: the coupling's, in contact.
+  const double stiffness = out.state->contacts.empty() ? 0.0 : teaching_->model().options().coupling_stiffness;
+  proto::ForceToWire(id_, pose, k, out.dlo, stiffness, true, &force_msg_);
+  out_.force->Write(force_msg_);
+  rec_.seq = k;
+  rec_.t = t;
+  for (int i = 0; i < 3; ++i) rec_.device[i] = pose.p[i];
+  for (int i = 0; i < 4; ++i) rec_.device[3 + i] = pose.wxyz[i];
+  CopyPose(dlo.X_WG, rec_.proxy);
+  for (int i = 0; i < 3; ++i) {
+    rec_.wrench[i] = out.dlo.clamp.force[i];
+    rec_.wrench[3 + i] = out.dlo.clamp.torque[i];
+  }
+  rec_.buttons = pose.grip ? 1u : 0u;
+  contact::FormatState(*out.state, rec_.state, sizeof(rec_.state));
+  if (!stream_->Push(rec_)) ++stats_.recorder_dropped;
+  if (k % kFrameEvery == 0) {
+    proto::FrameToWire(id_, k, t, dlo, *out.state, pose.X_WD, out.dlo.device.force, true, &frame_msg_);
+    out_.frame->Write(frame_msg_);
+  }
+}
+
+void LiveSession::Loop() {
+  auto next = Clock::now();
+  std::int64_t k = 0, idle = 0;
+  const auto silence = std::chrono::duration<double>(silence_timeout_);
+  const std::int64_t silence_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(silence).count();
+  while (!quit_.load()) {
+    next += kTick;
+    std::int64_t age = 0;
+    const proto::PoseIn pose = LatestPose(&age);
+    State s = state_.load();
+    if (s == State::kStarting) {
+      teaching_->Reset();
+      k = 0;
+      state_ = s = State::kRecording;
+    }
+    if (s == State::kRecording) {
+      if (age > silence_ns) {
+        Interrupt();  // The client went silent: samples so far are kept.
+      } else {
+        Tick(k++, pose);
+      }
+    } else if (s == State::kStopping) {
+      state_ = State::kIdle;  // Acknowledged: the loop no longer touches the teaching session.
+    } else if (++idle % kFrameEvery == 0) {
+      proto::FrameToWire(id_, -1, 0.0, teaching_->dlo_state(), contact::ContactState{}, pose.X_WD,
+                         Eigen::Vector3d::Zero(), false, &frame_msg_);
+      out_.frame->Write(frame_msg_);
+    }
+    ++stats_.ticks;
+    if (Clock::now() > next + kTick) ++stats_.late_ticks;
+    std::this_thread::sleep_until(next);
+  }
+}
+
+}  // namespace virep::server

@@ -1,0 +1,91 @@
+// One live teaching session: the scene, the core's TeachingSession and the 1 kHz haptic loop
+// thread that drives it on the server's clock (fixed step, the latest pose held). The loop
+// never allocates, logs or waits on I/O: it publishes force feedback every tick and a scene
+// frame every 16th, and pushes every recorded step into the recorder's ring.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "common/io/scene_io.h"
+#include "common/teach/session.h"
+#include "proto/dds/bus.h"
+#include "proto/sim_wire.h"
+#include "storage/recorder.h"
+
+namespace virep::server {
+
+struct Outputs {
+  proto::Writer<msg::ForceFeedback>* force{nullptr};
+  proto::Writer<msg::SceneFrame>* frame{nullptr};
+};
+
+struct LoopStats {
+  std::atomic<std::uint64_t> ticks{0};
+  std::atomic<std::uint64_t> late_ticks{0};       ///< Woke more than 1 ms late.
+  std::atomic<std::uint64_t> poses_rejected{0};   ///< Invalid on the wire.
+  std::atomic<std::uint64_t> poses_out_of_order{0};
+  std::atomic<std::uint64_t> recorder_dropped{0};
+};
+
+class LiveSession {
+ public:
+  VIREP_NO_COPY_NO_MOVE_NO_ASSIGN(LiveSession)
+  enum class State { kIdle, kStarting, kRecording, kStopping, kInterrupted };
+
+  /// @returns InvalidArgument for an unusable scene.
+  static Result<std::unique_ptr<LiveSession>> Open(std::uint32_t id, io::LoadedScene scene, Outputs outputs,
+                                                   double silence_timeout);
+  ~LiveSession();
+
+  std::uint32_t id() const { return id_; }
+  const io::LoadedScene& scene() const { return scene_; }
+
+  /// From the DDS thread: a validated pose (older sequence numbers are dropped).
+  void OfferPose(const proto::PoseIn& pose, std::uint64_t writer_id);
+  void CountRejectedPose() { ++stats_.poses_rejected; }
+  /// From the request thread: starts recording into `stream` from the scene's initial state.
+  void Start(storage::RecorderStream* stream);
+  /// From the request thread: stops the loop's recording (waits for the tick to end).
+  /// Afterwards the teaching session may be finished by the caller.
+  void Stop();
+  State state() const { return state_.load(); }
+  /// The writer id of the client's pose writer (0 until a pose arrived).
+  std::uint64_t writer_id() const { return writer_id_.load(); }
+  /// Marks the demonstration interrupted (client lost); the loop stops recording.
+  void Interrupt();
+  const teach::TeachingSession& teaching() const { return *teaching_; }
+  storage::RecorderStream* stream() const { return stream_; }
+  const LoopStats& stats() const { return stats_; }
+
+ private:
+  LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout);
+  void Loop();
+  void Tick(std::int64_t k, const proto::PoseIn& pose);
+  proto::PoseIn LatestPose(std::int64_t* age_ns);
+
+  const std::uint32_t id_;
+  io::LoadedScene scene_;
+  Outputs out_;
+  const double silence_timeout_;
+  std::unique_ptr<teach::TeachingSession> teaching_;
+  std::atomic<State> state_{State::kIdle};
+  std::atomic<bool> quit_{false};
+  storage::RecorderStream* stream_{nullptr};
+  std::mutex pose_mu_;  // Held only to copy the latest pose.
+  proto::PoseIn pose_;
+  bool have_pose_{false};
+  std::int64_t pose_time_ns_{0};
+  std::atomic<std::uint64_t> writer_id_{0};
+  LoopStats stats_;
+  msg::ForceFeedback force_msg_;
+  msg::SceneFrame frame_msg_;
+  storage::RecordedSample rec_;
+  std::thread thread_;
+};
+
+}  // namespace virep::server

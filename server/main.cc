@@ -1,0 +1,54 @@
+// virep-server: the teaching server (sessions, 1 kHz haptic loops, archive) over DDS.
+#include <csignal>
+
+#include <atomic>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "server/server.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"virep-server: live teaching sessions over DDS (loopback by default)"};
+  virep::server::ServerOptions options;
+  std::string log_level = "info";
+  app.add_option("--db", options.db, "SQLite archive file (created if missing)")->required();
+  app.add_option("--domain", options.bus.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--dds-profile", options.bus.profile_file,
+                 "Fast DDS XML file with a participant profile \"virep\" (default: built-in loopback)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--silence-timeout", options.silence_timeout,
+                 "seconds without a pose before a recording is interrupted")
+      ->check(CLI::Range(0.005, 10.0));
+  app.add_option("--max-sessions", options.max_sessions, "concurrent sessions")->check(CLI::Range(1, 256));
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.set_config("--config", "", "configuration file (TOML or INI: the long option names)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  options.bus.participant_name = "virep-server";
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  auto server = virep::server::Server::Start(options);
+  if (!server.ok()) {
+    spdlog::error("{}", server.status().ToString());
+    return server.status().code() == virep::StatusCode::kInvalidArgument ? 2 : 1;
+  }
+  spdlog::info("virep-server: archive {}, DDS domain {} ({})", options.db, options.bus.domain,
+               options.bus.profile_file.empty() ? "loopback" : options.bus.profile_file);
+  std::cout << "virep-server ready" << std::endl;  // Scripts wait for this line.
+  (*server)->Run(g_stop);
+  spdlog::info("virep-server: shutting down");
+  server->reset();
+  return 0;
+}

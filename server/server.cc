@@ -1,0 +1,287 @@
+#include "server/server.h"
+
+#include <chrono>
+
+#include <spdlog/spdlog.h>
+
+#include "common/io/analysis_text.h"
+#include "storage/archive.h"
+#include "storage/sqlite/sqlite_store.h"
+
+namespace virep::server {
+
+namespace {
+
+double UnixNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+msg::SessionReply ReplyTo(const msg::SessionRequest& req) {
+  msg::SessionReply r;
+  r.client_id(req.client_id());
+  r.correlation_id(req.correlation_id());
+  r.session_id(req.session_id());
+  r.ok(true);
+  r.demonstration_id(0);
+  r.program_id(0);
+  return r;
+}
+
+msg::SessionReply Error(msg::SessionReply r, const std::string& message) {
+  r.ok(false);
+  r.error(message.substr(0, 1000));
+  return r;
+}
+
+}  // namespace
+
+Server::Server(const ServerOptions& options) : options_(options) {}
+
+Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
+  if (options.db.empty()) return Status::InvalidArgument("--db must name an archive file");
+  std::unique_ptr<Server> s(new Server(options));
+  auto store = storage::OpenSqliteStore(options.db);
+  if (!store.ok()) return store.status();
+  s->store_ = *std::move(store);
+  auto writer_store = storage::OpenSqliteStore(options.db);
+  if (!writer_store.ok()) return writer_store.status();
+  auto recorder = storage::Recorder::Start(*std::move(writer_store), {8192, 0.05});
+  if (!recorder.ok()) return recorder.status();
+  s->recorder_ = *std::move(recorder);
+  auto bus = proto::Bus::Create(options.bus);
+  if (!bus.ok()) return bus.status();
+  s->bus_ = *std::move(bus);
+  auto requests = s->bus_->MakeReader<msg::SessionRequest>(proto::Topic::kSessionRequest);
+  auto replies = s->bus_->MakeWriter<msg::SessionReply>(proto::Topic::kSessionReply);
+  auto poses = s->bus_->MakeReader<msg::HapticPose>(proto::Topic::kHapticPose);
+  auto force = s->bus_->MakeWriter<msg::ForceFeedback>(proto::Topic::kForceFeedback);
+  auto frames = s->bus_->MakeWriter<msg::SceneFrame>(proto::Topic::kSceneFrame);
+  for (const Status& st : {requests.status(), replies.status(), poses.status(), force.status(), frames.status()}) {
+    if (!st.ok()) return st;
+  }
+  s->requests_ = *std::move(requests);
+  s->replies_ = *std::move(replies);
+  s->poses_ = *std::move(poses);
+  s->force_ = *std::move(force);
+  s->frames_ = *std::move(frames);
+  Server* self = s.get();
+  s->poses_->OnData([self] { self->OnPoses(); });
+  s->poses_->OnLivelinessLost([self](std::uint64_t writer) {
+    std::lock_guard<std::mutex> lock(self->sessions_mu_);
+    for (auto& [id, session] : self->sessions_) {
+      if (session->writer_id() == writer) session->Interrupt();
+    }
+  });
+  s->requests_->OnData([self] {
+    std::lock_guard<std::mutex> lock(self->wake_mu_);
+    self->pending_ = true;
+    self->wake_.notify_one();
+  });
+  return s;
+}
+
+Server::~Server() {
+  // Commit what was recorded: open recordings end as interrupted, with their samples.
+  std::vector<std::uint32_t> ids;
+  for (const auto& [id, rec] : recordings_) ids.push_back(id);
+  for (std::uint32_t id : ids) {
+    LiveSession* s = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(sessions_mu_);
+      auto it = sessions_.find(id);
+      if (it != sessions_.end()) s = it->second.get();
+    }
+    if (!s) continue;
+    msg::SessionReply bye;
+    bye.client_id(recordings_[id].client);
+    bye.session_id(id);
+    bye.correlation_id(0);
+    bye = Error(bye, "the server is shutting down; the demonstration is stored as interrupted");
+    s->Stop();
+    EndRecording(s, storage::DemoStatus::kInterrupted);
+    replies_->Write(bye);
+  }
+  std::lock_guard<std::mutex> lock(sessions_mu_);
+  sessions_.clear();
+}
+
+void Server::OnPoses() {
+  msg::HapticPose m;
+  std::uint64_t writer = 0;
+  while (poses_->Take(&m, &writer)) {
+    std::lock_guard<std::mutex> lock(sessions_mu_);
+    auto it = sessions_.find(m.session_id());
+    if (it == sessions_.end()) {
+      ++unknown_session_poses_;
+      continue;
+    }
+    Result<proto::PoseIn> pose = proto::PoseFromWire(m);
+    if (!pose.ok()) {
+      it->second->CountRejectedPose();
+      continue;
+    }
+    it->second->OfferPose(*pose, writer);
+  }
+}
+
+void Server::Run(const std::atomic<bool>& stop) {
+  while (!stop.load()) {
+    {
+      std::unique_lock<std::mutex> lock(wake_mu_);
+      wake_.wait_for(lock, std::chrono::milliseconds(20), [&] { return pending_; });
+      pending_ = false;
+    }
+    HandleRequests();
+    Housekeeping();
+  }
+}
+
+void Server::HandleRequests() {
+  msg::SessionRequest req;
+  while (requests_->Take(&req)) {
+    const msg::SessionReply reply = Handle(req);
+    if (!reply.ok()) spdlog::warn("request {} from {}: {}", req.correlation_id(), req.client_id().to_string(), reply.error().to_string());
+    replies_->Write(reply);
+  }
+}
+
+msg::SessionReply Server::Handle(const msg::SessionRequest& req) {
+  Result<proto::RequestKind> kind = proto::ValidateRequest(req);
+  if (!kind.ok()) return Error(ReplyTo(req), kind.status().message());
+  if (*kind == proto::RequestKind::kOpen) return Open(req);
+  LiveSession* s = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(sessions_mu_);
+    auto it = sessions_.find(req.session_id());
+    if (it != sessions_.end()) s = it->second.get();
+  }
+  if (!s) return Error(ReplyTo(req), "unknown session " + std::to_string(req.session_id()));
+  switch (*kind) {
+    case proto::RequestKind::kStart: return StartDemo(req, s);
+    case proto::RequestKind::kStop: return StopDemo(req, s, false);
+    case proto::RequestKind::kAbort: return StopDemo(req, s, true);
+    case proto::RequestKind::kClose: {
+      if (recordings_.count(s->id())) StopDemo(req, s, true);
+      std::lock_guard<std::mutex> lock(sessions_mu_);
+      sessions_.erase(req.session_id());
+      spdlog::info("session {} closed", req.session_id());
+      return ReplyTo(req);
+    }
+    default: return Error(ReplyTo(req), "unexpected request");
+  }
+}
+
+msg::SessionReply Server::Open(const msg::SessionRequest& req) {
+  msg::SessionReply r = ReplyTo(req);
+  {
+    std::lock_guard<std::mutex> lock(sessions_mu_);
+    if (static_cast<int>(sessions_.size()) >= options_.max_sessions) {
+      return Error(r, "the server has its maximum of " + std::to_string(options_.max_sessions) + " sessions");
+    }
+  }
+  // The session runs on the scene as the archive stores it (canonical JSON), so re-analysing
+  // a stored demonstration uses the very same scene.
+  Result<io::LoadedScene> given = io::ParseScene(req.scene_json(), "scene_json");
+  if (!given.ok()) return Error(r, given.status().message());
+  Result<io::LoadedScene> scene = io::ParseScene(given->canonical_json, "scene_json");
+  if (!scene.ok()) return Error(r, scene.status().message());
+  const std::uint32_t id = next_id_++;
+  auto session = LiveSession::Open(id, *std::move(scene), Outputs{force_.get(), frames_.get()}, options_.silence_timeout);
+  if (!session.ok()) return Error(r, session.status().message());
+  {
+    std::lock_guard<std::mutex> lock(sessions_mu_);
+    sessions_[id] = *std::move(session);
+  }
+  spdlog::info("session {} opened on scene '{}' for {}", id, sessions_[id]->scene().scene.name(), req.client_id().to_string());
+  r.session_id(id);
+  return r;
+}
+
+msg::SessionReply Server::StartDemo(const msg::SessionRequest& req, LiveSession* s) {
+  msg::SessionReply r = ReplyTo(req);
+  if (recordings_.count(s->id())) return Error(r, "session " + std::to_string(s->id()) + " is already recording");
+  Result<std::int64_t> scene_id = store_->PutScene(s->scene().scene.name(), s->scene().canonical_json, s->scene().sha256);
+  if (!scene_id.ok()) return Error(r, scene_id.status().message());
+  storage::NewDemonstration nd;
+  nd.scene_id = *scene_id;
+  nd.operator_name = req.operator_name().to_string();
+  nd.started = UnixNow();
+  nd.parameters = storage::ParamsToJson({});
+  nd.source = "live";
+  nd.status = storage::DemoStatus::kRecording;
+  Result<std::int64_t> demo = store_->CreateDemonstration(nd);
+  if (!demo.ok()) return Error(r, demo.status().message());
+  Result<storage::RecorderStream*> stream = recorder_->AddStream(*demo);
+  if (!stream.ok()) return Error(r, stream.status().message());
+  recordings_[s->id()] = Recording{*demo, req.client_id().to_string()};
+  s->Start(*stream);
+  spdlog::info("session {}: demonstration {} recording", s->id(), *demo);
+  r.demonstration_id(*demo);
+  return r;
+}
+
+std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
+  const Recording rec = recordings_[s->id()];
+  recordings_.erase(s->id());
+  storage::StreamStats stats;
+  const double ended = UnixNow();
+  Status st = recorder_->Finish(s->stream(), status, ended, &stats);
+  if (!st.ok()) spdlog::error("demonstration {}: recording failed: {}", rec.demo, st.ToString());
+  if (Status f = store_->FinishDemonstration(rec.demo, st.ok() ? status : storage::DemoStatus::kInterrupted, ended);
+      !f.ok()) {
+    spdlog::error("demonstration {}: {}", rec.demo, f.ToString());
+  }
+  spdlog::info("session {}: demonstration {} {} with {} samples ({} dropped)", s->id(), rec.demo,
+               storage::ToString(status), stats.committed, stats.dropped);
+  return rec.demo;
+}
+
+msg::SessionReply Server::StopDemo(const msg::SessionRequest& req, LiveSession* s, bool abort) {
+  msg::SessionReply r = ReplyTo(req);
+  if (!recordings_.count(s->id())) return Error(r, "session " + std::to_string(s->id()) + " is not recording");
+  s->Stop();
+  const bool interrupted = s->state() == LiveSession::State::kInterrupted;
+  const std::int64_t demo =
+      EndRecording(s, abort || interrupted ? storage::DemoStatus::kInterrupted : storage::DemoStatus::kComplete);
+  r.demonstration_id(demo);
+  if (abort || interrupted) return interrupted && !abort ? Error(r, "the demonstration was interrupted") : r;
+  Result<teach::AnalysisResult> analysis = s->teaching().Finish("archive:" + std::to_string(demo), "");
+  if (!analysis.ok()) return Error(r, "demonstration " + std::to_string(demo) + " stored, not analysed: " +
+                                          analysis.status().message());
+  std::int64_t program = 0;
+  Status st = store_->InTransaction([&]() -> Status {
+    Result<std::int64_t> p = storage::StoreAnalysis(*store_, demo, *analysis, {}, std::nullopt);
+    if (!p.ok()) return p.status();
+    program = *p;
+    return Status::Ok();
+  });
+  if (!st.ok()) return Error(r, "demonstration " + std::to_string(demo) + " stored; program not stored: " + st.message());
+  r.program_id(program);
+  std::string summary = io::AnalysisToText(*analysis);
+  if (summary.size() > proto::kMaxSummary) summary.resize(proto::kMaxSummary);
+  r.summary(summary);
+  return r;
+}
+
+void Server::Housekeeping() {
+  std::vector<LiveSession*> lost;
+  {
+    std::lock_guard<std::mutex> lock(sessions_mu_);
+    for (auto& [id, s] : sessions_) {
+      if (s->state() == LiveSession::State::kInterrupted && recordings_.count(id)) lost.push_back(s.get());
+    }
+  }
+  for (LiveSession* s : lost) {
+    const std::string client = recordings_[s->id()].client;
+    const std::int64_t demo = EndRecording(s, storage::DemoStatus::kInterrupted);
+    spdlog::warn("session {}: client {} went silent; demonstration {} interrupted, samples kept", s->id(), client, demo);
+    msg::SessionReply note;
+    note.client_id(client);
+    note.session_id(s->id());
+    note.correlation_id(0);
+    note.demonstration_id(demo);
+    replies_->Write(Error(note, "the demonstration was interrupted: no pose for too long"));
+  }
+}
+
+}  // namespace virep::server

@@ -1,0 +1,72 @@
+// virep-server: teaching sessions over DDS. Request/reply opens and closes sessions and starts,
+// stops and aborts demonstrations; poses are dispatched to the sessions' haptic loops; a
+// stopped demonstration is finished (runs, transitions, program) and stored with its samples.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "proto/dds/bus.h"
+#include "proto/gen/Virep.h"
+#include "server/live_session.h"
+#include "storage/recorder.h"
+#include "storage/store.h"
+
+namespace virep::server {
+
+struct ServerOptions {
+  std::string db;                 ///< SQLite archive file.
+  proto::BusOptions bus;
+  double silence_timeout{0.05};   ///< s without a pose before a recording is interrupted.
+  int max_sessions{32};
+};
+
+class Server {
+ public:
+  VIREP_NO_COPY_NO_MOVE_NO_ASSIGN(Server)
+  static Result<std::unique_ptr<Server>> Start(const ServerOptions& options);
+  ~Server();
+  /// Serves requests until `stop` becomes true.
+  void Run(const std::atomic<bool>& stop);
+
+ private:
+  struct Recording {
+    std::int64_t demo{0};
+    std::string client;
+  };
+  explicit Server(const ServerOptions& options);
+  void OnPoses();
+  void HandleRequests();
+  msg::SessionReply Handle(const msg::SessionRequest& req);
+  msg::SessionReply Open(const msg::SessionRequest& req);
+  msg::SessionReply StartDemo(const msg::SessionRequest& req, LiveSession* s);
+  msg::SessionReply StopDemo(const msg::SessionRequest& req, LiveSession* s, bool abort);
+  /// Ends the recording of `s` with `status`; returns the demonstration id.
+  std::int64_t EndRecording(LiveSession* s, storage::DemoStatus status);
+  void Housekeeping();
+
+  ServerOptions options_;
+  std::unique_ptr<storage::Store> store_;  // the request thread's connection
+  std::unique_ptr<storage::Recorder> recorder_;
+  std::unique_ptr<proto::Bus> bus_;
+  std::unique_ptr<proto::Reader<msg::SessionRequest>> requests_;
+  std::unique_ptr<proto::Writer<msg::SessionReply>> replies_;
+  std::unique_ptr<proto::Reader<msg::HapticPose>> poses_;
+  std::unique_ptr<proto::Writer<msg::ForceFeedback>> force_;
+  std::unique_ptr<proto::Writer<msg::SceneFrame>> frames_;
+  std::mutex sessions_mu_;  // the map (the DDS thread looks sessions up)
+  std::map<std::uint32_t, std::unique_ptr<LiveSession>> sessions_;
+  std::map<std::uint32_t, Recording> recordings_;  // request thread only
+  std::uint32_t next_id_{1};
+  std::atomic<std::uint64_t> unknown_session_poses_{0};
+  std::mutex wake_mu_;
+  std::condition_variable wake_;
+  bool pending_{false};
+};
+
+}  // namespace virep::server

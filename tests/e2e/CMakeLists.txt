@@ -1,0 +1,13 @@
+# End-to-end tests with real processes on loopback (needs Fast DDS).
+if(NOT VIREP_HAVE_DDS)
+  return()
+endif()
+add_executable(live_teaching_test live_teaching_test.cc)
+target_link_libraries(live_teaching_test PRIVATE virep::archive virep_test_utilities GTest::gtest_main virep::warnings)
+target_compile_definitions(live_teaching_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>")
+add_dependencies(live_teaching_test virep-server virep-teach)
+# DDS traffic stays on loopback: no environment may turn on discovery servers or XML profiles.
+gtest_discover_tests(live_teaching_test DISCOVERY_TIMEOUT 60 PROPERTIES
+  ENVIRONMENT_MODIFICATION "ROS_DISCOVERY_SERVER=unset:;FASTRTPS_DEFAULT_PROFILES_FILE=unset:;SKIP_DEFAULT_XML_FILE=set:1"
+  TIMEOUT 180)

@@ -1,0 +1,85 @@
+// Live teaching end to end, real processes on loopback (no mock of DDS): virep-server with a
+// SQLite file and virep-teach replaying the paper's demonstration. The stored demonstration,
+// re-analysed, gives exactly the live session's runs and program; the live runs have the states
+// of `virep analyze` on the original CSV, their boundaries within a few samples.
+#include <gtest/gtest.h>
+
+#include "common/io/demo_csv.h"
+#include "common/io/scene_io.h"
+#include "common/teach/pipeline.h"
+#include "storage/archive.h"
+#include "storage/sqlite/sqlite_store.h"
+#include "tests/e2e/process.h"
+#include "tests/utilities/paper_demo.h"
+#include "tests/utilities/temp_files.h"
+
+namespace virep {
+namespace {
+
+using testing::Process;
+
+// Live run boundaries may differ from the CSV's by this many samples: the server ticks on its
+// own clock and holds the latest pose, so a pose can be used once more or once less at a
+// scheduling hiccup (a few ms on a loaded 2-core machine).
+constexpr long kBoundaryTolerance = 30;
+
+std::string Domain(int offset) { return std::to_string(100 + (::getpid() + offset) % 100); }
+
+struct Live {
+  std::string db;
+  std::unique_ptr<Process> server;
+};
+
+Live StartServer(const std::string& name, const std::string& domain, const std::vector<std::string>& extra = {}) {
+  Live l;
+  l.db = testing::FreshTempDb(name);
+  std::vector<std::string> argv = {VIREP_SERVER, "--db", l.db, "--domain", domain};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  l.server = std::make_unique<Process>(argv, l.db + ".server.log");
+  EXPECT_TRUE(l.server->WaitFor("virep-server ready", 20)) << l.server->Output();
+  return l;
+}
+
+GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndTheOfflineAnalysis) {
+  const std::string domain = Domain(0);
+  Live live = StartServer("live-paper", domain);
+  const std::string scene = testing::SourcePath("deploy/scenes/paper-fig4.json");
+  const std::string csv = testing::SourcePath("deploy/demos/paper-fig4.csv");
+  Process teach({VIREP_TEACH, "--device", "replay:" + csv, "--scene", scene, "--domain", domain, "--operator", "ada"},
+                live.db + ".teach.log");
+  ASSERT_EQ(teach.Wait(90), 0) << teach.Output() << live.server->Output();
+  EXPECT_NE(teach.Output().find("V/F,1 & E/F,2 & E/F,5"), std::string::npos) << teach.Output();
+  live.server->Signal(SIGTERM);
+  ASSERT_EQ(live.server->Wait(20), 0) << live.server->Output();
+
+  auto store = storage::OpenSqliteStore(live.db).value();
+  const auto demos = store->ListDemonstrations({}).value();
+  ASSERT_EQ(demos.size(), 1u);
+  EXPECT_EQ(demos[0].status, storage::DemoStatus::kComplete);
+  EXPECT_EQ(demos[0].operator_name, "ada");
+  const auto live_runs = store->GetRuns(demos[0].id).value();
+  const auto live_program = store->ListPrograms(demos[0].id).value().at(0);
+
+  // Bit for bit: re-analysing the stored samples gives the live runs and the same program IR.
+  auto re = storage::Reanalyze(*store, demos[0].id, {});
+  ASSERT_TRUE(re.ok()) << re.status().ToString();
+  ASSERT_EQ(re->analysis.runs.size(), live_runs.size());
+  for (size_t i = 0; i < live_runs.size(); ++i) {
+    EXPECT_EQ(re->analysis.runs[i].first, live_runs[i].first) << i;
+    EXPECT_EQ(re->analysis.runs[i].last, live_runs[i].last) << i;
+    EXPECT_EQ(re->analysis.runs[i].state.ToString(), live_runs[i].state) << i;
+  }
+  EXPECT_EQ(store->GetProgram(re->program_id).value().sha256, live_program.sha256);
+
+  // Against the off-line analysis of the original file: same states, boundaries close.
+  const auto loaded = io::ReadSceneFile(scene).value();
+  const auto offline = teach::Analyze(loaded.scene, loaded.sha256, io::ReadDemoFile(csv).value(), {}).value();
+  ASSERT_EQ(offline.runs.size(), live_runs.size());
+  for (size_t i = 0; i < live_runs.size(); ++i) {
+    EXPECT_EQ(offline.runs[i].state.ToString(), live_runs[i].state) << i;
+    EXPECT_NEAR(offline.runs[i].first, live_runs[i].first, kBoundaryTolerance) << i;
+  }
+}
+
+}  // namespace
+}  // namespace virep
