@@ -81,8 +81,10 @@ void LiveSession::Stop() {
 }
 
 void LiveSession::Interrupt() {
+  std::int64_t age = 0;
+  LatestPose(&age);
   State expected = State::kRecording;
-  state_.compare_exchange_strong(expected, State::kInterrupted);
+  if (state_.compare_exchange_strong(expected, State::kInterrupted)) silence_detected_ms_ = static_cast<double>(age) * 1e-6;
 }
 
 void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
@@ -122,6 +124,7 @@ void LiveSession::Loop() {
     const proto::PoseIn pose = LatestPose(&age);
     State s = state_.load();
     if (s == State::kStarting) {
+      silence_detected_ms_ = -1.0;
       teaching_->Reset();
       k = 0;
       state_ = s = State::kRecording;

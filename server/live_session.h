@@ -56,11 +56,14 @@ class LiveSession {
   State state() const { return state_.load(); }
   /// The writer id of the client's pose writer (0 until a pose arrived).
   std::uint64_t writer_id() const { return writer_id_.load(); }
-  /// Marks the demonstration interrupted (client lost); the loop stops recording.
+  /// Marks the demonstration interrupted (client lost: silence or liveliness lost); the loop
+  /// stops recording. Any thread.
   void Interrupt();
   const teach::TeachingSession& teaching() const { return *teaching_; }
   storage::RecorderStream* stream() const { return stream_; }
   const LoopStats& stats() const { return stats_; }
+  /// How long after the last pose the loop declared the client silent (ms), or -1.
+  double silence_detected_ms() const { return silence_detected_ms_.load(); }
 
  private:
   LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout);
@@ -82,6 +85,7 @@ class LiveSession {
   std::int64_t pose_time_ns_{0};
   std::atomic<std::uint64_t> writer_id_{0};
   LoopStats stats_;
+  std::atomic<double> silence_detected_ms_{-1.0};
   msg::ForceFeedback force_msg_;
   msg::SceneFrame frame_msg_;
   storage::RecordedSample rec_;

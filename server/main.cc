@@ -2,6 +2,7 @@
 #include <csignal>
 
 #include <atomic>
+#include <cstdio>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.set_config("--config", "", "configuration file (TOML or INI: the long option names)");
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // Line by line, also into a pipe or a file.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

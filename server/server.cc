@@ -101,6 +101,7 @@ Server::~Server() {
     EndRecording(s, storage::DemoStatus::kInterrupted);
     replies_->Write(bye);
   }
+  spdlog::info("virep-server: {} poses for unknown sessions ignored", unknown_session_poses_.load());
   std::lock_guard<std::mutex> lock(sessions_mu_);
   sessions_.clear();
 }
@@ -163,8 +164,10 @@ msg::SessionReply Server::Handle(const msg::SessionRequest& req) {
     case proto::RequestKind::kClose: {
       if (recordings_.count(s->id())) StopDemo(req, s, true);
       std::lock_guard<std::mutex> lock(sessions_mu_);
+      const LoopStats& ls = s->stats();
+      spdlog::info("session {} closed: poses rejected {}, out of order {}", req.session_id(), ls.poses_rejected.load(),
+                   ls.poses_out_of_order.load());
       sessions_.erase(req.session_id());
-      spdlog::info("session {} closed", req.session_id());
       return ReplyTo(req);
     }
     default: return Error(ReplyTo(req), "unexpected request");
@@ -231,8 +234,11 @@ std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
       !f.ok()) {
     spdlog::error("demonstration {}: {}", rec.demo, f.ToString());
   }
-  spdlog::info("session {}: demonstration {} {} with {} samples ({} dropped)", s->id(), rec.demo,
-               storage::ToString(status), stats.committed, stats.dropped);
+  const LoopStats& ls = s->stats();
+  spdlog::info("session {}: demonstration {} {} with {} samples ({} dropped); poses rejected {}, out of order {}; "
+               "late ticks {} of {}",
+               s->id(), rec.demo, storage::ToString(status), stats.committed, stats.dropped, ls.poses_rejected.load(),
+               ls.poses_out_of_order.load(), ls.late_ticks.load(), ls.ticks.load());
   return rec.demo;
 }
 
@@ -274,7 +280,8 @@ void Server::Housekeeping() {
   for (LiveSession* s : lost) {
     const std::string client = recordings_[s->id()].client;
     const std::int64_t demo = EndRecording(s, storage::DemoStatus::kInterrupted);
-    spdlog::warn("session {}: client {} went silent; demonstration {} interrupted, samples kept", s->id(), client, demo);
+    spdlog::warn("session {}: client {} went silent ({:.1f} ms after its last pose); demonstration {} interrupted, "
+                 "samples kept", s->id(), client, s->silence_detected_ms(), demo);
     msg::SessionReply note;
     note.client_id(client);
     note.session_id(s->id());

@@ -178,6 +178,7 @@ int main(int argc, char** argv) {
   app.add_option("--dds-profile", bus.profile_file, "Fast DDS XML with a participant profile \"virep\"")->check(CLI::ExistingFile);
   app.add_option("--connect-timeout", connect_timeout, "seconds to wait for a server")->check(CLI::Range(0.1, 600.0));
   app.add_flag("--quiet", quiet, "print only the result");
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // Line by line, also into a pipe or a file.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,185 @@
+// Faults over the wire against a real virep-server process on loopback: a client killed
+// mid-demonstration, malformed and hostile messages, several sessions at once.
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <thread>
+
+#include "common/io/file.h"
+#include "common/io/scene_io.h"
+#include "proto/dds/bus.h"
+#include "proto/gen/Virep.h"
+#include "proto/wire.h"
+#include "storage/sqlite/sqlite_store.h"
+#include "tests/e2e/process.h"
+#include "tests/utilities/paper_demo.h"
+#include "tests/utilities/temp_files.h"
+
+namespace virep {
+namespace {
+
+using testing::Process;
+using Clock = std::chrono::steady_clock;
+
+int Domain(int offset) { return 100 + (::getpid() + 37 + offset) % 100; }
+
+std::unique_ptr<Process> StartServer(const std::string& db, int domain) {
+  auto p = std::make_unique<Process>(
+      std::vector<std::string>{VIREP_SERVER, "--db", db, "--domain", std::to_string(domain)}, db + ".server.log");
+  EXPECT_TRUE(p->WaitFor("virep-server ready", 20)) << p->Output();
+  return p;
+}
+
+// A hand-written station on the bus, to send what virep-teach never would.
+struct RawClient {
+  std::unique_ptr<proto::Bus> bus;
+  std::unique_ptr<proto::Writer<msg::SessionRequest>> req;
+  std::unique_ptr<proto::Reader<msg::SessionReply>> rep;
+  std::unique_ptr<proto::Writer<msg::HapticPose>> pose;
+  std::uint64_t corr{0};
+  explicit RawClient(int domain) {
+    proto::BusOptions o;
+    o.domain = domain;
+    bus = proto::Bus::Create(o).value();
+    req = bus->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
+    rep = bus->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
+    pose = bus->MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
+    const auto deadline = Clock::now() + std::chrono::seconds(15);
+    while (Clock::now() < deadline && (req->matched() == 0 || rep->counters().matched == 0 || pose->matched() == 0)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  msg::SessionReply Call(std::uint8_t kind, std::uint32_t session, const std::string& json = "") {
+    msg::SessionRequest r;
+    r.client_id("raw-test");
+    r.correlation_id(++corr);
+    r.kind(kind);
+    r.session_id(session);
+    r.scene_json(json);
+    req->Write(r);
+    msg::SessionReply reply;
+    const auto deadline = Clock::now() + std::chrono::seconds(30);
+    while (Clock::now() < deadline) {
+      while (rep->Take(&reply)) {
+        if (reply.client_id().to_string() == "raw-test" && reply.correlation_id() == corr) return reply;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ADD_FAILURE() << "no reply to request " << corr;
+    return reply;
+  }
+};
+
+long Number(const std::string& text, const std::string& pattern) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(pattern))) return -1;
+  return std::stol(m[1]);
+}
+
+// Malformed input is rejected and counted, and the session goes on to a complete demonstration.
+GTEST_TEST(FaultsTest, MalformedMessagesAreRejectedCountedAndTheSessionContinues) {
+  const std::string db = testing::FreshTempDb("faults-malformed");
+  const int domain = Domain(0);
+  auto server = StartServer(db, domain);
+  RawClient c(domain);
+  // Bad requests get clear error replies.
+  EXPECT_FALSE(c.Call(9, 0).ok());
+  msg::SessionReply bad_scene = c.Call(msg::kOpen, 0, "{\"format\": \"virep-scene/1\", \"objects\": 3}");
+  EXPECT_FALSE(bad_scene.ok());
+  EXPECT_NE(bad_scene.error().to_string().find("objects"), std::string::npos) << bad_scene.error().to_string();
+  EXPECT_FALSE(c.Call(msg::kOpen, 0, std::string(proto::kMaxSceneJson + 1, ' ')).ok());
+  EXPECT_FALSE(c.Call(msg::kStart, 777).ok());  // unknown session
+  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  msg::SessionReply open = c.Call(msg::kOpen, 0, scene);
+  ASSERT_TRUE(open.ok()) << open.error().to_string();
+  const std::uint32_t id = open.session_id();
+  const geometry::Pose home = io::ParseScene(scene, "s").value().scene.dlo().initial_gripper;
+  std::uint64_t seq = 0;
+  auto send = [&](std::uint32_t session, std::uint64_t s, geometry::Pose X, double q_scale = 1.0) {
+    msg::HapticPose m = proto::PoseToWire(session, s, 0, X, true);
+    auto q = m.orientation();
+    for (double& v : q) v *= q_scale;
+    m.orientation(q);
+    c.pose->Write(m);
+  };
+  for (int i = 0; i < 100; ++i) send(id, ++seq, home);
+  ASSERT_TRUE(c.Call(msg::kStart, id).ok());
+  long nan_sent = 0, skew_sent = 0, unknown_sent = 0, old_sent = 0;
+  geometry::Pose nan = home;
+  nan.translation().y() = NAN;
+  geometry::Pose far = home;
+  far.translation().x() = 1e308;
+  auto next = Clock::now();
+  for (int ms = 0; ms < 1500; ++ms) {
+    next += std::chrono::milliseconds(1);
+    send(id, ++seq, home);
+    if (ms % 10 == 1) send(id, ++seq, nan), ++nan_sent;
+    if (ms % 10 == 2) send(id, ++seq, home, 1.1), ++skew_sent;
+    if (ms % 10 == 3) send(id, ++seq, far), ++nan_sent;
+    if (ms % 10 == 4) send(id + 1000, ++seq, home), ++unknown_sent;
+    if (ms % 10 == 5) send(id, seq - 5, home), ++old_sent;
+    if (ms >= 600 && ms < 900) {
+      for (int k = 0; k < 9; ++k) send(id, ++seq, home);  // A flood at 10x the rate.
+    }
+    std::this_thread::sleep_until(next);
+  }
+  msg::SessionReply stop = c.Call(msg::kStop, id);
+  ASSERT_TRUE(stop.ok()) << stop.error().to_string() << server->Output();
+  EXPECT_GT(stop.program_id(), 0);
+  server->Signal(SIGTERM);
+  ASSERT_EQ(server->Wait(20), 0);
+  const std::string log = server->Output();
+  // Best effort on loopback may lose a few; most must have been seen and counted.
+  EXPECT_GE(Number(log, R"(poses rejected (\d+))"), (nan_sent + skew_sent) * 9 / 10) << log;
+  EXPECT_GE(Number(log, R"(out of order (\d+))"), old_sent * 9 / 10) << log;
+  EXPECT_GE(Number(log, R"((\d+) poses for unknown sessions)"), unknown_sent * 9 / 10) << log;
+  auto store = storage::OpenSqliteStore(db).value();
+  const auto info = store->GetDemonstration(stop.demonstration_id()).value();
+  EXPECT_EQ(info.status, storage::DemoStatus::kComplete);
+  EXPECT_NEAR(static_cast<double>(info.num_samples), 1500, 300);
+}
+
+// A client killed mid-demonstration: the server notices within 100 ms of its last pose, marks
+// the demonstration interrupted and keeps its samples; a second session is not disturbed.
+GTEST_TEST(FaultsTest, KilledClientInterruptsItsDemonstrationOnlyAndKeepsItsSamples) {
+  const std::string db = testing::FreshTempDb("faults-kill");
+  const int domain = Domain(1);
+  auto server = StartServer(db, domain);
+  const std::string csv = testing::SourcePath("deploy/demos/paper-fig4.csv");
+  const std::string d = std::to_string(domain);
+  Process survivor({VIREP_TEACH, "--device", "replay:" + csv, "--scene", testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"),
+                    "--domain", d, "--quiet"},
+                   db + ".survivor.log");
+  Process victim({VIREP_TEACH, "--device", "replay:" + csv, "--scene", testing::SourcePath("deploy/scenes/paper-fig4.json"),
+                  "--domain", d, "--quiet"},
+                 db + ".victim.log");
+  ASSERT_TRUE(victim.WaitFor("recording", 30)) << victim.Output();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  victim.Signal(SIGKILL);
+  ASSERT_TRUE(server->WaitFor("went silent", 5)) << server->Output();
+  const double detected = static_cast<double>(Number(server->Output(), R"(went silent \((\d+)\.\d ms)"));
+  EXPECT_GE(detected, 0);
+  EXPECT_LE(detected, 100) << server->Output();
+  ASSERT_EQ(survivor.Wait(90), 0) << survivor.Output() << server->Output();
+  EXPECT_NE(survivor.Output().find("stored"), std::string::npos);
+  server->Signal(SIGTERM);
+  ASSERT_EQ(server->Wait(20), 0);
+  auto store = storage::OpenSqliteStore(db).value();
+  int complete = 0, interrupted = 0;
+  const std::vector<storage::DemoInfo> demos = store->ListDemonstrations({}).value();
+  for (const auto& info : demos) {
+    if (info.status == storage::DemoStatus::kComplete) {
+      ++complete;
+      EXPECT_GT(info.num_samples, 14000);
+    } else if (info.status == storage::DemoStatus::kInterrupted) {
+      ++interrupted;
+      EXPECT_GT(info.num_samples, 1500);  // About 2 s recorded before the kill.
+      EXPECT_LT(info.num_samples, 6000);
+    }
+  }
+  EXPECT_EQ(complete, 1);
+  EXPECT_EQ(interrupted, 1);
+}
+
+}  // namespace
+}  // namespace virep
