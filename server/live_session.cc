@@ -9,6 +9,17 @@ using Clock = std::chrono::steady_clock;
 constexpr std::chrono::nanoseconds kTick{1'000'000};  // 1 kHz
 constexpr double kDt = 1e-3;                           // s, the fixed step
 constexpr int kFrameEvery = 16;                        // ticks per scene frame (~60 Hz)
+// A fresh pose starts the tick at once if the previous tick is at least this old, so the
+// tick's phase locks onto the station's stream (least latency); the next tick is due 1 ms
+// after this one at the latest (the server clock when no pose comes).
+constexpr std::chrono::nanoseconds kMinTickSpacing{500'000};
+// Pulled-in ticks may run ahead of the wall clock by at most this many ticks (a flood of poses
+// cannot speed the simulation up).
+constexpr std::int64_t kMaxTicksAhead = 5;
+// While poses stream, a tick waits this much past 1 ms for the next one before it holds the
+// last pose: arrival jitter must not let the clock fire just before each pose.
+constexpr std::chrono::nanoseconds kStreamGrace{300'000};
+constexpr std::int64_t kStreamingAgeNs = 5'000'000;  // A pose younger than this: streaming.
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
@@ -47,19 +58,35 @@ LiveSession::LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs output
 
 LiveSession::~LiveSession() {
   quit_ = true;
+  pose_cv_.notify_one();
   if (thread_.joinable()) thread_.join();
 }
 
 void LiveSession::OfferPose(const proto::PoseIn& pose, std::uint64_t writer_id) {
-  std::lock_guard<std::mutex> lock(pose_mu_);
-  if (have_pose_ && pose.seq <= pose_.seq) {
-    ++stats_.poses_out_of_order;
-    return;
+  {
+    std::lock_guard<std::mutex> lock(pose_mu_);
+    if (have_pose_ && pose.seq <= pose_.seq) {
+      ++stats_.poses_out_of_order;
+      return;
+    }
+    pose_ = pose;
+    have_pose_ = true;
+    fresh_pose_ = true;
+    pose_time_ns_ = NowNs();
+    writer_id_ = writer_id;
   }
-  pose_ = pose;
-  have_pose_ = true;
-  pose_time_ns_ = NowNs();
-  writer_id_ = writer_id;
+  pose_cv_.notify_one();
+}
+
+void LiveSession::WaitForTick(Clock::time_point previous, bool may_pull_in) {
+  std::unique_lock<std::mutex> lock(pose_mu_);
+  const bool streaming = have_pose_ && NowNs() - pose_time_ns_ < kStreamingAgeNs;
+  const Clock::time_point earliest = previous + kMinTickSpacing;
+  const Clock::time_point latest = previous + kTick + (streaming && may_pull_in ? kStreamGrace : std::chrono::nanoseconds(0));
+  if (may_pull_in) pose_cv_.wait_until(lock, latest, [&] { return fresh_pose_ || quit_.load(); });
+  fresh_pose_ = false;
+  lock.unlock();
+  std::this_thread::sleep_until(may_pull_in ? earliest : latest);
 }
 
 proto::PoseIn LiveSession::LatestPose(std::int64_t* age_ns) {
@@ -114,12 +141,19 @@ void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
 }
 
 void LiveSession::Loop() {
-  auto next = Clock::now();
+  auto previous = Clock::now();
+  const auto started = previous;
+  std::uint64_t ticks = 0;
   std::int64_t k = 0, idle = 0;
   const auto silence = std::chrono::duration<double>(silence_timeout_);
   const std::int64_t silence_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(silence).count();
   while (!quit_.load()) {
-    next += kTick;
+    const std::int64_t wall_ticks = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - started) / kTick;
+    WaitForTick(previous, static_cast<std::int64_t>(ticks) < wall_ticks + kMaxTicksAhead);
+    ++ticks;
+    const Clock::time_point now = Clock::now();
+    if (now - previous > 2 * kTick) ++stats_.late_ticks;
+    previous = now;
     std::int64_t age = 0;
     const proto::PoseIn pose = LatestPose(&age);
     State s = state_.load();
@@ -143,8 +177,6 @@ void LiveSession::Loop() {
       out_.frame->Write(frame_msg_);
     }
     ++stats_.ticks;
-    if (Clock::now() > next + kTick) ++stats_.late_ticks;
-    std::this_thread::sleep_until(next);
   }
 }
 

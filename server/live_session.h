@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -26,7 +27,7 @@ struct Outputs {
 
 struct LoopStats {
   std::atomic<std::uint64_t> ticks{0};
-  std::atomic<std::uint64_t> late_ticks{0};       ///< Woke more than 1 ms late.
+  std::atomic<std::uint64_t> late_ticks{0};       ///< More than 2 ms after the previous tick.
   std::atomic<std::uint64_t> poses_rejected{0};   ///< Invalid on the wire.
   std::atomic<std::uint64_t> poses_out_of_order{0};
   std::atomic<std::uint64_t> recorder_dropped{0};
@@ -70,6 +71,9 @@ class LiveSession {
   void Loop();
   void Tick(std::int64_t k, const proto::PoseIn& pose);
   proto::PoseIn LatestPose(std::int64_t* age_ns);
+  /// Waits for the next tick: a fresh pose at least kMinTickSpacing after the previous tick
+  /// (when the loop is not ahead of the wall clock), or the previous tick + 1 ms.
+  void WaitForTick(std::chrono::steady_clock::time_point previous, bool may_pull_in);
 
   const std::uint32_t id_;
   io::LoadedScene scene_;
@@ -80,8 +84,10 @@ class LiveSession {
   std::atomic<bool> quit_{false};
   storage::RecorderStream* stream_{nullptr};
   std::mutex pose_mu_;  // Held only to copy the latest pose.
+  std::condition_variable pose_cv_;
   proto::PoseIn pose_;
   bool have_pose_{false};
+  bool fresh_pose_{false};  // A pose arrived since the last tick.
   std::int64_t pose_time_ns_{0};
   std::atomic<std::uint64_t> writer_id_{0};
   LoopStats stats_;

@@ -6,3 +6,8 @@ target_compile_definitions(virep-bench PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURC
 # A smoke run keeps the benchmark building and running; figures come from manual runs.
 add_test(NAME bench.smoke COMMAND virep-bench --benchmark_min_time=0.01
          --benchmark_filter=BM_ContactFrame/|BM_AnalyzePaperDemo)
+if(VIREP_HAVE_DDS)
+  add_executable(virep-bench-net net_bench.cc)
+  target_link_libraries(virep-bench-net PRIVATE virep_server_lib virep_test_utilities virep::warnings)
+  target_compile_definitions(virep-bench-net PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

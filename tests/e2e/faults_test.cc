@@ -2,7 +2,7 @@
 // mid-demonstration, malformed and hostile messages, several sessions at once.
 #include <gtest/gtest.h>
 
-#include <regex>
+#include <cctype>
 #include <thread>
 
 #include "common/io/file.h"
@@ -37,9 +37,10 @@ struct RawClient {
   std::unique_ptr<proto::Reader<msg::SessionReply>> rep;
   std::unique_ptr<proto::Writer<msg::HapticPose>> pose;
   std::uint64_t corr{0};
-  explicit RawClient(int domain) {
+  explicit RawClient(int domain, const std::string& profile = "") {
     proto::BusOptions o;
     o.domain = domain;
+    o.profile_file = profile;
     bus = proto::Bus::Create(o).value();
     req = bus->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
     rep = bus->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
@@ -70,10 +71,22 @@ struct RawClient {
   }
 };
 
-long Number(const std::string& text, const std::string& pattern) {
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex(pattern))) return -1;
-  return std::stol(m[1]);
+// The integer right after `prefix` in `text` (first occurrence), or -1.
+long NumberAfter(const std::string& text, const std::string& prefix) {
+  const size_t at = text.find(prefix);
+  if (at == std::string::npos) return -1;
+  size_t i = at + prefix.size(), j = i;
+  while (j < text.size() && std::isdigit(static_cast<unsigned char>(text[j]))) ++j;
+  return j > i ? std::stol(text.substr(i, j - i)) : -1;
+}
+
+// The integer right before `suffix` in `text`, or -1.
+long NumberBefore(const std::string& text, const std::string& suffix) {
+  const size_t at = text.find(suffix);
+  if (at == std::string::npos) return -1;
+  size_t i = at;
+  while (i > 0 && std::isdigit(static_cast<unsigned char>(text[i - 1]))) --i;
+  return i < at ? std::stol(text.substr(i, at - i)) : -1;
 }
 
 // Malformed input is rejected and counted, and the session goes on to a complete demonstration.
@@ -130,9 +143,9 @@ GTEST_TEST(FaultsTest, MalformedMessagesAreRejectedCountedAndTheSessionContinues
   ASSERT_EQ(server->Wait(20), 0);
   const std::string log = server->Output();
   // Best effort on loopback may lose a few; most must have been seen and counted.
-  EXPECT_GE(Number(log, R"(poses rejected (\d+))"), (nan_sent + skew_sent) * 9 / 10) << log;
-  EXPECT_GE(Number(log, R"(out of order (\d+))"), old_sent * 9 / 10) << log;
-  EXPECT_GE(Number(log, R"((\d+) poses for unknown sessions)"), unknown_sent * 9 / 10) << log;
+  EXPECT_GE(NumberAfter(log, "poses rejected "), (nan_sent + skew_sent) * 9 / 10) << log;
+  EXPECT_GE(NumberAfter(log, "out of order "), old_sent * 9 / 10) << log;
+  EXPECT_GE(NumberBefore(log, " poses for unknown sessions"), unknown_sent * 9 / 10) << log;
   auto store = storage::OpenSqliteStore(db).value();
   const auto info = store->GetDemonstration(stop.demonstration_id()).value();
   EXPECT_EQ(info.status, storage::DemoStatus::kComplete);
@@ -157,7 +170,7 @@ GTEST_TEST(FaultsTest, KilledClientInterruptsItsDemonstrationOnlyAndKeepsItsSamp
   std::this_thread::sleep_for(std::chrono::seconds(2));
   victim.Signal(SIGKILL);
   ASSERT_TRUE(server->WaitFor("went silent", 5)) << server->Output();
-  const double detected = static_cast<double>(Number(server->Output(), R"(went silent \((\d+)\.\d ms)"));
+  const double detected = static_cast<double>(NumberAfter(server->Output(), "went silent ("));
   EXPECT_GE(detected, 0);
   EXPECT_LE(detected, 100) << server->Output();
   ASSERT_EQ(survivor.Wait(90), 0) << survivor.Output() << server->Output();
@@ -179,6 +192,27 @@ GTEST_TEST(FaultsTest, KilledClientInterruptsItsDemonstrationOnlyAndKeepsItsSamp
   }
   EXPECT_EQ(complete, 1);
   EXPECT_EQ(interrupted, 1);
+}
+
+// The shipped loopback profile file loads and connects like the built-in one; a file that is
+// not a profile is refused at start with a clear error and exit code 2.
+GTEST_TEST(FaultsTest, ProfileFilesLoadOrAreRefused) {
+  const std::string db = testing::FreshTempDb("faults-profile");
+  const int domain = Domain(2);
+  const std::string profile = testing::SourcePath("deploy/dds/loopback.xml");
+  Process server({VIREP_SERVER, "--db", db, "--domain", std::to_string(domain), "--dds-profile", profile},
+                 db + ".server.log");
+  ASSERT_TRUE(server.WaitFor("virep-server ready", 20)) << server.Output();
+  RawClient c(domain, profile);
+  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  EXPECT_TRUE(c.Call(msg::kOpen, 0, scene).ok());
+  server.Signal(SIGINT);
+  EXPECT_EQ(server.Wait(20), 0) << server.Output();
+  Process bad({VIREP_SERVER, "--db", db, "--domain", std::to_string(domain), "--dds-profile",
+               testing::SourcePath("deploy/scenes/paper-fig4.json")},
+              db + ".bad.log");
+  EXPECT_EQ(bad.Wait(20), 2) << bad.Output();
+  EXPECT_NE(bad.Output().find("not a loadable Fast DDS XML profile"), std::string::npos) << bad.Output();
 }
 
 }  // namespace

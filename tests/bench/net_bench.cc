@@ -1,0 +1,178 @@
+// virep-bench-net: pose -> force round trip at 1 kHz over loopback DDS, a virep-server session
+// (in this process, its own participant) against a raw Fast DDS echo of the same messages and
+// QoS as the baseline, in the same run. Prints p50 / p99 / max over the samples.
+//
+//   build/tests/bench/virep-bench-net [--samples N] [--domain D]
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "common/io/file.h"
+#include "proto/dds/bus.h"
+#include "proto/gen/Virep.h"
+#include "proto/wire.h"
+#include "server/server.h"
+#include "tests/utilities/paper_demo.h"
+
+namespace {
+
+using namespace virep;
+using Clock = std::chrono::steady_clock;
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+struct Figures {
+  double p50{0}, p99{0}, max{0};
+  size_t n{0};
+  size_t sent{0};
+};
+
+Figures Summarize(std::vector<double> v, size_t sent) {
+  Figures f;
+  f.sent = sent;
+  f.n = v.size();
+  if (v.empty()) return f;
+  std::sort(v.begin(), v.end());
+  f.p50 = v[v.size() / 2];
+  f.p99 = v[std::min(v.size() - 1, v.size() * 99 / 100)];
+  f.max = v.back();
+  return f;
+}
+
+// The station side: streams poses at 1 kHz on session `session`, collects the round trip of
+// each pose sequence number the first time a force echoes it (us).
+Figures Stream(proto::Bus& bus, std::uint32_t session, int samples, const geometry::Pose& X) {
+  auto pose = bus.MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
+  auto force = bus.MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline && (pose->matched() == 0 || force->counters().matched == 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::mutex mu;
+  std::vector<double> rtt;
+  rtt.reserve(samples);
+  std::uint64_t last_echo = 0;
+  force->OnData([&] {
+    msg::ForceFeedback f;
+    while (force->Take(&f)) {
+      const std::int64_t now = NowNs();
+      std::lock_guard<std::mutex> lock(mu);
+      if (f.session_id() != session || f.seq_echo() <= last_echo || f.seq_echo() <= 200) continue;
+      last_echo = f.seq_echo();
+      rtt.push_back(static_cast<double>(now - f.pose_stamp_ns()) * 1e-3);
+    }
+  });
+  auto next = Clock::now();
+  for (int i = 1; i <= samples + 200; ++i) {  // 200 warm-up samples
+    next += std::chrono::milliseconds(1);
+    pose->Write(proto::PoseToWire(session, i, NowNs(), X, true));
+    std::this_thread::sleep_until(next);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  force->OnData(nullptr);
+  std::lock_guard<std::mutex> lock(mu);
+  return Summarize(rtt, samples);
+}
+
+void Print(const char* name, const Figures& f) {
+  std::printf("%-34s p50 %7.1f us  p99 %7.1f us  max %8.1f us  (%zu of %zu poses echoed)\n", name, f.p50, f.p99,
+              f.max, f.n, f.sent);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"virep-bench-net: pose -> force round trip over loopback DDS"};
+  int samples = 5000, domain = 200 + ::getpid() % 30;
+  app.add_option("--samples", samples, "poses per case")->check(CLI::Range(100, 1000000));
+  app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
+  CLI11_PARSE(app, argc, argv);
+  const std::string scene_json = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  const geometry::Pose home = geometry::MakePose({0.6, 0.0, 0.105});
+
+  // Baseline: a raw echo with the same messages and QoS, answering from the data callback.
+  Figures raw;
+  {
+    proto::BusOptions o;
+    o.domain = domain;
+    o.participant_name = "echo";
+    auto echo_bus = proto::Bus::Create(o).value();
+    auto in = echo_bus->MakeReader<msg::HapticPose>(proto::Topic::kHapticPose).value();
+    auto out = echo_bus->MakeWriter<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
+    msg::ForceFeedback reply;
+    in->OnData([&] {
+      msg::HapticPose p;
+      while (in->Take(&p)) {
+        reply.session_id(p.session_id());
+        reply.seq_echo(p.seq());
+        reply.pose_stamp_ns(p.stamp_ns());
+        out->Write(reply);
+      }
+    });
+    o.participant_name = "station";
+    auto station = proto::Bus::Create(o).value();
+    raw = Stream(*station, 1, samples, home);
+    in->OnData(nullptr);
+  }
+  // virep-server: the session's 1 kHz loop answers on its next tick.
+  Figures ours;
+  {
+    server::ServerOptions so;
+    so.db = "/tmp/virep-bench-net-" + std::to_string(::getpid()) + ".db";
+    so.bus.domain = domain + 1;
+    auto srv = server::Server::Start(so).value();
+    std::atomic<bool> stop{false};
+    std::thread serve([&] { srv->Run(stop); });
+    proto::BusOptions o;
+    o.domain = domain + 1;
+    o.participant_name = "station";
+    auto station = proto::Bus::Create(o).value();
+    auto req = station->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
+    auto rep = station->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    while (Clock::now() < deadline && (req->matched() == 0 || rep->counters().matched == 0)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    auto call = [&](std::uint8_t kind, std::uint32_t session, std::uint64_t corr, const std::string& json) {
+      msg::SessionRequest r;
+      r.client_id("bench");
+      r.correlation_id(corr);
+      r.kind(kind);
+      r.session_id(session);
+      r.scene_json(json);
+      req->Write(r);
+      msg::SessionReply reply;
+      for (int i = 0; i < 10000; ++i) {
+        while (rep->Take(&reply)) {
+          if (reply.correlation_id() == corr) return reply;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      return reply;
+    };
+    const msg::SessionReply open = call(msg::kOpen, 0, 1, scene_json);
+    call(msg::kStart, open.session_id(), 2, "");
+    ours = Stream(*station, open.session_id(), samples, home);
+    call(msg::kAbort, open.session_id(), 3, "");
+    stop = true;
+    serve.join();
+    srv.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((so.db + suffix).c_str());
+  }
+  std::printf("virep-bench-net: %d poses at 1 kHz per case, best effort, UDPv4 on 127.0.0.1\n", samples);
+  Print("raw Fast DDS echo (baseline)", raw);
+  Print("virep-server session (1 kHz tick)", ours);
+  std::printf("ratio p50 %.2fx, p99 %.2fx\n", raw.p50 > 0 ? ours.p50 / raw.p50 : 0.0, raw.p99 > 0 ? ours.p99 / raw.p99 : 0.0);
+  return 0;
+}
