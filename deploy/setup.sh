@@ -21,7 +21,7 @@ done
 packages=(build-essential cmake ninja-build ccache pkg-config
           libeigen3-dev libfcl-dev libccd-dev liboctomap-dev libqhull-dev
           nlohmann-json3-dev libsqlite3-dev libgtest-dev libgmock-dev libbenchmark-dev
-          libfastrtps-dev fastddsgen libspdlog-dev libcli11-dev)
+          libfastrtps-dev fastddsgen libspdlog-dev libcli11-dev cyclonedds-dev cyclonedds-tools)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -108,6 +108,8 @@ class Streamer {
     playing_ = true;
   }
   bool finished() const { return finished_.load(); }
+  /// How long the force has been cut by the watchdog while playing (s).
+  double tripped_for() const { return tripped_for_.load(); }
   void Quit() {
     quit_ = true;
     if (thread_.joinable()) thread_.join();
@@ -138,7 +140,17 @@ class Streamer {
       // Fading, tripped and re-arming are worth a line; ok <-> holding (a late packet) is not.
       const client::SafetyState ss = safety_.state();
       const bool notable = ss != client::SafetyState::kOk && ss != client::SafetyState::kHolding;
-      if (notable && ss != last_safety_ && !quiet_ && playing_) std::printf("  [safety] %s\n", client::SafetyStateName(ss));
+      if (notable && ss != last_safety_ && playing_) {
+        if (ss == client::SafetyState::kTripped) {
+          tripped_at_ = t;
+          std::printf("  [safety] tripped: force zero %.1f ms after the last update\n", (t - last_force_t_) * 1e3);
+        } else if (!quiet_) {
+          std::printf("  [safety] %s\n", client::SafetyStateName(ss));
+        }
+      }
+      if (ss != client::SafetyState::kTripped) tripped_at_ = -1;
+      if (update) last_force_t_ = t;
+      tripped_for_ = tripped_at_ < 0 ? 0.0 : t - tripped_at_;
       last_safety_ = ss;
       while (st_->frames->Take(&frame)) {
         if (frame.session_id() != st_->session || !frame.recording()) continue;
@@ -157,6 +169,8 @@ class Streamer {
   client::ForceSafety safety_;
   client::SafetyState last_safety_{client::SafetyState::kTripped};
   std::string last_state_;
+  double tripped_at_{-1}, last_force_t_{0};
+  std::atomic<double> tripped_for_{0};
   std::atomic<bool> quit_{false}, playing_{false}, finished_{false};
   std::atomic<std::int64_t> play_start_ns_{0};
   std::uint64_t seq_{0};
@@ -221,7 +235,13 @@ int main(int argc, char** argv) {
   if (!start.ok() || !start->ok()) return fail("start demonstration", start);
   std::printf("virep-teach: demonstration %lld recording\n", static_cast<long long>(start->demonstration_id()));
   streamer.Play();
+  // Without force for this long the server is gone (the force is zero since the watchdog tripped).
+  constexpr double kServerLost = 1.0;
   while (!streamer.finished() && st.interruption.empty()) {
+    if (streamer.tripped_for() > kServerLost) {
+      std::cerr << "virep-teach: lost the server (no force feedback for " << kServerLost << " s); force is zero\n";
+      return kRuntime;
+    }
     msg::SessionReply note;
     while (st.replies->Take(&note)) {
       if (note.client_id().to_string() == st.client_id && note.correlation_id() == 0) st.interruption = note.error().to_string();

@@ -10,7 +10,7 @@ add_dependencies(live_teaching_test virep-server virep-teach)
 # DDS traffic stays on loopback: no environment may turn on discovery servers or XML profiles.
 gtest_discover_tests(live_teaching_test DISCOVERY_TIMEOUT 60 PROPERTIES
   ENVIRONMENT_MODIFICATION "ROS_DISCOVERY_SERVER=unset:;FASTRTPS_DEFAULT_PROFILES_FILE=unset:;SKIP_DEFAULT_XML_FILE=set:1"
-  TIMEOUT 180)
+  TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
 add_executable(faults_test faults_test.cc)
 target_link_libraries(faults_test PRIVATE virep::proto virep::archive virep_test_utilities GTest::gtest_main virep::warnings)
 target_compile_definitions(faults_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -18,4 +18,24 @@ target_compile_definitions(faults_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURC
 add_dependencies(faults_test virep-server virep-teach)
 gtest_discover_tests(faults_test DISCOVERY_TIMEOUT 60 PROPERTIES
   ENVIRONMENT_MODIFICATION "ROS_DISCOVERY_SERVER=unset:;FASTRTPS_DEFAULT_PROFILES_FILE=unset:;SKIP_DEFAULT_XML_FILE=set:1"
-  TIMEOUT 180)
+  TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
+
+# Another vendor on the same wire: Eclipse Cyclone DDS reads the scene frames (its type from
+# Cyclone's idlc on the same IDL). Built when Cyclone DDS is installed.
+find_package(CycloneDDS QUIET)
+if(CycloneDDS_FOUND)
+  idlc_generate(TARGET virep_cyclone_types FILES ${PROJECT_SOURCE_DIR}/proto/idl/Virep.idl)
+  add_executable(cyclone_scene_reader cyclone/scene_frame_reader.c)
+  target_link_libraries(cyclone_scene_reader PRIVATE virep_cyclone_types CycloneDDS::ddsc)
+  add_executable(interop_test interop_test.cc)
+  target_link_libraries(interop_test PRIVATE virep_test_utilities GTest::gtest_main virep::warnings)
+  target_compile_definitions(interop_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>"
+    CYCLONE_READER="$<TARGET_FILE:cyclone_scene_reader>")
+  add_dependencies(interop_test virep-server virep-teach cyclone_scene_reader)
+  gtest_discover_tests(interop_test DISCOVERY_TIMEOUT 60 PROPERTIES
+    ENVIRONMENT_MODIFICATION "ROS_DISCOVERY_SERVER=unset:;FASTRTPS_DEFAULT_PROFILES_FILE=unset:;SKIP_DEFAULT_XML_FILE=set:1;CYCLONEDDS_URI=unset:"
+    TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
+else()
+  message(STATUS "virep: Cyclone DDS not found: no interop test")
+endif()

@@ -194,6 +194,26 @@ GTEST_TEST(FaultsTest, KilledClientInterruptsItsDemonstrationOnlyAndKeepsItsSamp
   EXPECT_EQ(interrupted, 1);
 }
 
+// The server killed mid-demonstration: the station's commanded force is zero within 100 ms of
+// the last force it received (its watchdog), and it gives up with a clear error.
+GTEST_TEST(FaultsTest, KilledServerCutsTheStationsForceWithin100ms) {
+  const std::string db = testing::FreshTempDb("faults-server-kill");
+  const int domain = Domain(3);
+  auto server = StartServer(db, domain);
+  Process teach({VIREP_TEACH, "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
+                 testing::SourcePath("deploy/scenes/paper-fig4.json"), "--domain", std::to_string(domain), "--quiet"},
+                db + ".teach.log");
+  ASSERT_TRUE(teach.WaitFor("recording", 30)) << teach.Output();
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  server->Signal(SIGKILL);
+  EXPECT_EQ(teach.Wait(30), 1) << teach.Output();
+  const std::string out = teach.Output();
+  const long ms = NumberAfter(out, "force zero ");
+  EXPECT_GE(ms, 0) << out;
+  EXPECT_LE(ms, 105) << out;  // The fade ends at 100 ms; reported at the next 1 ms tick (a few on a loaded host).
+  EXPECT_NE(out.find("lost the server"), std::string::npos) << out;
+}
+
 // The shipped loopback profile file loads and connects like the built-in one; a file that is
 // not a profile is refused at start with a clear error and exit code 2.
 GTEST_TEST(FaultsTest, ProfileFilesLoadOrAreRefused) {
