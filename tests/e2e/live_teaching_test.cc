@@ -18,10 +18,29 @@ namespace {
 
 using testing::Process;
 
-// Live run boundaries may differ from the CSV's by this many samples: the server ticks on its
-// own clock and holds the latest pose, so a pose can be used once more or once less at a
-// scheduling hiccup (a few ms on a loaded 2-core machine).
+// Live run boundaries, mapped back onto the CSV's rows through the recorded device pose, may
+// differ from the off-line ones by this many samples: the server holds the latest pose, so at a
+// scheduling hiccup a pose is used once more or once less, and the first pose of a state change
+// may fall on either side.
 constexpr long kBoundaryTolerance = 30;
+// Live sample indices drift from the CSV's by the poses held or superseded (a few per second
+// under load); the mapping searches this far.
+constexpr long kDriftSearch = 1500;
+
+// The CSV row whose device position is nearest to the live sample's, near the same index.
+long CsvRowOf(const teach::Demonstration& csv, const Eigen::Vector3d& p, long near) {
+  long best = near;
+  double best_d = 1e9;
+  const long n = static_cast<long>(csv.samples.size());
+  for (long j = std::max(0L, near - kDriftSearch); j < std::min(n, near + kDriftSearch); ++j) {
+    const double d = (csv.samples[j].X_WD.translation() - p).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = j;
+    }
+  }
+  return best;
+}
 
 std::string Domain(int offset) { return std::to_string(100 + (::getpid() + offset) % 100); }
 
@@ -71,13 +90,18 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
   }
   EXPECT_EQ(store->GetProgram(re->program_id).value().sha256, live_program.sha256);
 
-  // Against the off-line analysis of the original file: same states, boundaries close.
+  // Against the off-line analysis of the original file: same states, boundaries close once the
+  // live samples are mapped back onto the file's rows.
   const auto loaded = io::ReadSceneFile(scene).value();
-  const auto offline = teach::Analyze(loaded.scene, loaded.sha256, io::ReadDemoFile(csv).value(), {}).value();
+  const teach::Demonstration original = io::ReadDemoFile(csv).value();
+  const auto offline = teach::Analyze(loaded.scene, loaded.sha256, original, {}).value();
+  const std::vector<storage::SampleRow> samples = store->GetSamples(demos[0].id).value();
   ASSERT_EQ(offline.runs.size(), live_runs.size());
   for (size_t i = 0; i < live_runs.size(); ++i) {
     EXPECT_EQ(offline.runs[i].state.ToString(), live_runs[i].state) << i;
-    EXPECT_NEAR(offline.runs[i].first, live_runs[i].first, kBoundaryTolerance) << i;
+    const auto& d = samples.at(live_runs[i].first).device;
+    const long row = CsvRowOf(original, {d[0], d[1], d[2]}, live_runs[i].first);
+    EXPECT_NEAR(offline.runs[i].first, row, kBoundaryTolerance) << i << " (live index " << live_runs[i].first << ")";
   }
 }
 
