@@ -22,7 +22,7 @@ namespace virep::server {
 struct ServerOptions {
   std::string db;                 ///< SQLite archive file.
   proto::BusOptions bus;
-  double silence_timeout{0.05};   ///< s without a pose before a recording is interrupted.
+  double silence_timeout{0.09};   ///< s without a pose before a recording is interrupted.
   int max_sessions{32};
 };
 

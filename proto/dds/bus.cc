@@ -29,10 +29,12 @@ namespace {
 
 // Participant lease (s): a dead peer is dropped in seconds, not the default 20 s.
 constexpr int kParticipantLeaseS = 3;
-// Haptic pose: deadline 5 ms, liveliness lease 50 ms asserted by each write
-// (reliability-and-security.md §2.3: below ~5 ms a loaded 2-core host misses deadlines falsely).
+// Haptic pose: deadline 5 ms, liveliness lease 90 ms asserted by each write
+// (reliability-and-security.md §2.3: below ~5 ms a loaded 2-core host misses deadlines falsely;
+// eight stations on two loaded cores stalled for 50 ms, so a dead station is declared at 90 ms,
+// within the 100 ms the operator's safety needs).
 constexpr std::uint32_t kPoseDeadlineNs = 5'000'000;
-constexpr std::uint32_t kPoseLeaseNs = 50'000'000;
+constexpr std::uint32_t kPoseLeaseNs = 90'000'000;
 // The portless initial peer covers this many participants per host (dds-practice.md §1).
 constexpr std::uint32_t kMaxParticipantsPerHost = 32;
 

@@ -2,9 +2,13 @@
 // SQLite file and virep-teach replaying the paper's demonstration. The stored demonstration,
 // re-analysed, gives exactly the live session's runs and program; the live runs have the states
 // of `virep analyze` on the original CSV, their boundaries within a few samples.
+#include <algorithm>
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include "common/io/demo_csv.h"
+#include "common/io/file.h"
 #include "common/io/scene_io.h"
 #include "common/teach/pipeline.h"
 #include "storage/archive.h"
@@ -42,7 +46,7 @@ long CsvRowOf(const teach::Demonstration& csv, const Eigen::Vector3d& p, long ne
   return best;
 }
 
-std::string Domain(int offset) { return std::to_string(100 + (::getpid() + offset) % 100); }
+std::string Domain(int offset) { return std::to_string(100 + (::getpid() + 11 * offset) % 100); }
 
 struct Live {
   std::string db;
@@ -103,6 +107,69 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
     const long row = CsvRowOf(original, {d[0], d[1], d[2]}, live_runs[i].first);
     EXPECT_NEAR(offline.runs[i].first, row, kBoundaryTolerance) << i << " (live index " << live_runs[i].first << ")";
   }
+}
+
+// Several stations teach at once on different scenes (rigid proxy and elastic cable), each
+// replaying the first 4 s of the paper demonstration: every demonstration is complete, its
+// re-analysis equals its live result, and its states are the off-line analysis's.
+// `strict`: the live states equal the off-line ones. With many stations on two cores, stations
+// and loops are starved now and then, poses are held or skipped, and an elastic cable jerked
+// that way may touch once more: then the live states must be off-line states, with the same
+// first and last (the live result still equals its re-analysis exactly).
+void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool strict) {
+  const std::string domain = Domain(domain_offset);
+  Live live = StartServer(name, domain, {"--max-sessions", "16"});
+  const std::string csv_in = testing::SourcePath("deploy/demos/paper-fig4.csv");
+  const std::string text = io::ReadFile(csv_in).value();
+  size_t cut = 0;
+  for (int lines = 0; lines < 4001 && cut != std::string::npos; ++lines) cut = text.find('\n', cut + 1);
+  const std::string csv = live.db + ".head.csv";
+  std::ofstream(csv) << text.substr(0, cut + 1);
+  const std::vector<std::string> scenes = {testing::SourcePath("deploy/scenes/paper-fig4.json"),
+                                           testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")};
+  std::vector<std::unique_ptr<Process>> stations;
+  for (int i = 0; i < n; ++i) {
+    stations.push_back(std::make_unique<Process>(
+        std::vector<std::string>{VIREP_TEACH, "--device", "replay:" + csv, "--scene", scenes[i % 2], "--domain", domain,
+                                 "--quiet", "--operator", "station-" + std::to_string(i)},
+        live.db + ".teach" + std::to_string(i) + ".log"));
+  }
+  for (auto& s : stations) EXPECT_EQ(s->Wait(120), 0) << s->Output() << live.server->Output();
+  live.server->Signal(SIGTERM);
+  ASSERT_EQ(live.server->Wait(30), 0) << live.server->Output();
+  auto store = storage::OpenSqliteStore(live.db).value();
+  const std::vector<storage::DemoInfo> demos = store->ListDemonstrations({}).value();
+  ASSERT_EQ(static_cast<int>(demos.size()), n);
+  const teach::Demonstration head = io::ReadDemoFile(csv).value();
+  for (const auto& info : demos) {
+    EXPECT_EQ(info.status, storage::DemoStatus::kComplete) << info.id;
+    const std::vector<storage::RunRow> runs = store->GetRuns(info.id).value();
+    auto re = storage::Reanalyze(*store, info.id, {});
+    ASSERT_TRUE(re.ok()) << re.status().ToString();
+    ASSERT_EQ(re->analysis.runs.size(), runs.size()) << info.id;
+    for (size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(re->analysis.runs[i].first, runs[i].first) << info.id;
+    const std::string scene = info.scene_name == "paper-fig4" ? scenes[0] : scenes[1];
+    const auto loaded = io::ReadSceneFile(scene).value();
+    const auto offline = teach::Analyze(loaded.scene, loaded.sha256, head, {}).value();
+    std::vector<std::string> live_states, offline_states;
+    for (const auto& r : runs) live_states.push_back(r.state);
+    for (const auto& r : offline.runs) offline_states.push_back(r.state.ToString());
+    if (strict) {
+      EXPECT_EQ(live_states, offline_states) << info.id << " on " << info.scene_name;
+      continue;
+    }
+    ASSERT_FALSE(live_states.empty());
+    EXPECT_EQ(live_states.front(), offline_states.front()) << info.id;
+    EXPECT_EQ(live_states.back(), offline_states.back()) << info.id;
+    for (const auto& st : live_states) {
+      EXPECT_NE(std::find(offline_states.begin(), offline_states.end(), st), offline_states.end()) << st;
+    }
+  }
+}
+
+GTEST_TEST(LiveTeachingTest, TwoConcurrentSessionsOnDifferentScenes) { ConcurrentSessions(2, "live-two", 1, true); }
+GTEST_TEST(LiveTeachingTest, EightConcurrentSessionsOnDifferentScenes) {
+  ConcurrentSessions(8, "live-eight", 2, false);
 }
 
 }  // namespace
