@@ -16,7 +16,7 @@ set(GEN_DIR ${GEN_ROOT}/proto/gen)
 set(GEN_SRCS ${GEN_DIR}/Virep.cxx ${GEN_DIR}/VirepPubSubTypes.cxx)
 add_custom_command(OUTPUT ${GEN_SRCS} ${GEN_DIR}/Virep.h ${GEN_DIR}/VirepPubSubTypes.h
   COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN_DIR}
-  COMMAND ${FASTDDSGEN} -cs -replace -d ${GEN_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/idl/Virep.idl > /dev/null
+  COMMAND ${FASTDDSGEN} -cs -replace -d ${GEN_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/idl/Virep.idl
   DEPENDS idl/Virep.idl
   COMMENT "fastddsgen idl/Virep.idl")
 # Generated code is not ours to warn about.

@@ -20,6 +20,8 @@ inline constexpr double kMaxPosition = 100.0;
 
 /// A scene sent with a request may be at most this long (bytes).
 inline constexpr size_t kMaxSceneJson = 1u << 20;
+/// An archive reply's output is cut to this length (bytes).
+inline constexpr size_t kMaxArchiveOutput = 64u << 20;
 /// A reply's summary is cut to this length (bytes).
 inline constexpr size_t kMaxSummary = 1u << 16;
 

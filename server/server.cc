@@ -1,9 +1,12 @@
 #include "server/server.h"
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 
 #include <spdlog/spdlog.h>
 
+#include "client/cli/archive_cmd.h"
 #include "common/io/analysis_text.h"
 #include "storage/archive.h"
 #include "storage/sqlite/sqlite_store.h"
@@ -56,9 +59,14 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   auto poses = s->bus_->MakeReader<msg::HapticPose>(proto::Topic::kHapticPose);
   auto force = s->bus_->MakeWriter<msg::ForceFeedback>(proto::Topic::kForceFeedback);
   auto frames = s->bus_->MakeWriter<msg::SceneFrame>(proto::Topic::kSceneFrame);
-  for (const Status& st : {requests.status(), replies.status(), poses.status(), force.status(), frames.status()}) {
+  auto archive_requests = s->bus_->MakeReader<msg::ArchiveRequest>(proto::Topic::kArchiveRequest);
+  auto archive_replies = s->bus_->MakeWriter<msg::ArchiveReply>(proto::Topic::kArchiveReply);
+  for (const Status& st : {requests.status(), replies.status(), poses.status(), force.status(), frames.status(),
+                           archive_requests.status(), archive_replies.status()}) {
     if (!st.ok()) return st;
   }
+  s->archive_requests_ = *std::move(archive_requests);
+  s->archive_replies_ = *std::move(archive_replies);
   s->requests_ = *std::move(requests);
   s->replies_ = *std::move(replies);
   s->poses_ = *std::move(poses);
@@ -71,6 +79,11 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
     for (auto& [id, session] : self->sessions_) {
       if (session->writer_id() == writer) session->Interrupt();
     }
+  });
+  s->archive_requests_->OnData([self] {
+    std::lock_guard<std::mutex> lock(self->wake_mu_);
+    self->pending_ = true;
+    self->wake_.notify_one();
   });
   s->requests_->OnData([self] {
     std::lock_guard<std::mutex> lock(self->wake_mu_);
@@ -133,6 +146,7 @@ void Server::Run(const std::atomic<bool>& stop) {
       pending_ = false;
     }
     HandleRequests();
+    HandleArchiveRequests();
     Housekeeping();
   }
 }
@@ -266,6 +280,53 @@ msg::SessionReply Server::StopDemo(const msg::SessionRequest& req, LiveSession* 
   std::string summary = io::AnalysisToText(*analysis);
   if (summary.size() > proto::kMaxSummary) summary.resize(proto::kMaxSummary);
   r.summary(summary);
+  return r;
+}
+
+void Server::HandleArchiveRequests() {
+  msg::ArchiveRequest req;
+  while (archive_requests_->Take(&req)) archive_replies_->Write(RunArchive(req));
+}
+
+// Runs `virep archive|program ...` on this server's archive, output captured. What would touch
+// the server's file system on a client's behalf (import FILE, export --out FILE) or another
+// archive (--db) is refused.
+msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
+  msg::ArchiveReply r;
+  r.client_id(req.client_id());
+  r.correlation_id(req.correlation_id());
+  std::vector<std::string> args;
+  for (const auto& a : req.args()) args.push_back(a.to_string());
+  const auto refuse = [&](const std::string& why) {
+    r.exit_code(2);
+    r.errors("virep: " + why + "\n");
+    return r;
+  };
+  if (args.empty() || args[0] != "archive") return refuse("over --server only `archive ...` and `program ...` commands run");
+  for (const std::string& a : args) {
+    if (a == "--db" || a == "--out") return refuse(a + " is not available over --server (the server's archive and files)");
+  }
+  if (args.size() > 1 && args[0] == "archive" && args[1] == "import") {
+    return refuse("import reads a file: run it where the file is, against the archive file");
+  }
+  std::vector<std::string> local(args.begin() + 1, args.end());
+  local.push_back("--db");
+  local.push_back(options_.db);
+  char* out_buf = nullptr;
+  char* err_buf = nullptr;
+  size_t out_len = 0, err_len = 0;
+  FILE* out = open_memstream(&out_buf, &out_len);
+  FILE* err = open_memstream(&err_buf, &err_len);
+  int code = 1;
+  if (out && err) code = cli::RunArchiveCommand(local, out, err);
+  if (out) std::fclose(out);
+  if (err) std::fclose(err);
+  r.exit_code(code);
+  r.output(out_buf ? std::string(out_buf, std::min(out_len, proto::kMaxArchiveOutput)) : std::string());
+  r.errors(err_buf ? std::string(err_buf, err_len) : std::string());
+  std::free(out_buf);
+  std::free(err_buf);
+  spdlog::info("archive request from {}: {} -> exit {}", req.client_id().to_string(), args.size() > 1 ? args[1] : args[0], code);
   return r;
 }
 

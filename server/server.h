@@ -49,6 +49,8 @@ class Server {
   /// Ends the recording of `s` with `status`; returns the demonstration id.
   std::int64_t EndRecording(LiveSession* s, storage::DemoStatus status);
   void Housekeeping();
+  void HandleArchiveRequests();
+  msg::ArchiveReply RunArchive(const msg::ArchiveRequest& req);
 
   ServerOptions options_;
   std::unique_ptr<storage::Store> store_;  // the request thread's connection
@@ -59,6 +61,8 @@ class Server {
   std::unique_ptr<proto::Reader<msg::HapticPose>> poses_;
   std::unique_ptr<proto::Writer<msg::ForceFeedback>> force_;
   std::unique_ptr<proto::Writer<msg::SceneFrame>> frames_;
+  std::unique_ptr<proto::Reader<msg::ArchiveRequest>> archive_requests_;
+  std::unique_ptr<proto::Writer<msg::ArchiveReply>> archive_replies_;
   std::mutex sessions_mu_;  // the map (the DDS thread looks sessions up)
   std::map<std::uint32_t, std::unique_ptr<LiveSession>> sessions_;
   std::map<std::uint32_t, Recording> recordings_;  // request thread only

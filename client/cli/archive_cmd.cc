@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -90,8 +91,13 @@ Args Parse(const std::vector<std::string>& in) {
   return a;
 }
 
+FILE* g_out = stdout;  // Where the commands print; the server captures it for remote calls.
+FILE* g_err = stderr;
+void Out(const std::string& s) { std::fwrite(s.data(), 1, s.size(), g_out); }
+void Err(const std::string& s) { std::fwrite(s.data(), 1, s.size(), g_err); }
+
 int Fail(const Status& s) {
-  std::cerr << "virep: " << s.message() << "\n";
+  Err("virep: " + s.message() + "\n");
   switch (s.code()) {
     case StatusCode::kInvalidArgument:
     case StatusCode::kNotFound:
@@ -105,7 +111,7 @@ int Fail(const Status& s) {
   }
 }
 int Usage(const std::string& msg) {
-  std::cerr << "virep: " << msg << "\n(see virep archive --help)\n";
+  Err("virep: " + msg + "\n(see virep archive --help)\n");
   return kUsage;
 }
 
@@ -158,7 +164,7 @@ std::string Date(double unix_s) {
 }
 
 // Prints bytes exactly as stored (quotes, NUL bytes, invalid UTF-8 included).
-void Raw(const std::string& s) { std::fwrite(s.data(), 1, s.size(), stdout); }
+void Raw(const std::string& s) { Out(s); }
 
 storage::Progress MakeProgress(const Args& a, const char* what) {
   if (!a.Has("--progress") && !::isatty(2)) return {};
@@ -191,15 +197,15 @@ int List(Store& store, const Args& a) {
   auto demos = store.ListDemonstrations(f);
   if (!demos.ok()) return Fail(demos.status());
   if (a.Has("--json")) {
-    std::cout << storage::DemoListToJson(*demos) << "\n";
+    Out(storage::DemoListToJson(*demos) + "\n");
     return kOk;
   }
-  std::printf("%6s  %-19s  %-11s  %8s  %-16s  %s\n", "id", "started (UTC)", "status", "samples", "scene", "operator");
+  std::fprintf(g_out, "%6s  %-19s  %-11s  %8s  %-16s  %s\n", "id", "started (UTC)", "status", "samples", "scene", "operator");
   for (const auto& d : *demos) {
-    std::printf("%6lld  %-19s  %-11s  %8lld  %-16s  ", static_cast<long long>(d.id), Date(d.started).c_str(),
+    std::fprintf(g_out, "%6lld  %-19s  %-11s  %8lld  %-16s  ", static_cast<long long>(d.id), Date(d.started).c_str(),
                 storage::ToString(d.status), static_cast<long long>(d.num_samples), d.scene_name.c_str());
     Raw(d.operator_name);
-    std::printf("\n");
+    std::fprintf(g_out, "\n");
   }
   return kOk;
 }
@@ -212,31 +218,31 @@ int Show(Store& store, std::int64_t id, const Args& a) {
   auto programs = store.ListPrograms(id);
   if (!programs.ok()) return Fail(programs.status());
   if (a.Has("--json")) {
-    std::cout << storage::DemoShowToJson(*d, *runs, *programs) << "\n";
+    Out(storage::DemoShowToJson(*d, *runs, *programs) + "\n");
     return kOk;
   }
-  std::printf("demonstration %lld\n  scene      %s (sha256 %s)\n  operator   ", static_cast<long long>(d->id),
+  std::fprintf(g_out, "demonstration %lld\n  scene      %s (sha256 %s)\n  operator   ", static_cast<long long>(d->id),
               d->scene_name.c_str(), d->scene_sha256.c_str());
   Raw(d->operator_name);
-  std::printf("\n  started    %s UTC\n  status     %s\n  samples    %lld\n  source     ", Date(d->started).c_str(),
+  std::fprintf(g_out, "\n  started    %s UTC\n  status     %s\n  samples    %lld\n  source     ", Date(d->started).c_str(),
               storage::ToString(d->status), static_cast<long long>(d->num_samples));
   Raw(d->source);
-  std::printf("\n  notes      ");
+  std::fprintf(g_out, "\n  notes      ");
   Raw(d->notes);
-  std::printf("\n  tags       ");
+  std::fprintf(g_out, "\n  tags       ");
   for (size_t i = 0; i < d->tags.size(); ++i) {
-    if (i) std::printf(", ");
+    if (i) std::fprintf(g_out, ", ");
     Raw(d->tags[i]);
   }
-  std::printf("\n\nContact states (first and last index of each run, as in Table 1)\n");
-  std::printf("  %8s  %8s  %-6s  %s\n", "first", "last", "stable", "state");
+  std::fprintf(g_out, "\n\nContact states (first and last index of each run, as in Table 1)\n");
+  std::fprintf(g_out, "  %8s  %8s  %-6s  %s\n", "first", "last", "stable", "state");
   for (const auto& r : *runs) {
-    std::printf("  %8lld  %8lld  %-6s  %s\n", static_cast<long long>(r.first), static_cast<long long>(r.last),
+    std::fprintf(g_out, "  %8lld  %8lld  %-6s  %s\n", static_cast<long long>(r.first), static_cast<long long>(r.last),
                 r.stable ? "yes" : "no", r.state.c_str());
   }
-  std::printf("\nPrograms\n  %6s  %7s  %-9s  %6s  %s\n", "id", "version", "status", "parent", "sha256");
+  std::fprintf(g_out, "\nPrograms\n  %6s  %7s  %-9s  %6s  %s\n", "id", "version", "status", "parent", "sha256");
   for (const auto& p : *programs) {
-    std::printf("  %6lld  %7d  %-9s  %6s  %s\n", static_cast<long long>(p.id), p.version, storage::ToString(p.status),
+    std::fprintf(g_out, "  %6lld  %7d  %-9s  %6s  %s\n", static_cast<long long>(p.id), p.version, storage::ToString(p.status),
                 p.parent_id ? std::to_string(*p.parent_id).c_str() : "-", p.sha256.c_str());
   }
   return kOk;
@@ -298,7 +304,7 @@ Result<teach::PipelineParams> Params(const Args& a) {
 
 void PrintRuns(const teach::AnalysisResult& r) {
   for (const auto& run : r.runs) {
-    std::printf("  %8ld  %8ld  %s\n", run.first, run.last, run.state.ToString().c_str());
+    std::fprintf(g_out, "  %8ld  %8ld  %s\n", run.first, run.last, run.state.ToString().c_str());
   }
 }
 
@@ -318,11 +324,11 @@ int Import(Store& store, const std::string& file, const Args& a) {
   auto r = storage::ImportDemonstration(store, *scene, *demo, o, *params, MakeProgress(a, "import"));
   if (!r.ok()) return Fail(r.status());
   if (a.Has("--json")) {
-    std::printf("{\"demonstration\": %lld, \"program\": %lld, \"samples\": %ld, \"runs\": %zu}\n",
+    std::fprintf(g_out, "{\"demonstration\": %lld, \"program\": %lld, \"samples\": %ld, \"runs\": %zu}\n",
                 static_cast<long long>(r->demonstration_id), static_cast<long long>(r->program_id),
                 r->analysis.samples, r->analysis.runs.size());
   } else {
-    std::printf("imported demonstration %lld (%ld samples), program %lld (version 1)\n",
+    std::fprintf(g_out, "imported demonstration %lld (%ld samples), program %lld (version 1)\n",
                 static_cast<long long>(r->demonstration_id), r->analysis.samples,
                 static_cast<long long>(r->program_id));
     PrintRuns(r->analysis);
@@ -337,7 +343,7 @@ int Reanalyze(Store& store, std::int64_t id, const Args& a) {
   if (!r.ok()) return Fail(r.status());
   auto p = store.GetProgram(r->program_id);
   if (!p.ok()) return Fail(p.status());
-  std::printf("demonstration %lld: program %lld (version %d, parent %s)\n", static_cast<long long>(id),
+  std::fprintf(g_out, "demonstration %lld: program %lld (version %d, parent %s)\n", static_cast<long long>(id),
               static_cast<long long>(p->id), p->version,
               p->parent_id ? std::to_string(*p->parent_id).c_str() : "-");
   PrintRuns(r->analysis);
@@ -359,7 +365,7 @@ int Delete(Store& store, std::int64_t id, const Args& a) {
     }
   }
   if (Status s = store.DeleteDemonstration(id); !s.ok()) return Fail(s);
-  std::printf("deleted demonstration %lld\n", static_cast<long long>(id));
+  std::fprintf(g_out, "deleted demonstration %lld\n", static_cast<long long>(id));
   return kOk;
 }
 
@@ -376,13 +382,13 @@ int Program(Store& store, const Args& a) {
     auto programs = store.ListPrograms(demo);
     if (!programs.ok()) return Fail(programs.status());
     if (a.Has("--json")) {
-      std::cout << storage::ProgramListToJson(*programs) << "\n";
+      Out(storage::ProgramListToJson(*programs) + "\n");
       return kOk;
     }
-    std::printf("%6s  %6s  %7s  %-9s  %6s  %-19s  %s\n", "id", "demo", "version", "status", "parent",
+    std::fprintf(g_out, "%6s  %6s  %7s  %-9s  %6s  %-19s  %s\n", "id", "demo", "version", "status", "parent",
                 "created (UTC)", "generator");
     for (const auto& p : *programs) {
-      std::printf("%6lld  %6lld  %7d  %-9s  %6s  %-19s  %s\n", static_cast<long long>(p.id),
+      std::fprintf(g_out, "%6lld  %6lld  %7d  %-9s  %6s  %-19s  %s\n", static_cast<long long>(p.id),
                   static_cast<long long>(p.demonstration_id), p.version, storage::ToString(p.status),
                   p.parent_id ? std::to_string(*p.parent_id).c_str() : "-", Date(p.created).c_str(),
                   p.generator_version.c_str());
@@ -394,7 +400,7 @@ int Program(Store& store, const Args& a) {
   if (pos[1] == "show") {
     auto p = store.GetProgram(id);
     if (!p.ok()) return Fail(p.status());
-    std::cout << storage::ProgramShowToJson(*p) << "\n";
+    Out(storage::ProgramShowToJson(*p) + "\n");
     return kOk;
   }
   if (pos[1] == "status") {
@@ -402,7 +408,7 @@ int Program(Store& store, const Args& a) {
     auto st = storage::ParseProgramStatus(pos[3]);
     if (!st) return Usage("STATUS must be draft, validated, approved, released or retired");
     if (Status s = store.SetProgramStatus(id, *st); !s.ok()) return Fail(s);
-    std::printf("program %lld: %s\n", static_cast<long long>(id), storage::ToString(*st));
+    std::fprintf(g_out, "program %lld: %s\n", static_cast<long long>(id), storage::ToString(*st));
     return kOk;
   }
   return Usage("unknown program command \"" + pos[1] + "\"");
@@ -410,10 +416,18 @@ int Program(Store& store, const Args& a) {
 
 }  // namespace
 
-int ArchiveMain(const std::vector<std::string>& raw) {
+int RunArchiveCommand(const std::vector<std::string>& raw, FILE* out, FILE* err) {
+  g_out = out;
+  g_err = err;
+  struct Restore {
+    ~Restore() {
+      g_out = stdout;
+      g_err = stderr;
+    }
+  } restore;
   const Args a = Parse(raw);
   if (a.Has("--help") || a.Has("-h")) {
-    std::cout << kHelp;
+    Out(kHelp);
     return kOk;
   }
   if (!a.error.empty()) return Usage(a.error);
@@ -438,6 +452,22 @@ int ArchiveMain(const std::vector<std::string>& raw) {
   if (cmd == "reanalyze") return Reanalyze(**store, id, a);
   if (cmd == "delete") return Delete(**store, id, a);
   return Program(**store, a);
+}
+
+int ArchiveMain(const std::vector<std::string>& raw) {
+  const auto server = std::find(raw.begin(), raw.end(), "--server");
+  if (server == raw.end()) return RunArchiveCommand(raw, stdout, stderr);
+  if (server + 1 == raw.end()) return Usage("--server needs a DDS domain id");
+  int domain = -1;
+  const std::string& d = *(server + 1);
+  const auto [end, ec] = std::from_chars(d.data(), d.data() + d.size(), domain);
+  if (ec != std::errc() || end != d.data() + d.size() || domain < 0 || domain > 232) {
+    return Usage("--server takes a DDS domain id in [0, 232], got \"" + d.substr(0, 20) + "\"");
+  }
+  std::vector<std::string> args = {"archive"};
+  args.insert(args.end(), raw.begin(), server);
+  args.insert(args.end(), server + 2, raw.end());
+  return RemoteArchive(args, domain);
 }
 
 int ProgramMain(const std::vector<std::string>& args) {

@@ -60,7 +60,10 @@ dds::DomainParticipantQos LoopbackQos() {
   return pq;
 }
 
-bool IsReliable(Topic t) { return t == Topic::kSessionRequest || t == Topic::kSessionReply; }
+bool IsReliable(Topic t) {
+  return t == Topic::kSessionRequest || t == Topic::kSessionReply || t == Topic::kArchiveRequest ||
+         t == Topic::kArchiveReply;
+}
 
 template <typename Q>
 void ApplyQos(Topic topic, Q* q) {
@@ -94,6 +97,8 @@ template <> struct TypeOf<msg::SessionReply> { using Type = msg::SessionReplyPub
 template <> struct TypeOf<msg::HapticPose> { using Type = msg::HapticPosePubSubType; };
 template <> struct TypeOf<msg::ForceFeedback> { using Type = msg::ForceFeedbackPubSubType; };
 template <> struct TypeOf<msg::SceneFrame> { using Type = msg::SceneFramePubSubType; };
+template <> struct TypeOf<msg::ArchiveRequest> { using Type = msg::ArchiveRequestPubSubType; };
+template <> struct TypeOf<msg::ArchiveReply> { using Type = msg::ArchiveReplyPubSubType; };
 
 }  // namespace
 
@@ -104,6 +109,8 @@ const char* WireName(Topic topic) {
     case Topic::kHapticPose: return "rt/virep/haptic/pose";
     case Topic::kForceFeedback: return "rt/virep/haptic/force";
     case Topic::kSceneFrame: return "rt/virep/scene/frame";
+    case Topic::kArchiveRequest: return "rq/virep/archiveRequest";
+    case Topic::kArchiveReply: return "rr/virep/archiveReply";
   }
   return "?";
 }
@@ -294,6 +301,8 @@ VIREP_BUS_TYPE(msg::SessionReply)
 VIREP_BUS_TYPE(msg::HapticPose)
 VIREP_BUS_TYPE(msg::ForceFeedback)
 VIREP_BUS_TYPE(msg::SceneFrame)
+VIREP_BUS_TYPE(msg::ArchiveRequest)
+VIREP_BUS_TYPE(msg::ArchiveReply)
 #undef VIREP_BUS_TYPE
 
 }  // namespace virep::proto

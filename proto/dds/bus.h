@@ -16,7 +16,7 @@
 namespace virep::proto {
 
 /// The logical topics; wire names follow the ROS 2 mangling (rt/, rq/, rr/).
-enum class Topic { kSessionRequest, kSessionReply, kHapticPose, kForceFeedback, kSceneFrame };
+enum class Topic { kSessionRequest, kSessionReply, kHapticPose, kForceFeedback, kSceneFrame, kArchiveRequest, kArchiveReply };
 const char* WireName(Topic topic);
 
 struct BusOptions {

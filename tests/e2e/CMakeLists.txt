@@ -14,8 +14,8 @@ gtest_discover_tests(live_teaching_test DISCOVERY_TIMEOUT 60 PROPERTIES
 add_executable(faults_test faults_test.cc)
 target_link_libraries(faults_test PRIVATE virep::proto virep::archive virep_test_utilities GTest::gtest_main virep::warnings)
 target_compile_definitions(faults_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>")
-add_dependencies(faults_test virep-server virep-teach)
+  VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>" VIREP_CLI="$<TARGET_FILE:virep>")
+add_dependencies(faults_test virep-server virep-teach virep)
 gtest_discover_tests(faults_test DISCOVERY_TIMEOUT 60 PROPERTIES
   ENVIRONMENT_MODIFICATION "ROS_DISCOVERY_SERVER=unset:;FASTRTPS_DEFAULT_PROFILES_FILE=unset:;SKIP_DEFAULT_XML_FILE=set:1"
   TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)

@@ -214,6 +214,56 @@ GTEST_TEST(FaultsTest, KilledServerCutsTheStationsForceWithin100ms) {
   EXPECT_NE(out.find("lost the server"), std::string::npos) << out;
 }
 
+struct Cli {
+  int code{-1};
+  std::string out;
+};
+Cli RunCli(const std::string& args) {
+  Cli c;
+  FILE* pipe = popen((std::string(VIREP_CLI) + " " + args + " 2>&1").c_str(), "r");
+  if (!pipe) return c;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) c.out.append(buf, n);
+  const int status = pclose(pipe);
+  c.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return c;
+}
+
+// `virep archive|program ... --server DOMAIN` gives the same output and exit code as against
+// the file; what would touch the server's files on a client's behalf is refused.
+GTEST_TEST(RemoteArchiveTest, CommandsThroughTheServerPrintWhatTheFileGives) {
+  const std::string db = testing::FreshTempDb("remote-archive");
+  const std::string scene = testing::SourcePath("deploy/scenes/paper-fig4.json");
+  ASSERT_EQ(RunCli("archive import " + testing::SourcePath("deploy/demos/paper-fig4.csv") + " --scene " + scene +
+                   " --operator ada --db " + db)
+                .code,
+            0);
+  const int domain = Domain(4);
+  auto server = StartServer(db, domain);
+  const std::string remote = " --server " + std::to_string(domain);
+  for (const char* cmd : {"archive list", "archive list --json", "archive show 1", "archive show 1 --json",
+                                "program list", "program show 1", "archive export 1", "archive show 99",
+                                "program show 42"}) {
+    const Cli local = RunCli(std::string(cmd) + " --db " + db), far = RunCli(cmd + remote);
+    EXPECT_EQ(far.code, local.code) << cmd << ": " << far.out.substr(0, 300);
+    EXPECT_TRUE(far.out == local.out) << cmd << "\nlocal: " << local.out.substr(0, 300) << "\nremote: " << far.out.substr(0, 300);
+  }
+  const Cli status = RunCli("program status 1 validated" + remote);
+  EXPECT_EQ(status.code, 0) << status.out;
+  EXPECT_NE(RunCli("program show 1 --db " + db).out.find("validated"), std::string::npos);
+  for (const std::string& cmd : std::vector<std::string>{"archive import x.csv --scene " + scene,
+                                                         "archive export 1 --out /tmp/x.csv", "archive list --db /etc/passwd"}) {
+    const Cli refused = RunCli(cmd + remote);
+    EXPECT_EQ(refused.code, 2) << cmd << ": " << refused.out;
+  }
+  server->Signal(SIGTERM);
+  EXPECT_EQ(server->Wait(20), 0);
+  const Cli none = RunCli("archive list" + remote);
+  EXPECT_EQ(none.code, 1) << none.out;
+  EXPECT_NE(none.out.find("no virep-server"), std::string::npos) << none.out;
+}
+
 // The shipped loopback profile file loads and connects like the built-in one; a file that is
 // not a profile is refused at start with a clear error and exit code 2.
 GTEST_TEST(FaultsTest, ProfileFilesLoadOrAreRefused) {
