@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -12,6 +13,8 @@
 #include <CLI/CLI.hpp>
 
 #include "client/teach/device.h"
+#include "client/teach/link.h"
+#include "client/teach/passivity.h"
 #include "client/teach/safety.h"
 #include "common/io/file.h"
 #include "proto/dds/bus.h"
@@ -101,7 +104,10 @@ Result<msg::SessionReply> Call(Station* st, std::uint8_t kind, const std::string
 // The 1 kHz station loop: device pose out, force in through the safety chain, state printed.
 class Streamer {
  public:
-  Streamer(Station* st, client::Device* device, bool quiet) : st_(st), device_(device), quiet_(quiet) {}
+  Streamer(Station* st, client::Device* device, bool quiet, client::LinkImpairment impairment)
+      : st_(st), device_(device), quiet_(quiet), link_(impairment), impaired_(impairment.active()) {}
+  const client::PassivityController& passivity() const { return passivity_; }
+  double max_commanded() const { return max_commanded_; }
   void Start() { thread_ = std::thread([this] { Loop(); }); }
   void Play() {
     play_start_ns_ = NowNs();
@@ -132,11 +138,25 @@ class Streamer {
       }
       st_->poses->Write(proto::PoseToWire(st_->session, ++seq_, NowNs(), s.X_WD, s.grip));
       std::optional<Eigen::Vector3d> update;
-      while (st_->forces->Take(&force)) {
-        if (force.session_id() == st_->session) update = Eigen::Vector3d(force.force()[0], force.force()[1], force.force()[2]);
-      }
       const double t = static_cast<double>(NowNs() - t0) * 1e-9;
-      device_->Command(safety_.Tick(t, update));
+      while (st_->forces->Take(&force)) {
+        if (force.session_id() != st_->session) continue;
+        const Eigen::Vector3d f(force.force()[0], force.force()[1], force.force()[2]);
+        if (impaired_) {
+          link_.Send(t, f);  // A slow link, simulated (tests).
+        } else {
+          update = f;
+        }
+      }
+      if (impaired_) update = link_.Receive(t);
+      // Safety first (clamp, slew, watchdog), then passivity against the device's velocity.
+      const Eigen::Vector3d v = have_last_ ? Eigen::Vector3d((s.X_WD.translation() - last_p_) / kPeriod)
+                                           : Eigen::Vector3d::Zero();
+      last_p_ = s.X_WD.translation();
+      have_last_ = true;
+      const Eigen::Vector3d commanded = passivity_.Apply(safety_.Tick(t, update), v, kPeriod);
+      max_commanded_ = std::max(max_commanded_, commanded.norm());
+      device_->Command(commanded);
       // Fading, tripped and re-arming are worth a line; ok <-> holding (a late packet) is not.
       const client::SafetyState ss = safety_.state();
       const bool notable = ss != client::SafetyState::kOk && ss != client::SafetyState::kHolding;
@@ -166,7 +186,14 @@ class Streamer {
   Station* st_;
   client::Device* device_;
   bool quiet_;
+  static constexpr double kPeriod = 1e-3;  // s, the station loop
+  client::ImpairedLink link_;
+  bool impaired_;
   client::ForceSafety safety_;
+  client::PassivityController passivity_;
+  Eigen::Vector3d last_p_{Eigen::Vector3d::Zero()};
+  bool have_last_{false};
+  double max_commanded_{0};
   client::SafetyState last_safety_{client::SafetyState::kTripped};
   std::string last_state_;
   double tripped_at_{-1}, last_force_t_{0};
@@ -185,6 +212,8 @@ int main(int argc, char** argv) {
   proto::BusOptions bus;
   double connect_timeout = 10.0;
   bool quiet = false;
+  client::LinkImpairment impairment;
+  double delay_ms = 0, jitter_ms = 0;
   app.add_option("--device", device_spec, "replay:FILE (plays a demonstration CSV in real time)")->required();
   app.add_option("--scene", scene_file, "scene file (virep-scene/1) the session opens on")->required()->check(CLI::ExistingFile);
   app.add_option("--operator", operator_name, "operator name stored with the demonstration");
@@ -192,6 +221,9 @@ int main(int argc, char** argv) {
   app.add_option("--dds-profile", bus.profile_file, "Fast DDS XML with a participant profile \"virep\"")->check(CLI::ExistingFile);
   app.add_option("--connect-timeout", connect_timeout, "seconds to wait for a server")->check(CLI::Range(0.1, 600.0));
   app.add_flag("--quiet", quiet, "print only the result");
+  app.add_option("--inject-delay", delay_ms, "ms of delay added to the force stream (tests)")->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--inject-jitter", jitter_ms, "ms of uniform jitter added to it (tests)")->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--inject-loss", impairment.loss, "share of force messages dropped (tests)")->check(CLI::Range(0.0, 0.9));
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // Line by line, also into a pipe or a file.
   try {
     app.parse(argc, argv);
@@ -208,6 +240,8 @@ int main(int argc, char** argv) {
     std::cerr << "virep-teach: " << scene_json.status().message() << "\n";
     return kUsage;
   }
+  impairment.delay = delay_ms * 1e-3;
+  impairment.jitter = jitter_ms * 1e-3;
   bus.participant_name = "virep-teach";
   Station st;
   if (Status s = Connect(&st, bus); !s.ok()) {
@@ -228,7 +262,7 @@ int main(int argc, char** argv) {
   st.session = open->session_id();
   std::printf("virep-teach: session %u on %s, device %s\n", st.session.load(), scene_file.c_str(),
               (*device)->name().c_str());
-  Streamer streamer(&st, device->get(), quiet);
+  Streamer streamer(&st, device->get(), quiet, impairment);
   streamer.Start();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // The server holds the home pose.
   auto start = Call(&st, msg::kStart, "", operator_name, 10.0);
@@ -254,6 +288,10 @@ int main(int argc, char** argv) {
   }
   auto stop = Call(&st, msg::kStop, "", operator_name, 60.0);
   streamer.Quit();
+  std::printf("virep-teach: passivity controller active in %ld periods (max damping %.2f N s/m), observed energy "
+              "%.6f J; largest commanded force %.2f N\n",
+              streamer.passivity().active_periods(), streamer.passivity().max_damping(), streamer.passivity().energy(),
+              streamer.max_commanded());
   if (!stop.ok() || !stop->ok()) return fail("stop demonstration", stop);
   std::printf("virep-teach: demonstration %lld stored (%llu poses sent), program %lld\n\n%s",
               static_cast<long long>(stop->demonstration_id()), static_cast<unsigned long long>(streamer.sent()),

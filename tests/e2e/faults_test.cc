@@ -264,6 +264,31 @@ GTEST_TEST(RemoteArchiveTest, CommandsThroughTheServerPrintWhatTheFileGives) {
   EXPECT_NE(none.out.find("no virep-server"), std::string::npos) << none.out;
 }
 
+// A slow link (50 ms delay, 10 ms jitter, 5 % loss injected into the station's force stream):
+// the demonstration completes and the rendered force stays bounded by the clamp and passive.
+// (The closed loop on a stiff contact, where passivity matters, is PassivityTest: a replay
+// device does not react to force.)
+GTEST_TEST(FaultsTest, SlowLinkKeepsTheRenderedForceBoundedAndPassive) {
+  const std::string db = testing::FreshTempDb("faults-slow-link");
+  const int domain = Domain(5);
+  auto server = StartServer(db, domain);
+  Process teach({VIREP_TEACH, "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
+                 testing::SourcePath("deploy/scenes/paper-fig4.json"), "--domain", std::to_string(domain), "--quiet",
+                 "--inject-delay", "50", "--inject-jitter", "10", "--inject-loss", "0.05"},
+                db + ".teach.log");
+  ASSERT_EQ(teach.Wait(90), 0) << teach.Output();
+  const std::string out = teach.Output();
+  const size_t at = out.find("observed energy ");
+  ASSERT_NE(at, std::string::npos) << out;
+  EXPECT_GE(std::stod(out.substr(at + 16)), -1e-9) << out;
+  const size_t f = out.find("largest commanded force ");
+  ASSERT_NE(f, std::string::npos) << out;
+  EXPECT_LE(std::stod(out.substr(f + 24)), 10.0 + 1e-9) << out;
+  EXPECT_EQ(out.find("tripped"), std::string::npos) << out;  // 50 ms late, never 100 ms silent.
+  server->Signal(SIGTERM);
+  EXPECT_EQ(server->Wait(20), 0);
+}
+
 // The shipped loopback profile file loads and connects like the built-in one; a file that is
 // not a profile is refused at start with a clear error and exit code 2.
 GTEST_TEST(FaultsTest, ProfileFilesLoadOrAreRefused) {
