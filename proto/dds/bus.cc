@@ -1,6 +1,7 @@
 // The only translation unit that includes Fast DDS participant, writer and reader headers.
 #include "proto/dds/bus.h"
 
+#include <cstdlib>
 #include <map>
 #include <mutex>
 
@@ -243,6 +244,15 @@ Bus::~Bus() = default;
 
 Result<std::unique_ptr<Bus>> Bus::Create(const BusOptions& options) {
   if (options.domain < 0 || options.domain > 232) return Status::InvalidArgument("DDS domain must be in [0, 232]");
+  if (options.profile_file.empty()) {
+    // The built-in loopback profile holds whatever the environment says: ROS_DISCOVERY_SERVER
+    // would turn the participant into a discovery client even with QoS from code, and XML files
+    // named by FASTRTPS_DEFAULT_PROFILES_FILE or in the working directory are not read
+    // (dds-practice.md §1.1). Before the factory exists, so it never sees them.
+    ::unsetenv("ROS_DISCOVERY_SERVER");
+    ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+    ::setenv("SKIP_DEFAULT_XML_FILE", "1", 1);
+  }
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos pq;
   if (options.profile_file.empty()) {

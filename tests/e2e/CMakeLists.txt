@@ -7,9 +7,9 @@ target_link_libraries(live_teaching_test PRIVATE virep::archive virep_test_utili
 target_compile_definitions(live_teaching_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>")
 add_dependencies(live_teaching_test virep-server virep-teach)
-# DDS traffic stays on loopback: no environment may turn on discovery servers or XML profiles.
+# DDS traffic stays on loopback: the built-in profile ignores the environment (proto/dds/bus.cc),
+# and the e2e tests never run at the same time (they share the loopback domains).
 gtest_discover_tests(live_teaching_test DISCOVERY_TIMEOUT 60 PROPERTIES
-  ENVIRONMENT_MODIFICATION "ROS_DISCOVERY_SERVER=unset:;FASTRTPS_DEFAULT_PROFILES_FILE=unset:;SKIP_DEFAULT_XML_FILE=set:1"
   TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
 add_executable(faults_test faults_test.cc)
 target_link_libraries(faults_test PRIVATE virep::proto virep::archive virep_test_utilities GTest::gtest_main virep::warnings)
@@ -17,7 +17,6 @@ target_compile_definitions(faults_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURC
   VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>" VIREP_CLI="$<TARGET_FILE:virep>")
 add_dependencies(faults_test virep-server virep-teach virep)
 gtest_discover_tests(faults_test DISCOVERY_TIMEOUT 60 PROPERTIES
-  ENVIRONMENT_MODIFICATION "ROS_DISCOVERY_SERVER=unset:;FASTRTPS_DEFAULT_PROFILES_FILE=unset:;SKIP_DEFAULT_XML_FILE=set:1"
   TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
 
 # Another vendor on the same wire: Eclipse Cyclone DDS reads the scene frames (its type from
@@ -34,7 +33,6 @@ if(CycloneDDS_FOUND)
     CYCLONE_READER="$<TARGET_FILE:cyclone_scene_reader>")
   add_dependencies(interop_test virep-server virep-teach cyclone_scene_reader)
   gtest_discover_tests(interop_test DISCOVERY_TIMEOUT 60 PROPERTIES
-    ENVIRONMENT_MODIFICATION "ROS_DISCOVERY_SERVER=unset:;FASTRTPS_DEFAULT_PROFILES_FILE=unset:;SKIP_DEFAULT_XML_FILE=set:1;CYCLONEDDS_URI=unset:"
     TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
 else()
   message(STATUS "virep: Cyclone DDS not found: no interop test")
