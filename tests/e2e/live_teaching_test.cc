@@ -110,7 +110,8 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
 }
 
 // Several stations teach at once on different scenes (rigid proxy and elastic cable), each
-// replaying the first 4 s of the paper demonstration: every demonstration is complete, its
+// replaying the first 3 s of the paper demonstration (its next event is 1 s later): every
+// demonstration is complete, its
 // re-analysis equals its live result, and its states are the off-line analysis's.
 // `strict`: the live states equal the off-line ones. With many stations on two cores, stations
 // and loops are starved now and then, poses are held or skipped, and an elastic cable jerked
@@ -122,7 +123,7 @@ void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool 
   const std::string csv_in = testing::SourcePath("deploy/demos/paper-fig4.csv");
   const std::string text = io::ReadFile(csv_in).value();
   size_t cut = 0;
-  for (int lines = 0; lines < 4001 && cut != std::string::npos; ++lines) cut = text.find('\n', cut + 1);
+  for (int lines = 0; lines < 3001 && cut != std::string::npos; ++lines) cut = text.find('\n', cut + 1);
   const std::string csv = live.db + ".head.csv";
   std::ofstream(csv) << text.substr(0, cut + 1);
   const std::vector<std::string> scenes = {testing::SourcePath("deploy/scenes/paper-fig4.json"),
