@@ -3,6 +3,7 @@
 // QoS as the baseline, in the same run. Prints p50 / p99 / max over the samples.
 //
 //   build/tests/bench/virep-bench-net [--samples N] [--domain D]
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,6 +18,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/io/file.h"
+#include "common/io/scene_io.h"
 #include "proto/dds/bus.h"
 #include "proto/gen/Virep.h"
 #include "proto/wire.h"
@@ -90,6 +92,122 @@ void Print(const char* name, const Figures& f) {
               f.max, f.n, f.sent);
 }
 
+// Capacity: N sessions on the elastic paper scene with a 50-segment cable, all streamed from one
+// thread at 1 kHz; per session the gaps between its force messages, late by more than 1 ms
+// (p99 of the lateness), and the process CPU per session.
+struct Capacity {
+  double late_p99_ms{0};
+  double late_share{0};
+  double cpu_per_session{0};  // cores
+};
+
+Capacity RunSessions(int n, int domain, const std::string& scene_json, double seconds) {
+  server::ServerOptions so;
+  so.db = "/tmp/virep-bench-cap-" + std::to_string(::getpid()) + ".db";
+  so.bus.domain = domain;
+  so.max_sessions = 64;
+  auto srv = server::Server::Start(so).value();
+  std::atomic<bool> stop{false};
+  std::thread serve([&] { srv->Run(stop); });
+  proto::BusOptions o;
+  o.domain = domain;
+  o.participant_name = "stations";
+  auto station = proto::Bus::Create(o).value();
+  auto req = station->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
+  auto rep = station->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
+  auto pose = station->MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
+  auto force = station->MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline && (req->matched() == 0 || rep->counters().matched == 0 || pose->matched() == 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::uint64_t corr = 0;
+  auto call = [&](std::uint8_t kind, std::uint32_t session, const std::string& json) {
+    msg::SessionRequest r;
+    r.client_id("bench");
+    r.correlation_id(++corr);
+    r.kind(kind);
+    r.session_id(session);
+    r.scene_json(json);
+    req->Write(r);
+    msg::SessionReply reply;
+    for (int i = 0; i < 20000; ++i) {
+      while (rep->Take(&reply)) {
+        if (reply.correlation_id() == corr) return reply;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+    return reply;
+  };
+  std::vector<std::uint32_t> ids;
+  for (int i = 0; i < n; ++i) ids.push_back(call(msg::kOpen, 0, scene_json).session_id());
+  const geometry::Pose home = io::ParseScene(scene_json, "s").value().scene.dlo().initial_gripper;
+  std::mutex mu;
+  std::map<std::uint32_t, std::int64_t> last;
+  std::vector<double> late_ms;
+  std::size_t gaps = 0;
+  bool measuring = false;
+  force->OnData([&] {
+    msg::ForceFeedback f;
+    while (force->Take(&f)) {
+      const std::int64_t now = NowNs();
+      std::lock_guard<std::mutex> lock(mu);
+      auto it = last.find(f.session_id());
+      if (it != last.end() && measuring) {
+        const double gap = static_cast<double>(now - it->second) * 1e-6 - 1.0;
+        ++gaps;
+        if (gap > 1.0) late_ms.push_back(gap);
+      }
+      last[f.session_id()] = now;
+    }
+  });
+  std::uint64_t seq = 0;
+  auto stream = [&](double s) {
+    auto next = Clock::now();
+    for (int k = 0; k < static_cast<int>(s * 1000); ++k) {
+      next += std::chrono::milliseconds(1);
+      ++seq;
+      for (std::uint32_t id : ids) pose->Write(proto::PoseToWire(id, seq, NowNs(), home, true));
+      std::this_thread::sleep_until(next);
+    }
+  };
+  stream(0.2);
+  for (std::uint32_t id : ids) call(msg::kStart, id, "");
+  rusage r0{};
+  ::getrusage(RUSAGE_SELF, &r0);
+  const auto t0 = Clock::now();
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    measuring = true;
+  }
+  stream(seconds);
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    measuring = false;
+  }
+  rusage r1{};
+  ::getrusage(RUSAGE_SELF, &r1);
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  const auto cpu = [](const rusage& r) {
+    return r.ru_utime.tv_sec + r.ru_stime.tv_sec + 1e-6 * (r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+  };
+  force->OnData(nullptr);
+  for (std::uint32_t id : ids) call(msg::kAbort, id, "");
+  stop = true;
+  serve.join();
+  srv.reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((so.db + suffix).c_str());
+  Capacity c;
+  std::lock_guard<std::mutex> lock(mu);
+  std::vector<double> all = late_ms;
+  all.resize(std::max(gaps, late_ms.size()), 0.0);  // on-time gaps count as 0 lateness
+  std::sort(all.begin(), all.end());
+  if (!all.empty()) c.late_p99_ms = all[std::min(all.size() - 1, all.size() * 99 / 100)];
+  c.late_share = gaps ? static_cast<double>(late_ms.size()) / gaps : 0.0;
+  c.cpu_per_session = (cpu(r1) - cpu(r0)) / wall / n;
+  return c;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -97,6 +215,10 @@ int main(int argc, char** argv) {
   int samples = 5000, domain = 200 + ::getpid() % 30;
   app.add_option("--samples", samples, "poses per case")->check(CLI::Range(100, 1000000));
   app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
+  std::vector<int> session_counts = {1, 4, 8, 16};
+  double capacity_seconds = 3.0;
+  app.add_option("--sessions", session_counts, "session counts of the capacity run");
+  app.add_option("--capacity-seconds", capacity_seconds, "seconds per capacity run")->check(CLI::Range(0.5, 60.0));
   CLI11_PARSE(app, argc, argv);
   const std::string scene_json = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
   const geometry::Pose home = geometry::MakePose({0.6, 0.0, 0.105});
@@ -174,5 +296,19 @@ int main(int argc, char** argv) {
   Print("raw Fast DDS echo (baseline)", raw);
   Print("virep-server session (1 kHz tick)", ours);
   std::printf("ratio p50 %.2fx, p99 %.2fx\n", raw.p50 > 0 ? ours.p50 / raw.p50 : 0.0, raw.p99 > 0 ? ours.p99 / raw.p99 : 0.0);
+
+  // Capacity on the elastic paper scene with 50 segments (stations in this process too).
+  auto scene = io::ParseScene(io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value(), "s").value();
+  std::string fifty = scene.canonical_json;
+  const std::string key = "\"segments\":";
+  const size_t at = fifty.find(key);
+  if (at != std::string::npos) fifty.replace(at + key.size(), fifty.find_first_of(",}", at) - at - key.size(), "50");
+  std::printf("\ncapacity, elastic paper scene with 50 segments, %.0f s each (late = force gap beyond 2 ms):\n",
+              capacity_seconds);
+  for (int n : session_counts) {
+    const Capacity c = RunSessions(n, domain + 2 + n, fifty, capacity_seconds);
+    std::printf("  %2d sessions: lateness p99 %6.2f ms, late gaps %5.2f %%, process CPU %.3f cores per session\n", n,
+                c.late_p99_ms, 100.0 * c.late_share, c.cpu_per_session);
+  }
   return 0;
 }
