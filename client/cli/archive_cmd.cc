@@ -176,6 +176,10 @@ storage::Progress MakeProgress(const Args& a, const char* what) {
 
 Result<std::unique_ptr<Store>> Open(const Args& a) {
   const std::string path = a.Has("--db") ? a.Get("--db") : DefaultDb();
+  // An in-memory or nameless database would "store" and lose everything at exit.
+  if (path.empty() || path == ":memory:" || path.rfind("file:", 0) == 0) {
+    return Status::InvalidArgument("--db must name an archive file, got \"" + path.substr(0, 60) + "\"");
+  }
   return storage::OpenSqliteStore(path);
 }
 

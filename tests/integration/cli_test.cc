@@ -77,6 +77,16 @@ GTEST_TEST(CliTest, ReplayInASecondProcessIsByteIdentical) {
   }
 }
 
+// --db must name a file: an in-memory or empty name would report success and store nothing.
+GTEST_TEST(CliTest, ArchiveDbMustNameAFile) {
+  for (const char* db : {"\"\"", ":memory:", "file::memory:"}) {
+    const Output o = RunCli("archive import " + kDemo + " --scene " + kScene + " --db " + db);
+    EXPECT_EQ(o.code, 2) << db << ": " << o.out;
+    EXPECT_NE(o.out.find("must name an archive file"), std::string::npos) << o.out;
+    EXPECT_EQ(o.out.find("imported"), std::string::npos) << o.out;
+  }
+}
+
 GTEST_TEST(CliTest, SceneValidateAndHelp) {
   EXPECT_EQ(RunCli("scene validate " + kScene).code, 0);
   EXPECT_EQ(RunCli("--help").code, 0);
