@@ -74,10 +74,12 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   s->frames_ = *std::move(frames);
   Server* self = s.get();
   s->poses_->OnData([self] { self->OnPoses(); });
+  // Lost liveliness is logged; the haptic loop's silence timeout decides (one detector, one
+  // threshold, --silence-timeout).
   s->poses_->OnLivelinessLost([self](std::uint64_t writer) {
     std::lock_guard<std::mutex> lock(self->sessions_mu_);
     for (auto& [id, session] : self->sessions_) {
-      if (session->writer_id() == writer) session->Interrupt();
+      if (session->writer_id() == writer) spdlog::warn("session {}: the station's pose writer lost liveliness", id);
     }
   });
   s->archive_requests_->OnData([self] {

@@ -7,17 +7,18 @@ target_link_libraries(live_teaching_test PRIVATE virep::archive virep_test_utili
 target_compile_definitions(live_teaching_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>")
 add_dependencies(live_teaching_test virep-server virep-teach)
-# DDS traffic stays on loopback: the built-in profile ignores the environment (proto/dds/bus.cc),
-# and the e2e tests never run at the same time (they share the loopback domains).
+# DDS traffic stays on loopback: the built-in profile ignores the environment (proto/dds/bus.cc).
+# The e2e tests run alone (RUN_SERIAL): they share the loopback domains and their real-time
+# processes need the two cores.
 gtest_discover_tests(live_teaching_test DISCOVERY_TIMEOUT 60 PROPERTIES
-  TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
+  TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE)
 add_executable(faults_test faults_test.cc)
 target_link_libraries(faults_test PRIVATE virep::proto virep::archive virep_test_utilities GTest::gtest_main virep::warnings)
 target_compile_definitions(faults_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>" VIREP_CLI="$<TARGET_FILE:virep>")
 add_dependencies(faults_test virep-server virep-teach virep)
 gtest_discover_tests(faults_test DISCOVERY_TIMEOUT 60 PROPERTIES
-  TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
+  TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE)
 
 # Another vendor on the same wire: Eclipse Cyclone DDS reads the scene frames (its type from
 # Cyclone's idlc on the same IDL). Built when Cyclone DDS is installed.
@@ -33,7 +34,7 @@ if(CycloneDDS_FOUND)
     CYCLONE_READER="$<TARGET_FILE:cyclone_scene_reader>")
   add_dependencies(interop_test virep-server virep-teach cyclone_scene_reader)
   gtest_discover_tests(interop_test DISCOVERY_TIMEOUT 60 PROPERTIES
-    TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains)
+    TIMEOUT 180 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE)
 else()
   message(STATUS "virep: Cyclone DDS not found: no interop test")
 endif()

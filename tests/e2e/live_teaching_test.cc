@@ -119,7 +119,9 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
 // first and last (the live result still equals its re-analysis exactly).
 void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool strict) {
   const std::string domain = Domain(domain_offset);
-  Live live = StartServer(name, domain, {"--max-sessions", "16"});
+  // Correctness of concurrent sessions, not detection of dead stations: a station starved for
+  // a moment on two loaded cores must not be declared dead.
+  Live live = StartServer(name, domain, {"--max-sessions", "16", "--silence-timeout", "2"});
   const std::string csv_in = testing::SourcePath("deploy/demos/paper-fig4.csv");
   const std::string text = io::ReadFile(csv_in).value();
   size_t cut = 0;
