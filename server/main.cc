@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.set_config("--config", "", "configuration file (TOML or INI: the long option names)");
+  app.allow_config_extras(CLI::config_extras_mode::error);  // An unknown key is a mistake, never ignored.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // Line by line, also into a pipe or a file.
   try {
     app.parse(argc, argv);

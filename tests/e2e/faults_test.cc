@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <fstream>
 #include <cstdlib>
 #include <thread>
 
@@ -319,6 +320,17 @@ GTEST_TEST(FaultsTest, ProfileFilesLoadOrAreRefused) {
               db + ".bad.log");
   EXPECT_EQ(bad.Wait(20), 2) << bad.Output();
   EXPECT_NE(bad.Output().find("not a loadable Fast DDS XML profile"), std::string::npos) << bad.Output();
+  // The shipped configuration file starts a server; an unknown key in one is refused.
+  Process conf({VIREP_SERVER, "--config", testing::SourcePath("deploy/server.toml"), "--db", db, "--domain",
+                std::to_string(domain)},
+               db + ".conf.log");
+  EXPECT_TRUE(conf.WaitFor("virep-server ready", 20)) << conf.Output();
+  conf.Signal(SIGTERM);
+  EXPECT_EQ(conf.Wait(20), 0);
+  const std::string typo = db + ".typo.toml";
+  std::ofstream(typo) << "db = \"" << db << "\"\nsilence-timout = 0.1\n";
+  Process bad_conf({VIREP_SERVER, "--config", typo}, db + ".typo.log");
+  EXPECT_EQ(bad_conf.Wait(20), 2) << bad_conf.Output();
 }
 
 }  // namespace
