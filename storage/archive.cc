@@ -77,17 +77,7 @@ Result<std::int64_t> StoreAnalysis(Store& store, std::int64_t demo, const teach:
 }
 
 std::string ParamsToJson(const teach::PipelineParams& p) {
-  const nlohmann::json j = {{"delta_on", p.contact.delta_on},
-                            {"delta_off", p.contact.delta_off},
-                            {"theta_n", p.contact.theta_n},
-                            {"theta_par", p.contact.theta_par},
-                            {"mu", p.contact.mu},
-                            {"flicker_window", p.flicker_window},
-                            {"fold_distance", p.fold_distance},
-                            {"motion_window", p.skill.motion_window},
-                            {"approach_distance", p.skill.approach_distance},
-                            {"transfer_distance", p.skill.transfer_distance},
-                            {"force_threshold", p.skill.force_threshold}};
+  const nlohmann::json j = teach::ParameterMap(p);  // The same names as the program's provenance.
   return j.dump();
 }
 

@@ -67,6 +67,20 @@ std::vector<Run> FoldApproachRuns(std::vector<Run> runs, const DemoTrace& trace,
   return runs;
 }
 
+std::map<std::string, double> ParameterMap(const PipelineParams& p) {
+  return {{"delta_on", p.contact.delta_on},
+          {"delta_off", p.contact.delta_off},
+          {"theta_n", p.contact.theta_n},
+          {"theta_par", p.contact.theta_par},
+          {"mu", p.contact.mu},
+          {"flicker_window", p.flicker_window},
+          {"fold_distance", p.fold_distance},
+          {"motion_window", p.skill.motion_window},
+          {"approach_distance", p.skill.approach_distance},
+          {"transfer_distance", p.skill.transfer_distance},
+          {"force_threshold", p.skill.force_threshold}};
+}
+
 Result<std::unique_ptr<TeachingSession>> TeachingSession::Create(const world::Scene& scene,
                                                                  std::string scene_sha256,
                                                                  const SessionOptions& options) {
@@ -154,17 +168,7 @@ Result<AnalysisResult> TeachingSession::Finish(const std::string& demo_name,
   prov.demonstration = demo_name;
   prov.demonstration_sha256 = demo_sha256;
   prov.samples = out.samples;
-  prov.parameters = {{"delta_on", params.contact.delta_on},
-                     {"delta_off", params.contact.delta_off},
-                     {"theta_n", params.contact.theta_n},
-                     {"theta_par", params.contact.theta_par},
-                     {"mu", params.contact.mu},
-                     {"flicker_window", params.flicker_window},
-                     {"fold_distance", params.fold_distance},
-                     {"motion_window", params.skill.motion_window},
-                     {"approach_distance", params.skill.approach_distance},
-                     {"transfer_distance", params.skill.transfer_distance},
-                     {"force_threshold", params.skill.force_threshold}};
+  prov.parameters = ParameterMap(params);
   if (health_.recovered > 0) {
     out.warnings.push_back("the solver undid " + Plural(health_.recovered, "frame") + " of " +
                            std::to_string(health_.steps) + " (diverged); the result is built on them");

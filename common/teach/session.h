@@ -6,6 +6,7 @@
 // growing.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,6 +35,10 @@ struct PipelineParams {
   double fold_distance{2.0e-3};
   SkillParams skill;
 };
+
+/// The parameters of an analysis by name (SI), as recorded in a program's provenance and with a
+/// stored demonstration.
+std::map<std::string, double> ParameterMap(const PipelineParams& params);
 
 /// Time policy: every step carries its sample time; the step size is the difference to the
 /// previous sample (the first step takes nominal_dt). Live sessions send t = k * dt on the

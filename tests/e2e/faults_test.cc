@@ -16,6 +16,7 @@
 #include "storage/sqlite/sqlite_store.h"
 #include "tests/e2e/process.h"
 #include "tests/utilities/paper_demo.h"
+#include "tests/utilities/run_cli.h"
 #include "tests/utilities/temp_files.h"
 
 namespace virep {
@@ -226,21 +227,8 @@ GTEST_TEST(FaultsTest, KilledServerCutsTheStationsForceWithin100ms) {
   EXPECT_NE(out.find("lost the server"), std::string::npos) << out;
 }
 
-struct Cli {
-  int code{-1};
-  std::string out;
-};
-Cli RunCli(const std::string& args) {
-  Cli c;
-  FILE* pipe = popen((std::string(VIREP_CLI) + " " + args + " 2>&1").c_str(), "r");
-  if (!pipe) return c;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) c.out.append(buf, n);
-  const int status = pclose(pipe);
-  c.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return c;
-}
+using Cli = testing::CommandOutput;
+Cli RunCli(const std::string& args) { return testing::RunCommand(std::string(VIREP_CLI) + " " + args); }
 
 // `virep archive|program ... --server DOMAIN` gives the same output and exit code as against
 // the file; what would touch the server's files on a client's behalf is refused.

@@ -10,27 +10,14 @@
 #include <sys/wait.h>
 
 #include "tests/utilities/paper_demo.h"
+#include "tests/utilities/run_cli.h"
 #include "tests/utilities/temp_files.h"
 
 namespace {
 
-struct Output {
-  int code{-1};
-  std::string out;
-};
+using Output = virep::testing::CommandOutput;
 
-Output RunCli(const std::string& args) {
-  Output o;
-  const std::string cmd = std::string(VIREP_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return o;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) o.out.append(buf, n);
-  const int status = pclose(pipe);
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
-}
+Output RunCli(const std::string& args) { return virep::testing::RunCommand(std::string(VIREP_CLI) + " " + args); }
 
 std::string Write(const std::string& name, const std::string& content) {
   const std::string path = ::testing::TempDir() + "/" + name;
