@@ -42,7 +42,9 @@ int RemoteArchive(const std::vector<std::string>& args, int domain) {
     return 1;
   }
   msg::ArchiveRequest r;
-  const std::string me = "virep-" + std::to_string(::getpid());
+  // Unique per run: replies are kept for late readers, and a PID can come back.
+  const std::string me = "virep-" + std::to_string(::getpid()) + "-" +
+                         std::to_string(std::chrono::steady_clock::now().time_since_epoch().count() % 1000000000);
   r.client_id(me);
   r.correlation_id(1);
   for (const auto& a : args) r.args().push_back(a);  // "archive", then the command

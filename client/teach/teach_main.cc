@@ -38,7 +38,8 @@ struct Station {
   std::unique_ptr<proto::Writer<msg::HapticPose>> poses;
   std::unique_ptr<proto::Reader<msg::ForceFeedback>> forces;
   std::unique_ptr<proto::Reader<msg::SceneFrame>> frames;
-  std::string client_id = "teach-" + std::to_string(::getpid());
+  // Unique per process run: replies are kept for late readers, and a PID can come back.
+  std::string client_id = "teach-" + std::to_string(::getpid()) + "-" + std::to_string(NowNs() % 1000000000);
   std::uint64_t next_correlation{0};
   std::atomic<std::uint32_t> session{0};
   std::string interruption;  // an unsolicited note from the server

@@ -36,6 +36,8 @@ constexpr int kParticipantLeaseS = 3;
 // within the 100 ms the operator's safety needs).
 constexpr std::uint32_t kPoseDeadlineNs = 5'000'000;
 constexpr std::uint32_t kPoseLeaseNs = 90'000'000;
+// Archive replies kept for late-matching requesters (each at most 64 MiB).
+constexpr int kArchiveRepliesKept = 4;
 // The portless initial peer covers this many participants per host (dds-practice.md §1).
 constexpr std::uint32_t kMaxParticipantsPerHost = 32;
 
@@ -74,6 +76,14 @@ void ApplyQos(Topic topic, Q* q) {
     q->reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
     q->history().kind = dds::KEEP_LAST_HISTORY_QOS;
     q->history().depth = 32;
+    if (topic == Topic::kSessionReply || topic == Topic::kArchiveReply) {
+      // A requester's reader may be matched on its side before the server's writer has
+      // matched it; a volatile reply sent in that window is lost. The last replies stay with
+      // the writer and reach a reader that matches late (requesters pick theirs by client id
+      // and correlation id). Archive replies can be large: fewer of them are kept.
+      q->durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      if (topic == Topic::kArchiveReply) q->history().depth = kArchiveRepliesKept;
+    }
     return;
   }
   q->reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;

@@ -48,6 +48,7 @@ struct RawClient {
   std::unique_ptr<proto::Reader<msg::SessionReply>> rep;
   std::unique_ptr<proto::Writer<msg::HapticPose>> pose;
   std::uint64_t corr{0};
+  const std::string id = "raw-test-" + std::to_string(::getpid()) + "-" + std::to_string(Clock::now().time_since_epoch().count() % 1000000);
   explicit RawClient(int domain, const std::string& profile = "") {
     proto::BusOptions o;
     o.domain = domain;
@@ -63,7 +64,7 @@ struct RawClient {
   }
   msg::SessionReply Call(std::uint8_t kind, std::uint32_t session, const std::string& json = "") {
     msg::SessionRequest r;
-    r.client_id("raw-test");
+    r.client_id(id);
     r.correlation_id(++corr);
     r.kind(kind);
     r.session_id(session);
@@ -73,7 +74,7 @@ struct RawClient {
     const auto deadline = Clock::now() + std::chrono::seconds(30);
     while (Clock::now() < deadline) {
       while (rep->Take(&reply)) {
-        if (reply.client_id().to_string() == "raw-test" && reply.correlation_id() == corr) return reply;
+        if (reply.client_id().to_string() == id && reply.correlation_id() == corr) return reply;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
