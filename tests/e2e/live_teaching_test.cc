@@ -157,7 +157,9 @@ void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool 
     std::vector<std::string> live_states, offline_states;
     for (const auto& r : runs) live_states.push_back(r.state);
     for (const auto& r : offline.runs) offline_states.push_back(r.state.ToString());
-    if (strict) {
+    // The elastic cable leaves block 7 swinging within a millimetre of it: a pose held or
+    // skipped live may make it touch once more, so only the rigid RLO is compared strictly.
+    if (strict && info.scene_name == "paper-fig4") {
       EXPECT_EQ(live_states, offline_states) << info.id << " on " << info.scene_name;
       continue;
     }
