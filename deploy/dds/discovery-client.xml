@@ -11,6 +11,7 @@
           <discovery_config>
             <discoveryProtocol>CLIENT</discoveryProtocol>
             <discoveryServersList>
+              <!-- prefix: the GUID prefix of `fastdds discovery -i 0` (not an address) -->
               <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
                 <metatrafficUnicastLocatorList>
                   <locator><udpv4><address>192.0.2.1</address><port>11811</port></udpv4></locator>

@@ -87,6 +87,27 @@ Figures Stream(proto::Bus& bus, std::uint32_t session, int samples, const geomet
   return Summarize(rtt, samples);
 }
 
+// A session request and its reply (10 s at most), as a station sends it.
+msg::SessionReply Call(proto::Writer<msg::SessionRequest>& req, proto::Reader<msg::SessionReply>& rep,
+                       std::uint8_t kind, std::uint32_t session, std::uint64_t corr, const std::string& json) {
+  msg::SessionRequest r;
+  r.client_id("bench");
+  r.correlation_id(corr);
+  r.kind(kind);
+  r.session_id(session);
+  r.scene_json(json);
+  req.Write(r);
+  msg::SessionReply reply;
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline) {
+    while (rep.Take(&reply)) {
+      if (reply.correlation_id() == corr) return reply;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  return reply;
+}
+
 void Print(const char* name, const Figures& f) {
   std::printf("%-34s p50 %7.1f us  p99 %7.1f us  max %8.1f us  (%zu of %zu poses echoed)\n", name, f.p50, f.p99,
               f.max, f.n, f.sent);
@@ -121,24 +142,11 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   while (Clock::now() < deadline && (req->matched() == 0 || rep->counters().matched == 0 || pose->matched() == 0)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  std::uint64_t corr = 0;
+  std::uint64_t corr_next = 0;
   auto call = [&](std::uint8_t kind, std::uint32_t session, const std::string& json) {
-    msg::SessionRequest r;
-    r.client_id("bench");
-    r.correlation_id(++corr);
-    r.kind(kind);
-    r.session_id(session);
-    r.scene_json(json);
-    req->Write(r);
-    msg::SessionReply reply;
-    for (int i = 0; i < 20000; ++i) {
-      while (rep->Take(&reply)) {
-        if (reply.correlation_id() == corr) return reply;
-      }
-      std::this_thread::sleep_for(std::chrono::microseconds(500));
-    }
-    return reply;
+    return Call(*req, *rep, kind, session, ++corr_next, json);
   };
+
   std::vector<std::uint32_t> ids;
   for (int i = 0; i < n; ++i) ids.push_back(call(msg::kOpen, 0, scene_json).session_id());
   const geometry::Pose home = io::ParseScene(scene_json, "s").value().scene.dlo().initial_gripper;
@@ -267,22 +275,9 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     auto call = [&](std::uint8_t kind, std::uint32_t session, std::uint64_t corr, const std::string& json) {
-      msg::SessionRequest r;
-      r.client_id("bench");
-      r.correlation_id(corr);
-      r.kind(kind);
-      r.session_id(session);
-      r.scene_json(json);
-      req->Write(r);
-      msg::SessionReply reply;
-      for (int i = 0; i < 10000; ++i) {
-        while (rep->Take(&reply)) {
-          if (reply.correlation_id() == corr) return reply;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      }
-      return reply;
+      return Call(*req, *rep, kind, session, corr, json);
     };
+
     const msg::SessionReply open = call(msg::kOpen, 0, 1, scene_json);
     call(msg::kStart, open.session_id(), 2, "");
     ours = Stream(*station, open.session_id(), samples, home);
