@@ -20,6 +20,10 @@ constexpr std::int64_t kMaxTicksAhead = 5;
 // last pose: arrival jitter must not let the clock fire just before each pose.
 constexpr std::chrono::nanoseconds kStreamGrace{300'000};
 constexpr std::int64_t kStreamingAgeNs = 5'000'000;  // A pose younger than this: streaming.
+// A loop more than one tick behind the wall clock ticks at once (holding the latest pose) until
+// it has caught up, so the recording's time stays the operator's; a stall longer than this many
+// ticks is not made up in a burst: the clock is rebased and the loss shows as time behind.
+constexpr std::int64_t kMaxCatchUpTicks = 100;
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
@@ -89,6 +93,11 @@ void LiveSession::WaitForTick(Clock::time_point previous, bool may_pull_in) {
   std::this_thread::sleep_until(may_pull_in ? earliest : latest);
 }
 
+void LiveSession::TakeFreshPose() {
+  std::lock_guard<std::mutex> lock(pose_mu_);
+  fresh_pose_ = false;
+}
+
 proto::PoseIn LiveSession::LatestPose(std::int64_t* age_ns) {
   std::lock_guard<std::mutex> lock(pose_mu_);
   *age_ns = have_pose_ ? NowNs() - pose_time_ns_ : 0;
@@ -142,14 +151,23 @@ void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
 
 void LiveSession::Loop() {
   auto previous = Clock::now();
-  const auto started = previous;
+  auto started = previous;
   std::uint64_t ticks = 0;
   std::int64_t k = 0, idle = 0;
   const auto silence = std::chrono::duration<double>(silence_timeout_);
   const std::int64_t silence_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(silence).count();
   while (!quit_.load()) {
     const std::int64_t wall_ticks = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - started) / kTick;
-    WaitForTick(previous, static_cast<std::int64_t>(ticks) < wall_ticks + kMaxTicksAhead);
+    const std::int64_t lead = static_cast<std::int64_t>(ticks) - wall_ticks;
+    if (lead < -kMaxCatchUpTicks) {
+      started += (-lead) * kTick;  // Not made up: see kMaxCatchUpTicks.
+      ++stats_.stalls;
+    }
+    if (lead < 0) {
+      TakeFreshPose();  // Behind: tick at once.
+    } else {
+      WaitForTick(previous, lead < kMaxTicksAhead);
+    }
     ++ticks;
     const Clock::time_point now = Clock::now();
     if (now - previous > 2 * kTick) ++stats_.late_ticks;
@@ -159,6 +177,8 @@ void LiveSession::Loop() {
     State s = state_.load();
     if (s == State::kStarting) {
       silence_detected_ms_ = -1.0;
+      behind_ms_ = 0.0;
+      recording_started_ = now;
       teaching_->Reset();
       k = 0;
       state_ = s = State::kRecording;
@@ -169,6 +189,8 @@ void LiveSession::Loop() {
       } else {
         Tick(k++, pose);
       }
+      // Sample k-1 stands for wall time (k-1) ms after the start.
+      behind_ms_ = std::chrono::duration<double, std::milli>(now - recording_started_).count() - static_cast<double>(k - 1);
     } else if (s == State::kStopping) {
       state_ = State::kIdle;  // Acknowledged: the loop no longer touches the teaching session.
     } else if (++idle % kFrameEvery == 0) {

@@ -28,6 +28,7 @@ struct Outputs {
 struct LoopStats {
   std::atomic<std::uint64_t> ticks{0};
   std::atomic<std::uint64_t> late_ticks{0};       ///< More than 2 ms after the previous tick.
+  std::atomic<std::uint64_t> stalls{0};           ///< Fell more than 100 ticks behind: not made up.
   std::atomic<std::uint64_t> poses_rejected{0};   ///< Invalid on the wire.
   std::atomic<std::uint64_t> poses_out_of_order{0};
   std::atomic<std::uint64_t> recorder_dropped{0};
@@ -65,12 +66,17 @@ class LiveSession {
   const LoopStats& stats() const { return stats_; }
   /// How long after the last pose the loop declared the client silent (ms), or -1.
   double silence_detected_ms() const { return silence_detected_ms_.load(); }
+  /// How far the recording's simulated time fell behind the wall clock (ms) when it ended:
+  /// an overloaded server runs the fixed 1 ms step slower than real time, so the stored
+  /// demonstration is slowed down against what the operator did.
+  double behind_real_time_ms() const { return behind_ms_.load(); }
 
  private:
   LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout);
   void Loop();
   void Tick(std::int64_t k, const proto::PoseIn& pose);
   proto::PoseIn LatestPose(std::int64_t* age_ns);
+  void TakeFreshPose();
   /// Waits for the next tick: a fresh pose at least kMinTickSpacing after the previous tick
   /// (when the loop is not ahead of the wall clock), or the previous tick + 1 ms.
   void WaitForTick(std::chrono::steady_clock::time_point previous, bool may_pull_in);
@@ -92,6 +98,8 @@ class LiveSession {
   std::atomic<std::uint64_t> writer_id_{0};
   LoopStats stats_;
   std::atomic<double> silence_detected_ms_{-1.0};
+  std::chrono::steady_clock::time_point recording_started_;
+  std::atomic<double> behind_ms_{0.0};
   msg::ForceFeedback force_msg_;
   msg::SceneFrame frame_msg_;
   storage::RecordedSample rec_;

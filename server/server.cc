@@ -36,6 +36,17 @@ msg::SessionReply Error(msg::SessionReply r, const std::string& message) {
   return r;
 }
 
+// An overloaded server steps the fixed 1 ms slower than real time: the demonstration it
+// stores is slowed down against the operator's motion, and the operator felt it late.
+void AddOverloadWarning(const LiveSession& s, teach::AnalysisResult* analysis) {
+  const double behind = s.behind_real_time_ms();
+  if (behind <= 5.0 + 0.01 * static_cast<double>(analysis->samples)) return;
+  char line[160];
+  std::snprintf(line, sizeof line, "the server ran %.0f ms behind real time over %ld samples (overloaded): the "
+                "recording is slower than the demonstration", behind, analysis->samples);
+  analysis->warnings.emplace_back(line);
+}
+
 }  // namespace
 
 Server::Server(const ServerOptions& options) : options_(options) {}
@@ -252,9 +263,10 @@ std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
   }
   const LoopStats& ls = s->stats();
   spdlog::info("session {}: demonstration {} {} with {} samples ({} dropped); poses rejected {}, out of order {}; "
-               "late ticks {} of {}",
+               "late ticks {} of {}, stalls {}; {:.0f} ms behind real time",
                s->id(), rec.demo, storage::ToString(status), stats.committed, stats.dropped, ls.poses_rejected.load(),
-               ls.poses_out_of_order.load(), ls.late_ticks.load(), ls.ticks.load());
+               ls.poses_out_of_order.load(), ls.late_ticks.load(), ls.ticks.load(), ls.stalls.load(),
+               s->behind_real_time_ms());
   return rec.demo;
 }
 
@@ -279,6 +291,7 @@ msg::SessionReply Server::StopDemo(const msg::SessionRequest& req, LiveSession* 
   });
   if (!st.ok()) return Error(r, "demonstration " + std::to_string(demo) + " stored; program not stored: " + st.message());
   r.program_id(program);
+  AddOverloadWarning(*s, &*analysis);
   std::string summary = io::AnalysisToText(*analysis);
   if (summary.size() > proto::kMaxSummary) summary.resize(proto::kMaxSummary);
   r.summary(summary);

@@ -101,6 +101,14 @@ long NumberBefore(const std::string& text, const std::string& suffix) {
   return i < at ? std::stol(text.substr(i, at - i)) : -1;
 }
 
+// The line of `text` that contains `part`, or "".
+std::string LineWith(const std::string& text, const std::string& part) {
+  const size_t at = text.find(part);
+  if (at == std::string::npos) return "";
+  const size_t begin = text.rfind('\n', at) == std::string::npos ? 0 : text.rfind('\n', at) + 1;
+  return text.substr(begin, text.find('\n', at) - begin);
+}
+
 // Malformed input is rejected and counted, and the session goes on to a complete demonstration.
 GTEST_TEST(FaultsTest, MalformedMessagesAreRejectedCountedAndTheSessionContinues) {
   const std::string db = testing::FreshTempDb("faults-malformed");
@@ -189,13 +197,25 @@ GTEST_TEST(FaultsTest, KilledClientInterruptsItsDemonstrationOnlyAndKeepsItsSamp
   EXPECT_NE(survivor.Output().find("stored"), std::string::npos);
   server->Signal(SIGTERM);
   ASSERT_EQ(server->Wait(20), 0);
+  // Every pose time is a sample unless the server fell behind real time (an overloaded run,
+  // e.g. under a sanitizer), which it must say: in its log and, beyond 1 %, to the station.
+  const std::string line = LineWith(server->Output(), " complete with ");
+  const long behind_ms = NumberBefore(line, " ms behind real time");
+  ASSERT_GE(behind_ms, 0) << server->Output();
+  const bool warned = survivor.Output().find("ms behind real time") != std::string::npos;
   auto store = storage::OpenSqliteStore(db).value();
   int complete = 0, interrupted = 0;
   const std::vector<storage::DemoInfo> demos = store->ListDemonstrations({}).value();
   for (const auto& info : demos) {
     if (info.status == storage::DemoStatus::kComplete) {
       ++complete;
-      EXPECT_GT(info.num_samples, 14000);
+      EXPECT_GT(info.num_samples + behind_ms, 14000) << line;
+      const long threshold = 5 + info.num_samples / 100;  // The server's, rounded as its log is.
+      if (behind_ms > threshold + 1) {
+        EXPECT_TRUE(warned) << line << survivor.Output();
+      } else if (behind_ms < threshold - 1) {
+        EXPECT_FALSE(warned) << line << survivor.Output();
+      }
     } else if (info.status == storage::DemoStatus::kInterrupted) {
       ++interrupted;
       EXPECT_GT(info.num_samples, 1500);  // About 2 s recorded before the kill.
