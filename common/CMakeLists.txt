@@ -25,7 +25,7 @@ virep_core_library(contact
   PUBLIC_DEPS virep::world virep::dlo)
 virep_core_library(teach
   SRCS teach/runs.cc teach/transitions.cc teach/skills.cc teach/tremor.cc teach/trace.cc teach/session.cc teach/pipeline.cc
-       teach/simulate.cc
+       teach/simulate.cc teach/plausibility.cc
   PUBLIC_DEPS virep::contact virep::program)
 virep_core_library(program SRCS program/program.cc PUBLIC_DEPS virep::world)
 # Demonstration files alone (for clients that link no simulation).

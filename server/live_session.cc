@@ -56,6 +56,7 @@ LiveSession::LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs output
   // The recorded pose is rebuilt from these numbers on replay: make the held initial pose the
   // same rebuilt one.
   pose_.X_WD = geometry::PoseFromPositionQuaternion({pose_.p[0], pose_.p[1], pose_.p[2]}, pose_.wxyz).value();
+  initial_ = used_ = pose_;
   frame_msg_.nodes().reserve(3 * 1001);
   frame_msg_.contacts().reserve(64);
 }
@@ -125,16 +126,20 @@ void LiveSession::Interrupt() {
 
 void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
   const double t = static_cast<double>(k) * kDt;
-  const teach::TeachOutput out = teaching_->Step(teach::TeachInput{t, pose.X_WD, pose.grip});
+  teach::TeachOutput out = teaching_->Step(teach::TeachInput{t, pose.X_WD, pose.grip});
   const dlo::DloState& dlo = teaching_->dlo_state();
   // Local stiffness for client-side rendering over slow links: the coupling's, in contact.
   const double stiffness = out.state->contacts.empty() ? 0.0 : teaching_->model().options().coupling_stiffness;
+  out.dlo.input_rejected = out.dlo.input_rejected || out.input != teach::PoseVerdict::kOk;
   proto::ForceToWire(id_, pose, k, out.dlo, stiffness, true, &force_msg_);
   out_.force->Write(force_msg_);
+  // The recording holds the pose the step used (the held one when the gate refused the
+  // device's), so that replaying it takes the very same steps.
+  if (out.input == teach::PoseVerdict::kOk) used_ = pose;
   rec_.seq = k;
   rec_.t = t;
-  for (int i = 0; i < 3; ++i) rec_.device[i] = pose.p[i];
-  for (int i = 0; i < 4; ++i) rec_.device[3 + i] = pose.wxyz[i];
+  for (int i = 0; i < 3; ++i) rec_.device[i] = used_.p[i];
+  for (int i = 0; i < 4; ++i) rec_.device[3 + i] = used_.wxyz[i];
   CopyPose(dlo.X_WG, rec_.proxy);
   for (int i = 0; i < 3; ++i) {
     rec_.wrench[i] = out.dlo.clamp.force[i];
@@ -180,6 +185,7 @@ void LiveSession::Loop() {
       behind_ms_ = 0.0;
       recording_started_ = now;
       teaching_->Reset();
+      used_ = initial_;
       k = 0;
       state_ = s = State::kRecording;
     }

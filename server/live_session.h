@@ -92,6 +92,8 @@ class LiveSession {
   std::mutex pose_mu_;  // Held only to copy the latest pose.
   std::condition_variable pose_cv_;
   proto::PoseIn pose_;
+  proto::PoseIn initial_;  // The scene's initial gripper as wire numbers.
+  proto::PoseIn used_;     // Loop thread: the pose the last step used.
   bool have_pose_{false};
   bool fresh_pose_{false};  // A pose arrived since the last tick.
   std::int64_t pose_time_ns_{0};

@@ -144,6 +144,7 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
       }
     }
     demo.samples.push_back(s);
+    demo.lines.push_back(line_number);
   }
   if (!have_header) return Status::InvalidArgument(source + ": empty file (no header)");
   if (demo.samples.empty()) return Status::InvalidArgument(source + ": no samples after the header");

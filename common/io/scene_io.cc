@@ -160,9 +160,19 @@ Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
   return d;
 }
 
+Result<geometry::Aabb> ReadWorkspace(const Json& j, const std::string& path) {
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"min", "max"}));
+  if (!j.contains("min") || !j.contains("max")) return PathError(path, "needs \"min\" and \"max\" ([x, y, z], m)");
+  Result<Eigen::Vector3d> lo = internal::ReadVector3(j["min"], path + ".min");
+  if (!lo.ok()) return lo.status();
+  Result<Eigen::Vector3d> hi = internal::ReadVector3(j["max"], path + ".max");
+  if (!hi.ok()) return hi.status();
+  return geometry::Aabb{*lo, *hi};
+}
+
 Result<LoadedScene> ParseSceneJson(const Json& root) {
   VIREP_RETURN_IF_ERROR(
-      CheckKeys(root, "$", {"format", "name", "description", "gravity", "objects", "dlo"}));
+      CheckKeys(root, "$", {"format", "name", "description", "gravity", "objects", "dlo", "workspace"}));
   if (!root.contains("format")) return PathError("$.format", "missing");
   if (root["format"] != "virep-scene/1") {
     return PathError("$.format", "expected \"virep-scene/1\", got " + root["format"].dump());
@@ -195,7 +205,13 @@ Result<LoadedScene> ParseSceneJson(const Json& root) {
   if (!root.contains("dlo")) return PathError("$.dlo", "missing");
   Result<world::DloSpec> dlo = ReadDlo(root["dlo"], "$.dlo");
   if (!dlo.ok()) return dlo.status();
-  Result<world::Scene> scene = world::Scene::Make(name, gravity, std::move(objects), *dlo);
+  std::optional<geometry::Aabb> workspace;
+  if (root.contains("workspace")) {
+    Result<geometry::Aabb> w = ReadWorkspace(root["workspace"], "$.workspace");
+    if (!w.ok()) return w.status();
+    workspace = *w;
+  }
+  Result<world::Scene> scene = world::Scene::Make(name, gravity, std::move(objects), *dlo, workspace);
   if (!scene.ok()) return Status::InvalidArgument("$." + scene.status().message());
   std::string canonical = root.dump();
   std::string sha = Sha256Hex(canonical);

@@ -19,6 +19,7 @@ struct Demonstration {
   std::string name;    ///< File name or archive id, for provenance.
   std::string sha256;  ///< Of the source bytes, when known.
   std::vector<DemoSample> samples;
+  std::vector<long> lines;  ///< Source line of each sample (empty when not read from a file).
 };
 
 }  // namespace virep::teach

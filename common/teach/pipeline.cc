@@ -46,6 +46,8 @@ SessionOptions ReplayOptions(const Demonstration& demo, const PipelineParams& pa
 Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& scene_sha256,
                                const Demonstration& demo, const PipelineParams& params) {
   VIREP_RETURN_IF_ERROR(CheckDemo(demo));
+  std::vector<std::string> rate_warnings;
+  VIREP_RETURN_IF_ERROR(CheckPlausible(demo, scene.workspace(), MotionLimits{}, &rate_warnings));
   auto session = TeachingSession::Create(scene, scene_sha256, ReplayOptions(demo, params));
   if (!session.ok()) return session.status();
   for (const DemoSample& s : demo.samples) (*session)->Step(TeachInput{s.t, s.X_WD, s.grip});
@@ -59,6 +61,7 @@ Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& sce
       << " m from the scene's initial_gripper; the DLO is picked up there";
     out->warnings.insert(out->warnings.begin(), w.str());
   }
+  out->warnings.insert(out->warnings.begin(), rate_warnings.begin(), rate_warnings.end());
   return out;
 }
 

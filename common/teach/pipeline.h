@@ -18,7 +18,9 @@ SessionOptions ReplayOptions(const Demonstration& demo, const PipelineParams& pa
 
 /// Runs the pipeline. `scene_sha256` is recorded in the program's provenance.
 /// @returns InvalidArgument for an empty demonstration, non-increasing or non-finite time, a
-///          non-finite pose (naming the sample), or an unusable DLO spec.
+///          non-finite pose, a pose outside the scene's workspace or faster than a hand, a gap
+///          (CheckPlausible; naming the sample and line), or an unusable DLO spec. Steps off the
+///          nominal 1 ms are a warning of the result.
 Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& scene_sha256,
                                const Demonstration& demo, const PipelineParams& params);
 

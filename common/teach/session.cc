@@ -87,6 +87,7 @@ Result<std::unique_ptr<TeachingSession>> TeachingSession::Create(const world::Sc
   if (!(options.nominal_dt > 0) || !std::isfinite(options.nominal_dt)) {
     return Status::InvalidArgument("nominal_dt must be a positive finite step (s)");
   }
+  VIREP_RETURN_IF_ERROR(ValidateMotionLimits(options.motion));
   if (options.limits.max_samples < 1 || options.limits.max_runs < 1 || options.limits.max_run_contacts < 0) {
     return Status::InvalidArgument("session limits must be positive");
   }
@@ -104,13 +105,15 @@ TeachingSession::TeachingSession(const world::Scene& scene, std::string sha,
       model_(std::move(model)),
       state_(dlo::MakeInitialState(model_, scene.dlo().initial_gripper)),
       selector_(scene, model_, options.params.contact),
-      trace_(options.limits) {}
+      trace_(options.limits),
+      gate_(scene.workspace(), options.motion) {}
 
 void TeachingSession::Reset() {
   state_ = dlo::MakeInitialState(model_, scene_.dlo().initial_gripper);
   selector_.Reset();
   trace_.Clear();
   health_ = SessionHealth{};
+  gate_.Reset();
   last_t_ = 0.0;
 }
 
@@ -120,12 +123,17 @@ TeachOutput TeachingSession::Step(const TeachInput& in) {
   const double dt = health_.steps == 0 ? options_.nominal_dt : in.t - last_t_;
   TeachOutput out;
   out.index = health_.steps;
-  out.dlo = dlo::Step(model_, dlo::StepInput{in.X_WD, in.grip, dt, &scene_}, &state_);
+  out.input = gate_.Check(in.t, in.X_WD);
+  out.X_WD_used = out.input == PoseVerdict::kOk ? in.X_WD
+                  : gate_.has_reference()        ? gate_.reference()
+                                                 : scene_.dlo().initial_gripper;
+  gate_.Use(in.t, out.X_WD_used);
+  out.dlo = dlo::Step(model_, dlo::StepInput{out.X_WD_used, in.grip, dt, &scene_}, &state_);
   out.state = &selector_.Update(state_.p_WN);
   out.overflow = !trace_.Append(in.t, state_.X_WG, out.dlo.clamp, *out.state);
   last_t_ = in.t;
   ++health_.steps;
-  health_.input_rejected += out.dlo.input_rejected;
+  health_.input_rejected += out.input != PoseVerdict::kOk || out.dlo.input_rejected;
   health_.recovered += out.dlo.recovered;
   health_.force_clamped += out.dlo.force_clamped;
   health_.overflowed += out.overflow;
@@ -175,7 +183,8 @@ Result<AnalysisResult> TeachingSession::Finish(const std::string& demo_name,
   }
   if (health_.input_rejected > 0) {
     out.warnings.push_back(Plural(health_.input_rejected, "device pose") +
-                           " not finite; the last good pose was held");
+                           " not used (not finite, outside the workspace or faster than a hand); the last used "
+                           "pose was held");
   }
   for (const auto& t : out.transitions) {
     if (!t.valid) out.warnings.push_back("transition at sample " + std::to_string(t.first) + ": " + t.note);

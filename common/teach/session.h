@@ -17,6 +17,7 @@
 #include "common/contact/selection.h"
 #include "common/dlo/dlo.h"
 #include "common/program/program.h"
+#include "common/teach/plausibility.h"
 #include "common/teach/runs.h"
 #include "common/teach/skills.h"
 #include "common/teach/trace.h"
@@ -47,6 +48,7 @@ struct SessionOptions {
   PipelineParams params;
   TraceLimits limits;
   double nominal_dt{1e-3};  ///< s; the first step's size.
+  MotionLimits motion;      ///< A device pose beyond them (or outside the workspace) is held.
 };
 
 /// One step's input.
@@ -62,12 +64,15 @@ struct TeachOutput {
   dlo::StepOutput dlo;  ///< Device wrench to render, clamp wrench, solver flags.
   const contact::ContactState* state{nullptr};
   bool overflow{false};  ///< The trace is full: this sample is not part of the analysis.
+  /// Not kOk: the device pose was not used; the previously used one (`X_WD_used`) was held.
+  PoseVerdict input{PoseVerdict::kOk};
+  geometry::Pose X_WD_used{geometry::Pose::Identity()};
 };
 
 /// Counters over a demonstration: a result built on rejected or undone frames says so.
 struct SessionHealth {
   long steps{0};
-  long input_rejected{0};  ///< Non-finite device poses (the last good one was held).
+  long input_rejected{0};  ///< Device poses not used (PoseGate): the last used one was held.
   long recovered{0};       ///< Frames the solver undid after diverging.
   long force_clamped{0};
   long overflowed{0};      ///< Samples not recorded (trace full).
@@ -96,7 +101,9 @@ class TeachingSession {
                                                          const SessionOptions& options);
 
   /// One haptic step. @pre in.t finite and greater than the previous step's (throws
-  /// otherwise); a non-finite pose is held at the last good one and counted.
+  /// otherwise); a pose the PoseGate refuses (non-finite, outside the scene's workspace, faster
+  /// than options.motion) is not used: the previously used one is held, and the held pose is
+  /// the reference for the next (so the gripper waits until the device comes back to it).
   TeachOutput Step(const TeachInput& in);
 
   /// Ends the demonstration and derives runs, transitions and program. Warnings name the
@@ -124,6 +131,7 @@ class TeachingSession {
   contact::ContactSelector selector_;
   DemoTrace trace_;
   SessionHealth health_;
+  PoseGate gate_;
   double last_t_{0.0};
 };
 

@@ -8,6 +8,7 @@ Result<std::vector<SimFrame>> Simulate(const world::Scene& scene, const Demonstr
                                        const dlo::ElasticOptions& options) {
   if (every < 0) return Status::InvalidArgument("--every must be >= 0");
   VIREP_RETURN_IF_ERROR(CheckDemo(demo));
+  VIREP_RETURN_IF_ERROR(CheckPlausible(demo, scene.workspace(), MotionLimits{}, nullptr));
   PipelineParams params;
   params.dlo = options;
   SessionOptions so = ReplayOptions(demo, params);

@@ -44,8 +44,19 @@ struct DloSpec {
   std::optional<bool> proxy;
 };
 
-/// Checks that a DLO spec is physical and usable: known model and solver, positive finite
-/// length, radius (below half the length), density and stiffness, segments in [1, 1000]
+/// Sane physical ranges of a scene (SI): a value outside is a mistake (units, a typo), refused.
+struct SceneRanges {
+  static constexpr double kMaxCoordinate = 1000.0;  ///< m, |x|, |y|, |z| of anything in a cell
+  static constexpr double kMaxGravity = 100.0;      ///< m/s^2 (about 10 g)
+  static constexpr double kMinLength = 1e-3, kMaxLength = 100.0;    ///< m, DLO length
+  static constexpr double kMinRadius = 1e-5;                        ///< m
+  static constexpr double kMinDensity = 1.0, kMaxDensity = 1e5;     ///< kg/m^3 (aerogel .. osmium x4)
+  static constexpr double kMinYoungs = 1e2, kMaxYoungs = 1e13;      ///< Pa (gel .. diamond x10)
+  static constexpr double kMaxDamping = 1e4;                        ///< 1/s
+};
+
+/// Checks that a DLO spec is physical and usable: known model and solver, length, radius
+/// (below half the length), density and stiffness within SceneRanges, segments in [1, 1000]
 /// (>= 2 elastic), Poisson ratio in (-1, 0.5), grasp in [0, length].
 /// @returns InvalidArgument naming the field.
 Status ValidateDloSpec(const DloSpec& spec);
@@ -55,15 +66,22 @@ class Scene {
  public:
   VIREP_DEFAULT_COPY_AND_MOVE_AND_ASSIGN(Scene)
 
-  /// Validates and builds a scene: ids positive and unique, DLO parameters physical.
+  /// Validates and builds a scene: ids positive and unique, DLO parameters physical, values
+  /// within SceneRanges, the workspace (when given) a proper box around the initial gripper.
   /// @returns InvalidArgument naming the offending object or parameter.
   static Result<Scene> Make(std::string name, Eigen::Vector3d gravity,
-                            std::vector<SceneObject> objects, DloSpec dlo);
+                            std::vector<SceneObject> objects, DloSpec dlo,
+                            std::optional<geometry::Aabb> workspace = std::nullopt);
 
   const std::string& name() const { return name_; }
   const Eigen::Vector3d& gravity() const { return gravity_; }
   const std::vector<SceneObject>& objects() const { return objects_; }
   const DloSpec& dlo() const { return dlo_; }
+  /// Where the device may be (m, world frame): the scene's `workspace`, or the box around the
+  /// objects and the initial gripper grown by max(1 m, 2 DLO lengths). A device pose outside
+  /// is not a hand's (a unit mistake, a glitch): refused off-line, held live.
+  const geometry::Aabb& workspace() const { return workspace_; }
+  bool explicit_workspace() const { return explicit_workspace_; }
   /// Index into objects() of object `id`, or -1.
   int IndexOfId(int id) const;
   /// Diagonal of the bounding box of all objects (m); scales numerical tolerances.
@@ -92,6 +110,8 @@ class Scene {
   std::vector<SceneObject> objects_;
   DloSpec dlo_;
   double diagonal_{1.0};
+  geometry::Aabb workspace_;
+  bool explicit_workspace_{false};
   // coincident_[object][face] = (other object index, other face) pairs of the same group.
   std::vector<std::vector<std::vector<std::pair<int, int>>>> coincident_;
 };

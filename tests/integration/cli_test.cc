@@ -2,8 +2,10 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -96,6 +98,51 @@ GTEST_TEST(CliTest, BadUsageAndBadInputExitTwo) {
   EXPECT_EQ(nan.code, 2);
   EXPECT_NE(nan.out.find("nan.csv:3"), std::string::npos) << nan.out;
   EXPECT_EQ(RunCli("analyze --scene " + Write("empty.json", "") + " --demo " + kDemo).code, 2);
+}
+
+// The paper demonstration with line `line` (1-based) changed by `edit`.
+std::string EditedDemo(const std::string& name, int line, const std::function<std::string(std::string)>& edit) {
+  std::ifstream in(kDemo);
+  std::ostringstream out;
+  std::string l;
+  for (int n = 1; std::getline(in, l); ++n) out << (n == line ? edit(l) : l) << "\n";
+  return Write(name, out.str());
+}
+
+std::string Field(const std::string& line, int index, const std::string& value) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+  f[index] = value;
+  std::string joined;
+  for (size_t i = 0; i < f.size(); ++i) joined += (i ? "," : "") + f[i];
+  return joined;
+}
+
+// What no hand makes is refused with the line, never analysed into a silently wrong program.
+GTEST_TEST(CliTest, ImplausibleDemonstrationsAreRefusedWithTheLine) {
+  // Line 104 is sample 100 (two comment lines and the header first).
+  const Output huge = RunCli("analyze --scene " + kScene + " --demo " +
+                             EditedDemo("huge.csv", 104, [](std::string l) { return Field(l, 1, "1e308"); }));
+  EXPECT_EQ(huge.code, 2);
+  EXPECT_NE(huge.out.find("huge.csv: sample 100 (line 104, t = 0.1 s): device position (1e+308"), std::string::npos)
+      << huge.out;
+  const Output jump = RunCli("simulate --json --scene " + kScene + " --demo " +
+                             EditedDemo("jump.csv", 2000, [](std::string l) { return Field(l, 2, "0.5"); }));
+  EXPECT_EQ(jump.code, 2);
+  EXPECT_NE(jump.out.find("line 2000"), std::string::npos) << jump.out;
+  EXPECT_NE(jump.out.find("faster than a hand"), std::string::npos) << jump.out;
+  // A 10 s gap: every sample from line 5000 on is 10 s later.
+  std::ifstream in(kDemo);
+  std::ostringstream gap;
+  std::string l;
+  for (int n = 1; std::getline(in, l); ++n) {
+    gap << (n >= 5000 ? Field(l, 0, std::to_string(std::stod(l.substr(0, l.find(','))) + 10.0)) : l) << "\n";
+  }
+  const Output g = RunCli("analyze --scene " + kScene + " --demo " + Write("gap.csv", gap.str()));
+  EXPECT_EQ(g.code, 2);
+  EXPECT_NE(g.out.find("line 5000"), std::string::npos) << g.out;
+  EXPECT_NE(g.out.find("a gap of 10 s"), std::string::npos) << g.out;
 }
 
 GTEST_TEST(CliTest, TremorToolWritesAnAnalysableDemo) {

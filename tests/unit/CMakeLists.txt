@@ -16,7 +16,7 @@ virep_add_test(contact_tests
 virep_add_test(teach_tests
   SRCS common/teach/runs_test.cc common/teach/transitions_test.cc common/teach/skills_test.cc
        common/teach/tremor_test.cc common/teach/pipeline_test.cc
-       common/teach/session_test.cc
+       common/teach/session_test.cc common/teach/plausibility_test.cc
   DEPS virep::teach virep::io)
 virep_add_test(program_tests SRCS common/program/program_test.cc DEPS virep::program)
 virep_add_test(io_tests

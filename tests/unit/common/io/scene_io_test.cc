@@ -82,6 +82,26 @@ GTEST_TEST(SceneIoTest, BadInputNamesFileAndJsonPath) {
       {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"inextensible\": 1"), "$.dlo.inextensible"},
       {Edit("\"initial_gripper\": {\"p\": [0.6, 0.0, 0.105]}", "\"initial_gripper\": {\"p\": [0.6, 0.0]}"),
        "$.dlo.initial_gripper.p"},
+      // Finite but absurd values (units, typos) are refused with the path (SceneRanges).
+      {Edit("\"name\": \"t\"", "\"name\": \"t\", \"gravity\": [0, 0, -1e308]"), "$.gravity must be finite and at most 100"},
+      {Edit("\"name\": \"t\"", "\"name\": \"t\", \"gravity\": [0, 0, -101]"), "$.gravity must be"},
+      {Edit("[0.1, 0.1, 0.1]", "[0.1, 1e308, 0.1]"), "$.objects[0] reaches beyond 1000 m"},
+      {Edit("\"p\": [1, 0, 0]", "\"p\": [1000.2, 0, 0]"), "$.objects[1] reaches beyond 1000 m"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"density\": 1e30"), "$.dlo.density must be in [1, 1e5]"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"density\": 0.5"), "$.dlo.density"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"youngs_modulus\": 1e14"), "$.dlo.youngs_modulus"},
+      {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"damping\": 2e4"), "$.dlo.damping"},
+      {Edit("\"length\": 0.2, \"radius\": 0.004, \"grasp\": 0.2", "\"length\": 101, \"radius\": 0.004, \"grasp\": 0.2"),
+       "$.dlo.length must be in [0.001, 100]"},
+      {Edit("\"radius\": 0.004", "\"radius\": 5e-6"), "$.dlo.radius must be >= 1e-5"},
+      {Edit("\"p\": [0.6, 0.0, 0.105]", "\"p\": [0.6, 0.0, 1e4]"), "$.dlo.initial_gripper must be finite and within 1000"},
+      {Edit("\"name\": \"t\"", "\"name\": \"t\", \"workspace\": {\"min\": [0, 0, 0]}"), "$.workspace: needs"},
+      {Edit("\"name\": \"t\"", "\"name\": \"t\", \"workspace\": {\"min\": [0, 0, 0], \"max\": [1, 1, 1], \"z\": 1}"),
+       "$.workspace.z: unknown key"},
+      {Edit("\"name\": \"t\"", "\"name\": \"t\", \"workspace\": {\"min\": [1, -1, 0], \"max\": [0, 1, 1]}"),
+       "$.workspace must have min < max"},
+      {Edit("\"name\": \"t\"", "\"name\": \"t\", \"workspace\": {\"min\": [-1, -1, 0.2], \"max\": [1, 1, 1]}"),
+       "$.workspace must contain dlo.initial_gripper"},
   };
   for (const Case& c : cases) {
     Result<LoadedScene> r = ParseScene(c.text, "bad.json");
@@ -91,6 +111,22 @@ GTEST_TEST(SceneIoTest, BadInputNamesFileAndJsonPath) {
     EXPECT_NE(r.status().message().find(c.expect), std::string::npos)
         << "expected \"" << c.expect << "\" in: " << r.status().message();
   }
+}
+
+// The workspace: given, or the objects' and initial gripper's box grown by max(1 m, 2 L).
+GTEST_TEST(SceneIoTest, WorkspaceIsTheGivenBoxOrTheSceneGrownByAMetre) {
+  const world::Scene by_default = ParseScene(kGood, "good.json").value().scene;
+  EXPECT_FALSE(by_default.explicit_workspace());
+  // Objects span x in [-0.05, 1.1], y in [-0.05, 0.1], z in [0, 0.1]; the gripper is inside.
+  EXPECT_NEAR(by_default.workspace().lo.x(), -1.05, 1e-12);
+  EXPECT_NEAR(by_default.workspace().hi.x(), 2.1, 1e-12);
+  EXPECT_NEAR(by_default.workspace().lo.z(), -1.0, 1e-12);
+  EXPECT_NEAR(by_default.workspace().hi.z(), 1.105, 1e-12);
+  const std::string given = Edit("\"name\": \"t\"", "\"name\": \"t\", \"workspace\": {\"min\": [-1, -2, 0], \"max\": [1, 2, 3]}");
+  const world::Scene scene = ParseScene(given, "given.json").value().scene;
+  EXPECT_TRUE(scene.explicit_workspace());
+  EXPECT_EQ(scene.workspace().lo, Eigen::Vector3d(-1, -2, 0));
+  EXPECT_EQ(scene.workspace().hi, Eigen::Vector3d(1, 2, 3));
 }
 
 GTEST_TEST(SceneIoTest, ReadsThePaperSceneAndReportsMissingFiles) {

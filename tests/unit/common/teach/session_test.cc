@@ -208,12 +208,42 @@ GTEST_TEST(SessionTest, NonFinitePoseIsHeldCountedAndReported) {
   nan.translation().x() = NAN;
   for (int i = 0; i < 10; ++i) {
     const TeachOutput out = session->Step(TeachInput{i * kDt, i == 5 ? nan : scene.dlo().initial_gripper, true});
-    EXPECT_EQ(out.dlo.input_rejected, i == 5);
+    EXPECT_EQ(out.input, i == 5 ? PoseVerdict::kNotFinite : PoseVerdict::kOk);
+    EXPECT_TRUE(out.X_WD_used.isApprox(scene.dlo().initial_gripper));
   }
   const AnalysisResult r = session->Finish("", "").value();
   EXPECT_EQ(r.health.input_rejected, 1);
   ASSERT_FALSE(r.warnings.empty());
-  EXPECT_NE(r.warnings[0].find("not finite"), std::string::npos);
+  EXPECT_NE(r.warnings[0].find("1 device pose not used"), std::string::npos) << r.warnings[0];
+}
+
+// Live, a pose outside the workspace or a jump no hand makes is not used: the gripper holds
+// the last used pose and waits until the device comes back to it (within the speed limit).
+GTEST_TEST(SessionTest, ImplausiblePosesAreHeldAndTheGripperWaitsForTheDevice) {
+  const world::Scene scene = SeamScene(true);
+  auto session = TeachingSession::Create(scene, "", SessionOptions{}).value();
+  const geometry::Pose home = scene.dlo().initial_gripper;
+  geometry::Pose huge = home, jump = home, near = home;
+  huge.translation().x() = 1e308;
+  jump.translation().y() += 0.5;    // 500 m/s over 1 ms.
+  near.translation().y() += 0.004;  // 4 m/s: a hand's.
+  struct Step {
+    geometry::Pose in;
+    PoseVerdict verdict;
+    const geometry::Pose* used;
+  };
+  const std::vector<Step> steps = {{home, PoseVerdict::kOk, &home},       {huge, PoseVerdict::kOutsideWorkspace, &home},
+                                   {jump, PoseVerdict::kTooFast, &home},  {jump, PoseVerdict::kTooFast, &home},
+                                   {near, PoseVerdict::kOk, &near},       {home, PoseVerdict::kOk, &home}};
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const TeachOutput out = session->Step(TeachInput{static_cast<double>(i) * kDt, steps[i].in, true});
+    EXPECT_EQ(out.input, steps[i].verdict) << i;
+    EXPECT_TRUE(out.X_WD_used.isApprox(*steps[i].used)) << i;
+    EXPECT_TRUE(session->dlo_state().X_WG.matrix().allFinite()) << i;
+  }
+  const AnalysisResult r = session->Finish("", "").value();
+  EXPECT_EQ(r.health.input_rejected, 3);
+  EXPECT_EQ(r.health.recovered, 0);
 }
 
 GTEST_TEST(SessionTest, OverflowIsReportedNotGrown) {

@@ -1,0 +1,129 @@
+#include "common/teach/plausibility.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace virep::teach {
+
+namespace {
+
+bool Inside(const geometry::Aabb& box, const Eigen::Vector3d& p) {
+  return (p.array() >= box.lo.array()).all() && (p.array() <= box.hi.array()).all();
+}
+
+// "demo.csv: sample 99 (line 102, t = 0.099 s)"
+std::string Where(const Demonstration& demo, size_t i, bool with_source = true) {
+  char buf[96];
+  const std::string source = demo.name.empty() || !with_source ? "" : demo.name + ": ";
+  if (i < demo.lines.size()) {
+    std::snprintf(buf, sizeof buf, "sample %zu (line %ld, t = %.6g s)", i, demo.lines[i], demo.samples[i].t);
+  } else {
+    std::snprintf(buf, sizeof buf, "sample %zu (t = %.6g s)", i, demo.samples[i].t);
+  }
+  return source + buf;
+}
+
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+}  // namespace
+
+Status ValidateMotionLimits(const MotionLimits& m) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!positive(m.max_speed) || !positive(m.max_angular_speed)) {
+    return Status::InvalidArgument("motion limits: max_speed and max_angular_speed must be positive");
+  }
+  if (!positive(m.min_nominal_step) || !(m.min_nominal_step < m.max_nominal_step) || !(m.max_nominal_step <= m.max_step) ||
+      !std::isfinite(m.max_step)) {
+    return Status::InvalidArgument("motion limits: need 0 < min_nominal_step < max_nominal_step <= max_step");
+  }
+  return Status::Ok();
+}
+
+const char* ToString(PoseVerdict v) {
+  switch (v) {
+    case PoseVerdict::kOk: return "ok";
+    case PoseVerdict::kNotFinite: return "not finite";
+    case PoseVerdict::kOutsideWorkspace: return "outside the workspace";
+    case PoseVerdict::kTooFast: return "faster than a hand";
+    case PoseVerdict::kTurnsTooFast: return "turning faster than a hand";
+  }
+  return "?";
+}
+
+PoseVerdict PoseGate::Check(double t, const geometry::Pose& X, double* rate) const {
+  if (!std::isfinite(t) || !X.matrix().allFinite()) return PoseVerdict::kNotFinite;
+  if (!Inside(workspace_, X.translation())) return PoseVerdict::kOutsideWorkspace;
+  if (!has_reference_ || !(t > t_ref_)) return PoseVerdict::kOk;
+  const double dt = t - t_ref_;
+  const double speed = (X.translation() - X_ref_.translation()).norm() / dt;
+  if (speed > limits_.max_speed) {
+    if (rate) *rate = speed;
+    return PoseVerdict::kTooFast;
+  }
+  const Eigen::AngleAxisd turn(X_ref_.linear().transpose() * X.linear());
+  const double angular = std::abs(turn.angle()) / dt;
+  if (angular > limits_.max_angular_speed) {
+    if (rate) *rate = angular;
+    return PoseVerdict::kTurnsTooFast;
+  }
+  return PoseVerdict::kOk;
+}
+
+void PoseGate::Use(double t, const geometry::Pose& X) {
+  has_reference_ = true;
+  t_ref_ = t;
+  X_ref_ = X;
+}
+
+Status CheckPlausible(const Demonstration& demo, const geometry::Aabb& workspace, const MotionLimits& limits,
+                      std::vector<std::string>* warnings) {
+  VIREP_RETURN_IF_ERROR(ValidateMotionLimits(limits));
+  // Steps are differences of sample times: a step of exactly a limit may round beyond it.
+  constexpr double kRoundOff = 1e-9;  // relative
+  PoseGate gate(workspace, limits);
+  long off_rate = 0;
+  size_t first_off = 0;
+  for (size_t i = 0; i < demo.samples.size(); ++i) {
+    const DemoSample& s = demo.samples[i];
+    if (i > 0) {
+      const double dt = s.t - demo.samples[i - 1].t;
+      if (dt > limits.max_step * (1 + kRoundOff)) {
+        return Status::InvalidArgument(Where(demo, i) + ": a gap of " + Number(dt) +
+                                       " s after the previous sample (more than " + Number(limits.max_step) +
+                                       " s): split the demonstration there");
+      }
+      if (dt < limits.min_nominal_step * (1 - kRoundOff) || dt > limits.max_nominal_step * (1 + kRoundOff)) {
+        if (off_rate++ == 0) first_off = i;
+      }
+    }
+    double rate = 0.0;
+    const PoseVerdict v = gate.Check(s.t, s.X_WD, &rate);
+    if (v == PoseVerdict::kOutsideWorkspace) {
+      const Eigen::Vector3d& p = s.X_WD.translation();
+      return Status::InvalidArgument(Where(demo, i) + ": device position (" + Number(p.x()) + ", " + Number(p.y()) + ", " +
+                                     Number(p.z()) + ") m is outside the scene's workspace");
+    }
+    if (v == PoseVerdict::kTooFast || v == PoseVerdict::kTurnsTooFast) {
+      return Status::InvalidArgument(Where(demo, i) + ": the device moves " + Number(rate) +
+                                     (v == PoseVerdict::kTooFast ? " m/s (limit " + Number(limits.max_speed) + " m/s)"
+                                                                 : " rad/s (limit " + Number(limits.max_angular_speed) +
+                                                                       " rad/s)") +
+                                     ", faster than a hand");
+    }
+    if (v == PoseVerdict::kNotFinite) return Status::InvalidArgument(Where(demo, i) + ": pose is not finite");
+    gate.Use(s.t, s.X_WD);
+  }
+  if (off_rate > 0 && warnings) {
+    warnings->push_back(std::to_string(off_rate) + " of " + std::to_string(demo.samples.size() - 1) +
+                        " time steps are outside " + Number(limits.min_nominal_step * 1e3) + "-" +
+                        Number(limits.max_nominal_step * 1e3) + " ms (nominal 1 ms), first at " + Where(demo, first_off, false) +
+                        ": the simulation and the time windows depend on the step");
+  }
+  return Status::Ok();
+}
+
+}  // namespace virep::teach

@@ -1,0 +1,62 @@
+// Whether device poses are a hand's: inside the scene's workspace, no faster than a hand moves,
+// sampled near the haptic rate. Off-line a demonstration that breaks these is refused, naming
+// the sample and its line; live, an implausible pose is not used (the last used pose is held,
+// counted and flagged), so one glitch or a unit mistake cannot fling the cable or freeze it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/base/status.h"
+#include "common/geometry/convex_polyhedron.h"
+#include "common/geometry/pose.h"
+#include "common/teach/demonstration.h"
+
+namespace virep::teach {
+
+/// SI. A fast human reach peaks near 2-3 m/s and a wrist flick near 10-20 rad/s; haptic devices
+/// are slower. Tremor and sensor noise stay far below both at 1 kHz (0.02 mm per sample = 2 cm/s).
+struct MotionLimits {
+  double max_speed{5.0};            ///< m/s between consecutive used poses
+  double max_angular_speed{30.0};   ///< rad/s
+  double max_step{0.05};            ///< s; a longer step is a gap (device off or lost): refused
+  double min_nominal_step{2.5e-4};  ///< s; steps outside [min, max] nominal are warned about:
+  double max_nominal_step{4e-3};    ///< s  the simulation and the time windows depend on the step
+};
+
+/// Checks that the limits are positive and ordered. @returns InvalidArgument naming the field.
+Status ValidateMotionLimits(const MotionLimits& limits);
+
+enum class PoseVerdict { kOk, kNotFinite, kOutsideWorkspace, kTooFast, kTurnsTooFast };
+const char* ToString(PoseVerdict v);
+
+/// Judges each pose against the previously used one. Allocation-free; not thread-safe.
+class PoseGate {
+ public:
+  PoseGate(const geometry::Aabb& workspace, const MotionLimits& limits) : workspace_(workspace), limits_(limits) {}
+
+  /// The verdict on device pose X at time t (s). `rate` (optional) receives the speed (m/s or
+  /// rad/s) that was too high.
+  PoseVerdict Check(double t, const geometry::Pose& X, double* rate = nullptr) const;
+  /// Makes (t, X) the reference of the next Check: the pose that was used at t.
+  void Use(double t, const geometry::Pose& X);
+  void Reset() { has_reference_ = false; }
+  bool has_reference() const { return has_reference_; }
+  const geometry::Pose& reference() const { return X_ref_; }
+
+ private:
+  geometry::Aabb workspace_;
+  MotionLimits limits_;
+  bool has_reference_{false};
+  double t_ref_{0.0};
+  geometry::Pose X_ref_{geometry::Pose::Identity()};
+};
+
+/// Checks a whole demonstration (finite, increasing times assumed: CheckDemo): every pose
+/// inside `workspace` and within the speed limits, no step longer than max_step.
+/// @returns InvalidArgument naming the first offending sample, its line (when known) and time;
+///          appends one warning for steps off the nominal rate (count and first line).
+Status CheckPlausible(const Demonstration& demo, const geometry::Aabb& workspace, const MotionLimits& limits,
+                      std::vector<std::string>* warnings);
+
+}  // namespace virep::teach
