@@ -55,6 +55,8 @@ find_package(Qhull REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
+# CLI11 (Debian libcli11-dev, header-only): the one argument parser of every executable.
+find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 find_package(spdlog QUIET)
 
 add_subdirectory(common)

@@ -319,7 +319,11 @@ msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
   };
   if (args.empty() || args[0] != "archive") return refuse("over --server only `archive ...` and `program ...` commands run");
   for (const std::string& a : args) {
-    if (a == "--db" || a == "--out") return refuse(a + " is not available over --server (the server's archive and files)");
+    for (const char* option : {"--db", "--out"}) {
+      if (a == option || a.rfind(std::string(option) + "=", 0) == 0) {
+        return refuse(std::string(option) + " is not available over --server (the server's archive and files)");
+      }
+    }
   }
   if (args.size() > 1 && args[0] == "archive" && args[1] == "import") {
     return refuse("import reads a file: run it where the file is, against the archive file");
@@ -333,7 +337,7 @@ msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
   FILE* out = open_memstream(&out_buf, &out_len);
   FILE* err = open_memstream(&err_buf, &err_len);
   int code = 1;
-  if (out && err) code = cli::RunArchiveCommand(local, out, err);
+  if (out && err) code = cli::RunArchiveCommand(local, out, err, "remote client " + req.client_id().to_string());
   if (out) std::fclose(out);
   if (err) std::fclose(err);
   r.exit_code(code);

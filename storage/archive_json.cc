@@ -70,9 +70,14 @@ std::string ProgramListToJson(const std::vector<ProgramRecord>& programs) {
   return Dump(Json{{"format", "virep-program-list/1"}, {"programs", a}});
 }
 
-std::string ProgramShowToJson(const ProgramRecord& program) {
+std::string ProgramShowToJson(const ProgramRecord& program, const std::vector<StatusChange>& history) {
   Json j = ProgramMeta(program);
   j["ir"] = NestedOrText(program.ir_json);
+  Json h = Json::array();
+  for (const StatusChange& c : history) {
+    h.push_back({{"from", ToString(c.from)}, {"to", ToString(c.to)}, {"actor", c.actor}, {"at", c.at}});
+  }
+  j["status_history"] = std::move(h);
   return Dump(j);
 }
 

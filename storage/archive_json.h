@@ -13,6 +13,7 @@ std::string DemoShowToJson(const DemoInfo& demo, const std::vector<RunRow>& runs
                            const std::vector<ProgramRecord>& programs);
 std::string ProgramListToJson(const std::vector<ProgramRecord>& programs);
 /// Metadata plus the IR itself (parsed, so it nests as an object).
-std::string ProgramShowToJson(const ProgramRecord& program);
+/// `status_history`: the audited status changes, oldest first.
+std::string ProgramShowToJson(const ProgramRecord& program, const std::vector<StatusChange>& history);
 
 }  // namespace virep::storage

@@ -24,6 +24,18 @@ const char* ToString(ProgramStatus s);
 std::optional<DemoStatus> ParseDemoStatus(const std::string& s);
 std::optional<ProgramStatus> ParseProgramStatus(const std::string& s);
 
+/// One audited program status change.
+struct StatusChange {
+  ProgramStatus from{ProgramStatus::kDraft};
+  ProgramStatus to{ProgramStatus::kDraft};
+  std::string actor;
+  double at{0.0};  ///< unix seconds
+};
+
+/// Whether a program may go from `from` to `to` (the release workflow of
+/// reliability-and-security.md §4.3).
+bool IsAllowedTransition(ProgramStatus from, ProgramStatus to);
+
 struct SceneRecord {
   std::int64_t id{0};
   std::string name;
@@ -161,7 +173,13 @@ class Store {
   virtual Result<std::int64_t> AddProgram(const NewProgram& program) = 0;
   virtual Result<ProgramRecord> GetProgram(std::int64_t id) = 0;
   virtual Result<std::vector<ProgramRecord>> ListPrograms(std::optional<std::int64_t> demo) = 0;
-  virtual Status SetProgramStatus(std::int64_t id, ProgramStatus status) = 0;
+  /// Moves a program one step along draft -> validated -> approved -> released -> retired
+  /// (any status but retired may also go straight to retired), with an audit row (who, when,
+  /// from, to) in the same transaction. @returns InvalidArgument for any other change
+  /// (naming the allowed ones), NotFound for an unknown id.
+  virtual Status SetProgramStatus(std::int64_t id, ProgramStatus status, const std::string& actor) = 0;
+  /// The audit rows of a program, oldest first.
+  virtual Result<std::vector<StatusChange>> GetStatusHistory(std::int64_t program_id) = 0;
 
   /// DLO shapes recorded at a lower rate than the samples.
   virtual Status AppendDloFrames(std::int64_t demo, std::span<const DloFrameRow> frames) = 0;

@@ -1,5 +1,7 @@
 #include "client/cli/archive_cmd.h"
 
+#include "client/cli/cli_common.h"
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -25,7 +27,6 @@ namespace {
 
 using storage::Store;
 
-constexpr int kOk = 0, kRuntime = 1, kUsage = 2;
 
 const char* kHelp = R"(Usage: virep archive [--db FILE] <command> [options]
 
@@ -52,44 +53,15 @@ Common: --progress prints progress of long operations to stderr (automatic on a 
 Exit codes: 0 success, 1 runtime failure, 2 bad usage, bad input or unknown id.
 )";
 
+// Everything the archive commands take, typed; CLI11 fills it.
 struct Args {
-  std::vector<std::string> positional;
-  std::vector<std::pair<std::string, std::string>> options;
-  std::string error;
-  bool Has(const std::string& k) const {
-    for (const auto& [key, v] : options) if (key == k) return true;
-    return false;
-  }
-  std::string Get(const std::string& k) const {
-    for (const auto& [key, v] : options) if (key == k) return v;
-    return "";
-  }
-  std::vector<std::string> All(const std::string& k) const {
-    std::vector<std::string> out;
-    for (const auto& [key, v] : options) if (key == k) out.push_back(v);
-    return out;
-  }
+  std::optional<std::string> db;
+  bool progress{false}, json{false}, yes{false};
+  std::int64_t id{0}, demo_filter{0};
+  std::string file, format{"csv"}, out, scene, operator_name, notes, status, since, until, program_status;
+  std::vector<std::string> tags;
+  std::optional<double> delta_on, delta_off, theta_n_deg, flicker_window;
 };
-
-Args Parse(const std::vector<std::string>& in) {
-  static const std::vector<std::string> kFlags = {"--json", "--yes", "--progress", "--help", "-h"};
-  Args a;
-  for (size_t i = 0; i < in.size(); ++i) {
-    const std::string& s = in[i];
-    if (s.rfind("--", 0) == 0 || s == "-h") {
-      if (std::find(kFlags.begin(), kFlags.end(), s) != kFlags.end()) {
-        a.options.push_back({s, ""});
-      } else if (i + 1 < in.size()) {
-        a.options.push_back({s, in[++i]});
-      } else {
-        a.error = s + " needs a value";
-      }
-    } else {
-      a.positional.push_back(s);
-    }
-  }
-  return a;
-}
 
 FILE* g_out = stdout;  // Where the commands print; the server captures it for remote calls.
 FILE* g_err = stderr;
@@ -97,18 +69,8 @@ void Out(const std::string& s) { std::fwrite(s.data(), 1, s.size(), g_out); }
 void Err(const std::string& s) { std::fwrite(s.data(), 1, s.size(), g_err); }
 
 int Fail(const Status& s) {
-  Err("virep: " + s.message() + "\n");
-  switch (s.code()) {
-    case StatusCode::kInvalidArgument:
-    case StatusCode::kNotFound:
-      return kUsage;
-    case StatusCode::kCorruption:
-    case StatusCode::kIoError:
-    case StatusCode::kUnavailable:
-      return kUsage;  // The database given is unusable: bad input from the user's side.
-    default:
-      return kRuntime;
-  }
+  Err("virep: " + Printable(s.message(), 2000) + "\n");
+  return ExitCode(s);
 }
 int Usage(const std::string& msg) {
   Err("virep: " + msg + "\n(see virep archive --help)\n");
@@ -131,13 +93,7 @@ std::string DefaultDb() {
   return dir + "/archive.db";
 }
 
-bool ParseId(const std::string& s, std::int64_t* id) {
-  if (s.empty() || s.size() > 18) return false;
-  for (char c : s) if (c < '0' || c > '9') return false;
-  *id = std::stoll(s);
-  return true;
-}
-
+// YYYY-MM-DD (UTC, a real date) or unix seconds (>= 0).
 std::optional<double> ParseDate(const std::string& s) {
   int y, m, d;
   char tail;
@@ -146,11 +102,15 @@ std::optional<double> ParseDate(const std::string& s) {
     tm.tm_year = y - 1900;
     tm.tm_mon = m - 1;
     tm.tm_mday = d;
-    return static_cast<double>(timegm(&tm));
+    const std::time_t t = timegm(&tm);  // Normalises 2026-02-30 to March: compare back.
+    std::tm back{};
+    gmtime_r(&t, &back);
+    if (y < 1970 || back.tm_year != y - 1900 || back.tm_mon != m - 1 || back.tm_mday != d) return std::nullopt;
+    return static_cast<double>(t);
   }
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (end && *end == '\0' && std::isfinite(v)) return v;
+  if (!s.empty() && end && *end == '\0' && std::isfinite(v) && v >= 0) return v;
   return std::nullopt;
 }
 
@@ -163,146 +123,129 @@ std::string Date(double unix_s) {
   return buf;
 }
 
-// Prints bytes exactly as stored (quotes, NUL bytes, invalid UTF-8 included).
-void Raw(const std::string& s) { Out(s); }
+std::string g_actor;  // Who runs the commands (audit rows); empty: this process's user.
+
+std::string ActorName() {
+  if (!g_actor.empty()) return g_actor;
+  const char* user = std::getenv("USER");
+  char host[256] = "";
+  ::gethostname(host, sizeof host - 1);
+  return std::string(user && *user ? user : "uid " + std::to_string(::getuid())) + "@" + host;
+}
+
+// A stored string in a human-readable table: control characters escaped (a name with a
+// newline or a terminal escape sequence cannot forge lines or drive the terminal).
+std::string Text(const std::string& s) { return Printable(s, 4096); }
 
 storage::Progress MakeProgress(const Args& a, const char* what) {
-  if (!a.Has("--progress") && !::isatty(2)) return {};
+  if (!a.progress && !::isatty(2)) return {};
   return [what](std::int64_t done, std::int64_t total) {
     std::fprintf(stderr, "%s: %lld/%lld samples (%.0f%%)\n", what, static_cast<long long>(done),
                  static_cast<long long>(total), total > 0 ? 100.0 * done / total : 100.0);
   };
 }
 
-Result<std::unique_ptr<Store>> Open(const Args& a) {
-  const std::string path = a.Has("--db") ? a.Get("--db") : DefaultDb();
+Result<std::unique_ptr<Store>> Open(const Args& a, bool write) {
+  const std::string path = a.db ? *a.db : DefaultDb();
   // An in-memory or nameless database would "store" and lose everything at exit.
   if (path.empty() || path == ":memory:" || path.rfind("file:", 0) == 0) {
-    return Status::InvalidArgument("--db must name an archive file, got \"" + path.substr(0, 60) + "\"");
+    return Status::InvalidArgument("--db must name an archive file, got \"" + Printable(path, 60) + "\"");
   }
-  return storage::OpenSqliteStore(path);
+  return write ? storage::OpenSqliteStore(path) : storage::OpenSqliteStoreReadOnly(path);
 }
 
 int List(Store& store, const Args& a) {
   storage::DemoFilter f;
-  if (a.Has("--scene")) f.scene = a.Get("--scene");
-  if (a.Has("--operator")) f.operator_name = a.Get("--operator");
-  if (a.Has("--tag")) f.tag = a.Get("--tag");
-  if (a.Has("--status")) {
-    f.status = storage::ParseDemoStatus(a.Get("--status"));
-    if (!f.status) return Usage("--status must be recording, complete or interrupted");
-  }
-  for (const char* key : {"--since", "--until"}) {
-    if (!a.Has(key)) continue;
-    auto d = ParseDate(a.Get(key));
-    if (!d) return Usage(std::string(key) + " takes YYYY-MM-DD or unix seconds");
-    (std::string(key) == "--since" ? f.since : f.until) = d;
+  if (!a.scene.empty()) f.scene = a.scene;
+  if (!a.operator_name.empty()) f.operator_name = a.operator_name;
+  if (!a.tags.empty()) f.tag = a.tags.front();
+  if (!a.status.empty()) f.status = storage::ParseDemoStatus(a.status);
+  for (const auto& [key, value, out] : {std::tuple{"--since", &a.since, &f.since}, std::tuple{"--until", &a.until, &f.until}}) {
+    if (value->empty()) continue;
+    auto d = ParseDate(*value);
+    if (!d) return Usage(std::string(key) + " takes a date YYYY-MM-DD (UTC) or unix seconds, got \"" + Printable(*value, 40) + "\"");
+    *out = d;
   }
   auto demos = store.ListDemonstrations(f);
   if (!demos.ok()) return Fail(demos.status());
-  if (a.Has("--json")) {
+  if (a.json) {
     Out(storage::DemoListToJson(*demos) + "\n");
     return kOk;
   }
   std::fprintf(g_out, "%6s  %-19s  %-11s  %8s  %-16s  %s\n", "id", "started (UTC)", "status", "samples", "scene", "operator");
   for (const auto& d : *demos) {
-    std::fprintf(g_out, "%6lld  %-19s  %-11s  %8lld  %-16s  ", static_cast<long long>(d.id), Date(d.started).c_str(),
-                storage::ToString(d.status), static_cast<long long>(d.num_samples), d.scene_name.c_str());
-    Raw(d.operator_name);
-    std::fprintf(g_out, "\n");
+    std::fprintf(g_out, "%6lld  %-19s  %-11s  %8lld  %-16s  %s\n", static_cast<long long>(d.id), Date(d.started).c_str(),
+                 storage::ToString(d.status), static_cast<long long>(d.num_samples), Text(d.scene_name).c_str(),
+                 Text(d.operator_name).c_str());
   }
   return kOk;
 }
 
-int Show(Store& store, std::int64_t id, const Args& a) {
-  auto d = store.GetDemonstration(id);
+int Show(Store& store, const Args& a) {
+  auto d = store.GetDemonstration(a.id);
   if (!d.ok()) return Fail(d.status());
-  auto runs = store.GetRuns(id);
+  auto runs = store.GetRuns(a.id);
   if (!runs.ok()) return Fail(runs.status());
-  auto programs = store.ListPrograms(id);
+  auto programs = store.ListPrograms(a.id);
   if (!programs.ok()) return Fail(programs.status());
-  if (a.Has("--json")) {
+  if (a.json) {
     Out(storage::DemoShowToJson(*d, *runs, *programs) + "\n");
     return kOk;
   }
-  std::fprintf(g_out, "demonstration %lld\n  scene      %s (sha256 %s)\n  operator   ", static_cast<long long>(d->id),
-              d->scene_name.c_str(), d->scene_sha256.c_str());
-  Raw(d->operator_name);
-  std::fprintf(g_out, "\n  started    %s UTC\n  status     %s\n  samples    %lld\n  source     ", Date(d->started).c_str(),
-              storage::ToString(d->status), static_cast<long long>(d->num_samples));
-  Raw(d->source);
-  std::fprintf(g_out, "\n  notes      ");
-  Raw(d->notes);
-  std::fprintf(g_out, "\n  tags       ");
-  for (size_t i = 0; i < d->tags.size(); ++i) {
-    if (i) std::fprintf(g_out, ", ");
-    Raw(d->tags[i]);
-  }
-  std::fprintf(g_out, "\n\nContact states (first and last index of each run, as in Table 1)\n");
+  std::string tags;
+  for (size_t i = 0; i < d->tags.size(); ++i) tags += (i ? ", " : "") + Text(d->tags[i]);
+  std::fprintf(g_out,
+               "demonstration %lld\n  scene      %s (sha256 %s)\n  operator   %s\n  started    %s UTC\n"
+               "  status     %s\n  samples    %lld\n  source     %s\n  notes      %s\n  tags       %s\n",
+               static_cast<long long>(d->id), Text(d->scene_name).c_str(), d->scene_sha256.c_str(),
+               Text(d->operator_name).c_str(), Date(d->started).c_str(), storage::ToString(d->status),
+               static_cast<long long>(d->num_samples), Text(d->source).c_str(), Text(d->notes).c_str(), tags.c_str());
+  std::fprintf(g_out, "\nContact states (first and last index of each run, as in Table 1)\n");
   std::fprintf(g_out, "  %8s  %8s  %-6s  %s\n", "first", "last", "stable", "state");
   for (const auto& r : *runs) {
     std::fprintf(g_out, "  %8lld  %8lld  %-6s  %s\n", static_cast<long long>(r.first), static_cast<long long>(r.last),
-                r.stable ? "yes" : "no", r.state.c_str());
+                 r.stable ? "yes" : "no", Text(r.state).c_str());
   }
   std::fprintf(g_out, "\nPrograms\n  %6s  %7s  %-9s  %6s  %s\n", "id", "version", "status", "parent", "sha256");
   for (const auto& p : *programs) {
     std::fprintf(g_out, "  %6lld  %7d  %-9s  %6s  %s\n", static_cast<long long>(p.id), p.version, storage::ToString(p.status),
-                p.parent_id ? std::to_string(*p.parent_id).c_str() : "-", p.sha256.c_str());
+                 p.parent_id ? std::to_string(*p.parent_id).c_str() : "-", p.sha256.c_str());
   }
   return kOk;
 }
 
-int Export(Store& store, std::int64_t id, const Args& a) {
-  const std::string format = a.Has("--format") ? a.Get("--format") : "csv";
+int Export(Store& store, const Args& a) {
   std::string text;
-  if (format == "csv") {
-    auto csv = storage::ExportCsv(store, id, MakeProgress(a, "export"));
+  if (a.format == "csv") {
+    auto csv = storage::ExportCsv(store, a.id, MakeProgress(a, "export"));
     if (!csv.ok()) return Fail(csv.status());
     text = *std::move(csv);
-  } else if (format == "json") {
-    auto d = store.GetDemonstration(id);
+  } else {
+    auto d = store.GetDemonstration(a.id);
     if (!d.ok()) return Fail(d.status());
-    auto runs = store.GetRuns(id);
-    auto programs = store.ListPrograms(id);
+    auto runs = store.GetRuns(a.id);
+    auto programs = store.ListPrograms(a.id);
     if (!runs.ok() || !programs.ok()) return Fail(runs.ok() ? programs.status() : runs.status());
     text = storage::DemoShowToJson(*d, *runs, *programs) + "\n";
-  } else {
-    return Usage("--format must be csv or json");
   }
-  if (a.Has("--out")) {
-    std::ofstream out(a.Get("--out"), std::ios::binary);
-    out << text;
-    if (!out) return Fail(Status::IoError("cannot write " + a.Get("--out")));
-  } else {
-    Raw(text);
+  if (a.out.empty()) {
+    Out(text);  // The data as stored, byte for byte.
+    return kOk;
   }
+  std::ofstream out(a.out, std::ios::binary);
+  out << text;
+  out.flush();
+  if (!out) return Fail(Status::IoError("cannot write " + a.out));
   return kOk;
-}
-
-bool ParsePositive(const Args& a, const char* key, double scale, double* out, std::string* error) {
-  if (!a.Has(key)) return true;
-  char* end = nullptr;
-  const double v = std::strtod(a.Get(key).c_str(), &end);
-  if (!end || *end != '\0' || !std::isfinite(v) || v < 0) {
-    *error = std::string(key) + " takes a non-negative number";
-    return false;
-  }
-  *out = v * scale;
-  return true;
 }
 
 Result<teach::PipelineParams> Params(const Args& a) {
   teach::PipelineParams p;
-  std::string error;
-  if (!ParsePositive(a, "--delta-on", 1.0, &p.contact.delta_on, &error) ||
-      !ParsePositive(a, "--delta-off", 1.0, &p.contact.delta_off, &error) ||
-      !ParsePositive(a, "--theta-n", M_PI / 180.0, &p.contact.theta_n, &error) ||
-      !ParsePositive(a, "--flicker-window", 1.0, &p.flicker_window, &error)) {
-    return Status::InvalidArgument(error);
-  }
-  if (p.contact.delta_off < p.contact.delta_on) {
-    return Status::InvalidArgument("--delta-off must not be below --delta-on");
-  }
+  if (a.delta_on) p.contact.delta_on = *a.delta_on;
+  if (a.delta_off) p.contact.delta_off = *a.delta_off;
+  if (a.theta_n_deg) p.contact.theta_n = *a.theta_n_deg * M_PI / 180.0;
+  if (a.flicker_window) p.flicker_window = *a.flicker_window;
+  if (p.contact.delta_off < p.contact.delta_on) return Status::InvalidArgument("--delta-off must not be below --delta-on");
   return p;
 }
 
@@ -310,57 +253,55 @@ void PrintRuns(const teach::AnalysisResult& r) {
   for (const auto& run : r.runs) {
     std::fprintf(g_out, "  %8ld  %8ld  %s\n", run.first, run.last, run.state.ToString().c_str());
   }
+  for (const auto& w : r.warnings) std::fprintf(g_out, "warning: %s\n", Text(w).c_str());
 }
 
-int Import(Store& store, const std::string& file, const Args& a) {
-  if (!a.Has("--scene")) return Usage("import needs --scene SCENE.json");
-  auto scene = io::ReadSceneFile(a.Get("--scene"));
+int Import(Store& store, const Args& a) {
+  auto scene = io::ReadSceneFile(a.scene);
   if (!scene.ok()) return Fail(scene.status());
-  auto demo = io::ReadDemoFile(file);
+  auto demo = io::ReadDemoFile(a.file);
   if (!demo.ok()) return Fail(demo.status());
   auto params = Params(a);
   if (!params.ok()) return Fail(params.status());
   storage::ImportOptions o;
-  o.operator_name = a.Get("--operator");
-  o.notes = a.Get("--notes");
-  o.tags = a.All("--tag");
-  o.source = file;
+  o.operator_name = a.operator_name;
+  o.notes = a.notes;
+  o.tags = a.tags;
+  o.source = a.file;
   auto r = storage::ImportDemonstration(store, *scene, *demo, o, *params, MakeProgress(a, "import"));
   if (!r.ok()) return Fail(r.status());
-  if (a.Has("--json")) {
+  if (a.json) {
     std::fprintf(g_out, "{\"demonstration\": %lld, \"program\": %lld, \"samples\": %ld, \"runs\": %zu}\n",
-                static_cast<long long>(r->demonstration_id), static_cast<long long>(r->program_id),
-                r->analysis.samples, r->analysis.runs.size());
+                 static_cast<long long>(r->demonstration_id), static_cast<long long>(r->program_id), r->analysis.samples,
+                 r->analysis.runs.size());
   } else {
     std::fprintf(g_out, "imported demonstration %lld (%ld samples), program %lld (version 1)\n",
-                static_cast<long long>(r->demonstration_id), r->analysis.samples,
-                static_cast<long long>(r->program_id));
+                 static_cast<long long>(r->demonstration_id), r->analysis.samples, static_cast<long long>(r->program_id));
     PrintRuns(r->analysis);
   }
   return kOk;
 }
 
-int Reanalyze(Store& store, std::int64_t id, const Args& a) {
+int Reanalyze(Store& store, const Args& a) {
   auto params = Params(a);
   if (!params.ok()) return Fail(params.status());
-  auto r = storage::Reanalyze(store, id, *params, MakeProgress(a, "reanalyze"));
+  auto r = storage::Reanalyze(store, a.id, *params, MakeProgress(a, "reanalyze"));
   if (!r.ok()) return Fail(r.status());
   auto p = store.GetProgram(r->program_id);
   if (!p.ok()) return Fail(p.status());
-  std::fprintf(g_out, "demonstration %lld: program %lld (version %d, parent %s)\n", static_cast<long long>(id),
-              static_cast<long long>(p->id), p->version,
-              p->parent_id ? std::to_string(*p->parent_id).c_str() : "-");
+  std::fprintf(g_out, "demonstration %lld: program %lld (version %d, parent %s)\n", static_cast<long long>(a.id),
+               static_cast<long long>(p->id), p->version, p->parent_id ? std::to_string(*p->parent_id).c_str() : "-");
   PrintRuns(r->analysis);
   return kOk;
 }
 
-int Delete(Store& store, std::int64_t id, const Args& a) {
-  auto d = store.GetDemonstration(id);
+int Delete(Store& store, const Args& a) {
+  auto d = store.GetDemonstration(a.id);
   if (!d.ok()) return Fail(d.status());
-  if (!a.Has("--yes")) {
+  if (!a.yes) {
     if (!::isatty(0)) return Usage("delete asks for confirmation; pass --yes when not on a terminal");
-    std::fprintf(stderr, "delete demonstration %lld (%lld samples) and its programs? [y/N] ",
-                 static_cast<long long>(id), static_cast<long long>(d->num_samples));
+    std::fprintf(stderr, "delete demonstration %lld (%lld samples) and its programs? [y/N] ", static_cast<long long>(a.id),
+                 static_cast<long long>(d->num_samples));
     std::string answer;
     std::getline(std::cin, answer);
     if (answer != "y" && answer != "Y" && answer != "yes") {
@@ -368,99 +309,168 @@ int Delete(Store& store, std::int64_t id, const Args& a) {
       return kOk;
     }
   }
-  if (Status s = store.DeleteDemonstration(id); !s.ok()) return Fail(s);
-  std::fprintf(g_out, "deleted demonstration %lld\n", static_cast<long long>(id));
+  if (Status s = store.DeleteDemonstration(a.id); !s.ok()) return Fail(s);
+  std::fprintf(g_out, "deleted demonstration %lld\n", static_cast<long long>(a.id));
   return kOk;
 }
 
-int Program(Store& store, const Args& a) {
-  const auto& pos = a.positional;  // pos[0] == "program"
-  if (pos.size() < 2) return Usage("program needs list, show or status");
-  if (pos[1] == "list") {
-    std::optional<std::int64_t> demo;
-    if (a.Has("--demo")) {
-      std::int64_t v;
-      if (!ParseId(a.Get("--demo"), &v)) return Usage("--demo takes an id");
-      demo = v;
-    }
-    auto programs = store.ListPrograms(demo);
-    if (!programs.ok()) return Fail(programs.status());
-    if (a.Has("--json")) {
-      Out(storage::ProgramListToJson(*programs) + "\n");
-      return kOk;
-    }
-    std::fprintf(g_out, "%6s  %6s  %7s  %-9s  %6s  %-19s  %s\n", "id", "demo", "version", "status", "parent",
-                "created (UTC)", "generator");
-    for (const auto& p : *programs) {
-      std::fprintf(g_out, "%6lld  %6lld  %7d  %-9s  %6s  %-19s  %s\n", static_cast<long long>(p.id),
-                  static_cast<long long>(p.demonstration_id), p.version, storage::ToString(p.status),
-                  p.parent_id ? std::to_string(*p.parent_id).c_str() : "-", Date(p.created).c_str(),
-                  p.generator_version.c_str());
-    }
+int ProgramList(Store& store, const Args& a) {
+  auto programs = store.ListPrograms(a.demo_filter > 0 ? std::optional<std::int64_t>(a.demo_filter) : std::nullopt);
+  if (!programs.ok()) return Fail(programs.status());
+  if (a.json) {
+    Out(storage::ProgramListToJson(*programs) + "\n");
     return kOk;
   }
-  std::int64_t id;
-  if (pos.size() < 3 || !ParseId(pos[2], &id)) return Usage("program " + pos[1] + " needs an ID");
-  if (pos[1] == "show") {
-    auto p = store.GetProgram(id);
-    if (!p.ok()) return Fail(p.status());
-    Out(storage::ProgramShowToJson(*p) + "\n");
-    return kOk;
+  std::fprintf(g_out, "%6s  %6s  %7s  %-9s  %6s  %-19s  %s\n", "id", "demo", "version", "status", "parent", "created (UTC)",
+               "generator");
+  for (const auto& p : *programs) {
+    std::fprintf(g_out, "%6lld  %6lld  %7d  %-9s  %6s  %-19s  %s\n", static_cast<long long>(p.id),
+                 static_cast<long long>(p.demonstration_id), p.version, storage::ToString(p.status),
+                 p.parent_id ? std::to_string(*p.parent_id).c_str() : "-", Date(p.created).c_str(),
+                 Text(p.generator_version).c_str());
   }
-  if (pos[1] == "status") {
-    if (pos.size() < 4) return Usage("program status needs ID STATUS");
-    auto st = storage::ParseProgramStatus(pos[3]);
-    if (!st) return Usage("STATUS must be draft, validated, approved, released or retired");
-    if (Status s = store.SetProgramStatus(id, *st); !s.ok()) return Fail(s);
-    std::fprintf(g_out, "program %lld: %s\n", static_cast<long long>(id), storage::ToString(*st));
-    return kOk;
-  }
-  return Usage("unknown program command \"" + pos[1] + "\"");
+  return kOk;
+}
+
+int ProgramShow(Store& store, const Args& a) {
+  auto p = store.GetProgram(a.id);
+  if (!p.ok()) return Fail(p.status());
+  auto history = store.GetStatusHistory(a.id);
+  if (!history.ok()) return Fail(history.status());
+  Out(storage::ProgramShowToJson(*p, *history) + "\n");
+  return kOk;
+}
+
+int ProgramStatus(Store& store, const Args& a) {
+  const auto st = storage::ParseProgramStatus(a.program_status);
+  if (Status s = store.SetProgramStatus(a.id, *st, ActorName()); !s.ok()) return Fail(s);
+  std::fprintf(g_out, "program %lld: %s\n", static_cast<long long>(a.id), storage::ToString(*st));
+  return kOk;
+}
+
+// The command line of `virep archive`, typed. Returns the chosen command's runner.
+using Command = int (*)(Store&, const Args&);
+struct Choice {
+  CLI::App* app;
+  Command run;
+  bool writes;
+};
+
+void AddParams(CLI::App* c, Args* a) {
+  c->add_option("--delta-on", a->delta_on, "contact distance (m)")->check(FiniteRange(0.0, 1.0));
+  c->add_option("--delta-off", a->delta_off, "release distance (m)")->check(FiniteRange(0.0, 1.0));
+  c->add_option("--theta-n", a->theta_n_deg, "normal angle tolerance (degrees)")->check(FiniteRange(0.0, 90.0));
+  c->add_option("--flicker-window", a->flicker_window, "tremor window (s)")->check(FiniteRange(0.0, 10.0));
+}
+
+const CLI::Range kId(std::int64_t{1}, std::int64_t{999999999999999999});
+
+std::vector<Choice> BuildArchiveApp(CLI::App* app, Args* a) {
+  Harden(app);
+  app->fallthrough();  // --db and --progress also after the command.
+  app->require_subcommand(1);
+  app->add_option("--db", a->db, "archive file (default $XDG_DATA_HOME/virep/archive.db)");
+  app->add_flag("--progress", a->progress, "progress of long operations on stderr (automatic on a terminal)");
+  const auto statuses = CLI::IsMember({"recording", "complete", "interrupted"});
+  std::vector<Choice> out;
+  CLI::App* list = app->add_subcommand("list", "list demonstrations");
+  list->add_option("--scene", a->scene, "scene name or sha256");
+  list->add_option("--operator", a->operator_name, "operator name");
+  list->add_option("--status", a->status, "recording, complete or interrupted")->check(statuses);
+  list->add_option("--tag", a->tags, "tag")->expected(1);
+  const CLI::Validator date(
+      [](std::string& v) {
+        return ParseDate(v) ? std::string() : "takes a date YYYY-MM-DD (UTC) or unix seconds, got \"" + Printable(v, 40) + "\"";
+      },
+      "DATE");
+  list->add_option("--since", a->since, "DATE: YYYY-MM-DD (UTC) or unix seconds")->check(date);
+  list->add_option("--until", a->until, "DATE")->check(date);
+  list->add_flag("--json", a->json, "JSON (virep-archive-list/1)");
+  out.push_back({list, List, false});
+  CLI::App* show = app->add_subcommand("show", "metadata, runs (as in the paper's Table 1) and programs");
+  show->add_option("ID", a->id, "demonstration id")->required()->check(kId);
+  show->add_flag("--json", a->json, "JSON");
+  out.push_back({show, Show, false});
+  CLI::App* exp = app->add_subcommand("export", "the demonstration as CSV (device pose, grip, proxy pose, wrench, state) or JSON");
+  exp->add_option("ID", a->id, "demonstration id")->required()->check(kId);
+  exp->add_option("--format", a->format, "csv or json")->check(CLI::IsMember({"csv", "json"}));
+  exp->add_option("--out", a->out, "file (default: standard output)");
+  out.push_back({exp, Export, false});
+  CLI::App* imp = app->add_subcommand("import", "store and analyse a demonstration (program version 1)");
+  imp->add_option("FILE", a->file, "demonstration CSV")->required();
+  imp->add_option("--scene", a->scene, "scene file")->required();
+  imp->add_option("--operator", a->operator_name, "operator name");
+  imp->add_option("--notes", a->notes, "notes");
+  imp->add_option("--tag", a->tags, "tag (repeatable)")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  imp->add_flag("--json", a->json, "print {demonstration, program, samples, runs}");
+  AddParams(imp, a);
+  out.push_back({imp, Import, true});
+  CLI::App* re = app->add_subcommand("reanalyze", "a new program version from the stored samples (lineage kept)");
+  re->add_option("ID", a->id, "demonstration id")->required()->check(kId);
+  AddParams(re, a);
+  out.push_back({re, Reanalyze, true});
+  CLI::App* del = app->add_subcommand("delete", "delete a demonstration (refused while a program is released)");
+  del->add_option("ID", a->id, "demonstration id")->required()->check(kId);
+  del->add_flag("--yes", a->yes, "do not ask");
+  out.push_back({del, Delete, true});
+  CLI::App* prog = app->add_subcommand("program", "program versions");
+  prog->require_subcommand(1);
+  CLI::App* plist = prog->add_subcommand("list", "list program versions");
+  plist->add_option("--demo", a->demo_filter, "of one demonstration")->check(kId);
+  plist->add_flag("--json", a->json, "JSON");
+  out.push_back({plist, ProgramList, false});
+  CLI::App* pshow = prog->add_subcommand("show", "one program version (JSON)");
+  pshow->add_option("ID", a->id, "program id")->required()->check(kId);
+  out.push_back({pshow, ProgramShow, false});
+  CLI::App* pstatus = prog->add_subcommand(
+      "status", "move a program along draft -> validated -> approved -> released -> retired (audited)");
+  pstatus->add_option("ID", a->id, "program id")->required()->check(kId);
+  pstatus->add_option("STATUS", a->program_status, "the next status")
+      ->required()
+      ->check(CLI::IsMember({"draft", "validated", "approved", "released", "retired"}));
+  out.push_back({pstatus, ProgramStatus, true});
+  return out;
 }
 
 }  // namespace
 
-int RunArchiveCommand(const std::vector<std::string>& raw, FILE* out, FILE* err) {
+int RunArchiveCommand(const std::vector<std::string>& raw, FILE* out, FILE* err, const std::string& actor) {
   g_out = out;
   g_err = err;
+  g_actor = actor;
   struct Restore {
     ~Restore() {
       g_out = stdout;
       g_err = stderr;
+      g_actor.clear();
     }
   } restore;
-  const Args a = Parse(raw);
-  if (a.Has("--help") || a.Has("-h")) {
-    Out(kHelp);
-    return kOk;
+  CLI::App app{"The archive of demonstrations and program versions (SQLite).\n"
+               "With --server DOMAIN the command runs in the virep-server on that DDS domain, on its archive.\n"
+               "Exit codes: 0 success, 1 runtime failure, 2 bad usage, bad input or unknown id.",
+               "virep archive"};
+  Args a;
+  const std::vector<Choice> choices = BuildArchiveApp(&app, &a);
+  // `virep program ...` arrives as ["program", ...]: the same tree.
+  std::vector<std::string> args = raw;
+  if (!args.empty() && args[0] == "archive") args.erase(args.begin());
+  if (const int code = Parse(&app, args, out, err); code >= 0) return code;
+  for (const Choice& c : choices) {
+    if (!c.app->parsed()) continue;
+    auto store = Open(a, c.writes);
+    if (!store.ok()) return Fail(store.status());
+    // New data goes only into an archive that is sound (a corrupt one is refused, not grown).
+    if (c.run == Import || c.run == Reanalyze) {
+      if (Status s = (*store)->CheckIntegrity(); !s.ok()) return Fail(s);
+    }
+    return c.run(**store, a);
   }
-  if (!a.error.empty()) return Usage(a.error);
-  if (a.positional.empty()) return Usage("archive needs a command");
-  const std::string& cmd = a.positional[0];
-  static const std::vector<std::string> kCommands = {"list", "show", "export", "import", "reanalyze", "delete", "program"};
-  if (std::find(kCommands.begin(), kCommands.end(), cmd) == kCommands.end()) {
-    return Usage("unknown archive command \"" + cmd + "\"");
-  }
-  std::int64_t id = 0;
-  const bool needs_id = cmd == "show" || cmd == "export" || cmd == "reanalyze" || cmd == "delete";
-  if (needs_id && (a.positional.size() < 2 || !ParseId(a.positional[1], &id))) {
-    return Usage(cmd + " needs a demonstration ID");
-  }
-  if (cmd == "import" && a.positional.size() < 2) return Usage("import needs a FILE");
-  auto store = Open(a);
-  if (!store.ok()) return Fail(store.status());
-  if (cmd == "list") return List(**store, a);
-  if (cmd == "show") return Show(**store, id, a);
-  if (cmd == "export") return Export(**store, id, a);
-  if (cmd == "import") return Import(**store, a.positional[1], a);
-  if (cmd == "reanalyze") return Reanalyze(**store, id, a);
-  if (cmd == "delete") return Delete(**store, id, a);
-  return Program(**store, a);
+  return Usage("archive needs a command");
 }
 
 int ArchiveMain(const std::vector<std::string>& raw) {
   const auto server = std::find(raw.begin(), raw.end(), "--server");
-  if (server == raw.end()) return RunArchiveCommand(raw, stdout, stderr);
+  if (server == raw.end()) return Finish(RunArchiveCommand(raw, stdout, stderr, ""), stdout);
   if (server + 1 == raw.end()) return Usage("--server needs a DDS domain id");
   int domain = -1;
   const std::string& d = *(server + 1);

@@ -14,9 +14,10 @@ int ArchiveMain(const std::vector<std::string>& args);
 /// Runs `virep program <args>` (the same as `virep archive program <args>`).
 int ProgramMain(const std::vector<std::string>& args);
 
-/// Runs an archive command on a local archive, printing into `out` and `err`. Not thread-safe
-/// (one command at a time per process). Used by the CLI and by virep-server for remote calls.
-int RunArchiveCommand(const std::vector<std::string>& args, FILE* out, FILE* err);
+/// Runs an archive command on a local archive, printing into `out` and `err`; `actor` names
+/// who asked in audit rows (empty: this process's user). Not thread-safe (one command at a
+/// time per process). Used by the CLI and by virep-server for remote calls.
+int RunArchiveCommand(const std::vector<std::string>& args, FILE* out, FILE* err, const std::string& actor);
 
 /// Sends the command to the virep-server on DDS `domain` and prints its output; returns its
 /// exit code (1 when no server answers). Defined in remote_archive.cc (with DDS) or as a stub

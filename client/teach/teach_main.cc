@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
     std::cerr << "virep-teach: " << device.status().message() << "\n";
     return kUsage;
   }
-  Result<std::string> scene_json = io::ReadFile(scene_file);
+  Result<std::string> scene_json = io::ReadFile(scene_file, std::size_t{64} << 20);
   if (!scene_json.ok()) {
     std::cerr << "virep-teach: " << scene_json.status().message() << "\n";
     return kUsage;

@@ -55,6 +55,12 @@ bool Split(std::string_view line, std::vector<std::string>* out) {
   return !quoted;
 }
 
+// A value quoted in an error message: at most 40 bytes (a 10 MB field is not echoed).
+std::string Excerpt(std::string_view s) {
+  constexpr size_t kMax = 40;
+  return s.size() <= kMax ? std::string(s) : std::string(s.substr(0, kMax)) + "... (" + std::to_string(s.size()) + " bytes)";
+}
+
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
@@ -76,6 +82,9 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
   if (text.find('\0') != std::string_view::npos) {
     return Status::InvalidArgument(source + ": binary data (NUL byte) in a CSV file");
   }
+  // A UTF-8 byte order mark (spreadsheet exports) is accepted, as the JSON reader does.
+  const std::string_view bytes = text;  // Hashed as given.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
   teach::Demonstration demo;
   demo.name = source;
   static const char* kColumns[] = {"t", "x", "y", "z", "qw", "qx", "qy", "qz"};
@@ -101,7 +110,7 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
       for (size_t i = 0; i < 8; ++i) {
         if (Trim(fields[i]) != kColumns[i]) {
           return error("header column " + std::to_string(i + 1) + " must be \"" + kColumns[i] +
-                       "\", got \"" + std::string(Trim(fields[i])) + "\"");
+                       "\", got \"" + Excerpt(Trim(fields[i])) + "\"");
         }
       }
       for (size_t i = 8; i < fields.size(); ++i) {
@@ -119,7 +128,7 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
     for (int i = 0; i < 8; ++i) {
       if (!ParseDouble(fields[i], &v[i])) {
         return error("column " + std::string(kColumns[i]) + ": not a number: \"" +
-                     std::string(Trim(fields[i])) + "\"");
+                     Excerpt(Trim(fields[i])) + "\"");
       }
       if (!std::isfinite(v[i])) return error("column " + std::string(kColumns[i]) + " is not finite");
     }
@@ -140,7 +149,7 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
       } else if (g == "0") {
         s.grip = false;
       } else {
-        return error("column grip must be 0 or 1, got \"" + std::string(g) + "\"");
+        return error("column grip must be 0 or 1, got \"" + Excerpt(g) + "\"");
       }
     }
     demo.samples.push_back(s);
@@ -148,12 +157,12 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
   }
   if (!have_header) return Status::InvalidArgument(source + ": empty file (no header)");
   if (demo.samples.empty()) return Status::InvalidArgument(source + ": no samples after the header");
-  demo.sha256 = Sha256Hex(text);
+  demo.sha256 = Sha256Hex(bytes);
   return demo;
 }
 
 Result<teach::Demonstration> ReadDemoFile(const std::string& path) {
-  Result<std::string> text = ReadFile(path);
+  Result<std::string> text = ReadFile(path, kMaxDemoBytes);
   if (!text.ok()) return text.status();
   return ParseDemoCsv(*text, path);
 }

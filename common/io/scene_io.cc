@@ -131,7 +131,7 @@ Result<world::DloSpec> ReadDlo(const Json& j, const std::string& path) {
     Result<std::string> v = internal::ReadString(j["solver"], path + ".solver");
     if (!v.ok()) return v.status();
     if (*v != "direct" && *v != "gauss-seidel") {
-      return PathError(path + ".solver", "expected \"direct\" or \"gauss-seidel\", got \"" + *v + "\"");
+      return PathError(path + ".solver", "expected \"direct\" or \"gauss-seidel\", got \"" + v->substr(0, 40) + "\"");
     }
     d.solver = *v;
   }
@@ -175,7 +175,7 @@ Result<LoadedScene> ParseSceneJson(const Json& root) {
       CheckKeys(root, "$", {"format", "name", "description", "gravity", "objects", "dlo", "workspace"}));
   if (!root.contains("format")) return PathError("$.format", "missing");
   if (root["format"] != "virep-scene/1") {
-    return PathError("$.format", "expected \"virep-scene/1\", got " + root["format"].dump());
+    return PathError("$.format", "expected \"virep-scene/1\", got " + root["format"].dump().substr(0, 60));
   }
   std::string name;
   if (root.contains("name")) {
@@ -226,7 +226,7 @@ Result<LoadedScene> ParseScene(std::string_view text, const std::string& source)
   try {
     root = Json::parse(text.begin(), text.end());
   } catch (const Json::exception& e) {
-    return Status::InvalidArgument(source + ": malformed JSON: " + e.what());
+    return Status::InvalidArgument(source + ": malformed JSON: " + std::string(e.what()).substr(0, 300));
   }
   try {
     Result<LoadedScene> out = ParseSceneJson(root);
@@ -234,12 +234,12 @@ Result<LoadedScene> ParseScene(std::string_view text, const std::string& source)
     return out;
   } catch (const Json::exception& e) {
     // A type mismatch we did not anticipate: still a clear error, never a crash.
-    return Status::InvalidArgument(source + ": " + e.what());
+    return Status::InvalidArgument(source + ": " + std::string(e.what()).substr(0, 300));
   }
 }
 
 Result<LoadedScene> ReadSceneFile(const std::string& path) {
-  Result<std::string> text = ReadFile(path);
+  Result<std::string> text = ReadFile(path, kMaxSceneBytes);
   if (!text.ok()) return text.status();
   return ParseScene(*text, path);
 }

@@ -47,7 +47,7 @@ geometry::Aabb DefaultWorkspace(const std::vector<SceneObject>& objects, const D
 Status ValidateDloSpec(const DloSpec& dlo) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (dlo.model != "rigid" && dlo.model != "elastic") {
-    return Status::InvalidArgument("dlo.model must be \"rigid\" or \"elastic\", got \"" + dlo.model +
+    return Status::InvalidArgument("dlo.model must be \"rigid\" or \"elastic\", got \"" + dlo.model.substr(0, 40) +
                                    "\"");
   }
   using R = SceneRanges;

@@ -38,6 +38,10 @@ const char* ToString(ProgramStatus s) {
   }
   return "?";
 }
+bool IsAllowedTransition(ProgramStatus from, ProgramStatus to) {
+  if (from == ProgramStatus::kRetired || from == to) return false;
+  return to == ProgramStatus::kRetired || static_cast<int>(to) == static_cast<int>(from) + 1;
+}
 std::optional<DemoStatus> ParseDemoStatus(const std::string& s) {
   for (auto v : {DemoStatus::kRecording, DemoStatus::kComplete, DemoStatus::kInterrupted}) {
     if (s == ToString(v)) return v;
@@ -114,6 +118,14 @@ CREATE TABLE executions (
   delivery_id INTEGER NOT NULL REFERENCES deliveries(id) ON DELETE CASCADE,
   step INTEGER NOT NULL, outcome TEXT NOT NULL, t REAL NOT NULL, detail TEXT NOT NULL DEFAULT '');
 CREATE INDEX demonstrations_by_start ON demonstrations(started);
+)sql",
+    // 2 -> 3
+    R"sql(
+CREATE TABLE program_status_log (
+  id INTEGER PRIMARY KEY,
+  program_id INTEGER NOT NULL REFERENCES programs(id) ON DELETE CASCADE,
+  from_status TEXT NOT NULL, to_status TEXT NOT NULL, actor TEXT NOT NULL, at REAL NOT NULL);
+CREATE INDEX program_status_log_by_program ON program_status_log(program_id);
 )sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
@@ -195,7 +207,8 @@ class SqliteStore final : public Store {
   Result<std::int64_t> AddProgram(const NewProgram& program) override;
   Result<ProgramRecord> GetProgram(std::int64_t id) override;
   Result<std::vector<ProgramRecord>> ListPrograms(std::optional<std::int64_t> demo) override;
-  Status SetProgramStatus(std::int64_t id, ProgramStatus status) override;
+  Status SetProgramStatus(std::int64_t id, ProgramStatus status, const std::string& actor) override;
+  Result<std::vector<StatusChange>> GetStatusHistory(std::int64_t program_id) override;
   Status AppendDloFrames(std::int64_t demo, std::span<const DloFrameRow> frames) override;
   Result<std::vector<DloFrameRow>> GetDloFrames(std::int64_t demo) override;
   Result<std::int64_t> AddArtifact(const ArtifactRecord& artifact) override;
@@ -338,6 +351,15 @@ Status SqliteStore::Init(const SqliteOptions& options) {
     Result<int> version = ReadUserVersion();
     if (!version.ok()) return version.status();
     schema_version_ = *version;
+  }
+  if (options.read_only) {
+    if (schema_version_ == 0) return Status::InvalidArgument(path_ + ": not a ViRep archive (or an empty one)");
+    if (schema_version_ != kSchemaVersion) {
+      return Status::InvalidArgument(path_ + ": the archive has schema version " + std::to_string(schema_version_) +
+                                     ", this virep reads " + std::to_string(kSchemaVersion) +
+                                     (schema_version_ < kSchemaVersion ? "; open it for writing once to upgrade it" : ""));
+    }
+    return Exec("PRAGMA query_only=ON", "set read-only");
   }
   if (schema_version_ > kSchemaVersion) {
     return Status::InvalidArgument(path_ + ": the archive has schema version " +
@@ -716,12 +738,41 @@ Result<std::vector<ProgramRecord>> SqliteStore::ListPrograms(std::optional<std::
   return out;
 }
 
-Status SqliteStore::SetProgramStatus(std::int64_t id, ProgramStatus status) {
-  Stmt s(db_, "UPDATE programs SET status = ? WHERE id = ?");
-  s.Bind(1, std::string(ToString(status))).Bind(2, id);
-  VIREP_RETURN_IF_ERROR(Done(s, "set program status"));
-  if (sqlite3_changes(db_) == 0) return Status::NotFound("no program " + std::to_string(id));
-  return Status::Ok();
+Status SqliteStore::SetProgramStatus(std::int64_t id, ProgramStatus status, const std::string& actor) {
+  return InTransaction([&]() -> Status {
+    Result<ProgramRecord> p = GetProgram(id);
+    if (!p.ok()) return p.status();
+    if (!IsAllowedTransition(p->status, status)) {
+      std::string allowed;
+      for (ProgramStatus to : {ProgramStatus::kDraft, ProgramStatus::kValidated, ProgramStatus::kApproved,
+                               ProgramStatus::kReleased, ProgramStatus::kRetired}) {
+        if (IsAllowedTransition(p->status, to)) allowed += std::string(allowed.empty() ? "" : " or ") + ToString(to);
+      }
+      return Status::InvalidArgument("program " + std::to_string(id) + " is " + ToString(p->status) + "; it can go to " +
+                                     (allowed.empty() ? std::string("no other status") : allowed) + ", not " +
+                                     ToString(status));
+    }
+    Stmt s(db_, "UPDATE programs SET status = ? WHERE id = ?");
+    s.Bind(1, std::string(ToString(status))).Bind(2, id);
+    VIREP_RETURN_IF_ERROR(Done(s, "set program status"));
+    Stmt log(db_, "INSERT INTO program_status_log(program_id, from_status, to_status, actor, at) VALUES(?, ?, ?, ?, ?)");
+    log.Bind(1, id).Bind(2, std::string(ToString(p->status))).Bind(3, std::string(ToString(status))).Bind(4, actor).Bind(5, Now());
+    return Done(log, "audit program status");
+  });
+}
+
+Result<std::vector<StatusChange>> SqliteStore::GetStatusHistory(std::int64_t program_id) {
+  Stmt s(db_, "SELECT from_status, to_status, actor, at FROM program_status_log WHERE program_id = ? ORDER BY id");
+  s.Bind(1, program_id);
+  std::vector<StatusChange> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    const auto from = ParseProgramStatus(s.Text(0)), to = ParseProgramStatus(s.Text(1));
+    if (!from || !to) return Status::Corruption(path_ + ": program " + std::to_string(program_id) + ": unknown status in the log");
+    out.push_back(StatusChange{*from, *to, s.Text(2), s.Real(3)});
+  }
+  if (rc != SQLITE_DONE) return Error("read status history", rc);
+  return out;
 }
 
 Status SqliteStore::AppendDloFrames(std::int64_t demo, std::span<const DloFrameRow> frames) {
@@ -845,11 +896,11 @@ const char* MigrationSql(int from_version) {
   return kMigrations[from_version];
 }
 
-Result<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path, const SqliteOptions& options) {
+namespace {
+Result<std::unique_ptr<Store>> Open(const std::string& name, const std::string& path, int flags,
+                                    const SqliteOptions& options) {
   sqlite3* db = nullptr;
-  const int flags = SQLITE_OPEN_READWRITE | (options.create ? SQLITE_OPEN_CREATE : 0) |
-                    SQLITE_OPEN_NOMUTEX;
-  const int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+  const int rc = sqlite3_open_v2(name.c_str(), &db, flags | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     // sqlite3_open_v2 allocates a handle even on failure; it must still be closed.
     Status error = Status::IoError(path + ": cannot open archive: " + sqlite3_errstr(rc));
@@ -859,6 +910,40 @@ Result<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path, const Sq
   auto store = std::make_unique<SqliteStore>(db, path);
   if (Status s = store->Init(options); !s.ok()) return s;
   return std::unique_ptr<Store>(std::move(store));
+}
+
+// file: URI of a path (RFC 3986: only what SQLite's URI parser treats specially is escaped).
+std::string FileUri(const std::string& path) {
+  std::string out = "file:";
+  for (char c : path) {
+    if (c == '%' || c == '?' || c == '#') {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", static_cast<unsigned char>(c));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+Result<std::unique_ptr<Store>> OpenSqliteStore(const std::string& path, const SqliteOptions& options) {
+  SqliteOptions o = options;
+  o.read_only = false;
+  return Open(path, path, SQLITE_OPEN_READWRITE | (options.create ? SQLITE_OPEN_CREATE : 0), o);
+}
+
+Result<std::unique_ptr<Store>> OpenSqliteStoreReadOnly(const std::string& path, const SqliteOptions& options) {
+  SqliteOptions o = options;
+  o.read_only = true;
+  o.recover = false;
+  if (::access(path.c_str(), F_OK) != 0) return Status::NotFound(path + ": no archive (import creates one)");
+  Result<std::unique_ptr<Store>> store = Open(path, path, SQLITE_OPEN_READONLY, o);
+  if (store.ok() || store.status().code() != StatusCode::kIoError) return store;
+  // A WAL archive whose -shm file cannot be created (a read-only directory or medium): nobody
+  // can be writing it there, so it is opened as immutable.
+  return Open(FileUri(path) + "?immutable=1", path, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, o);
 }
 
 }  // namespace virep::storage

@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
   app.add_option("--sessions", session_counts, "session counts of the capacity run");
   app.add_option("--capacity-seconds", capacity_seconds, "seconds per capacity run")->check(CLI::Range(0.5, 60.0));
   CLI11_PARSE(app, argc, argv);
-  const std::string scene_json = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  const std::string scene_json = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
   const geometry::Pose home = geometry::MakePose({0.6, 0.0, 0.105});
 
   // Baseline: a raw echo with the same messages and QoS, answering from the data callback.
@@ -293,7 +293,7 @@ int main(int argc, char** argv) {
   std::printf("ratio p50 %.2fx, p99 %.2fx\n", raw.p50 > 0 ? ours.p50 / raw.p50 : 0.0, raw.p99 > 0 ? ours.p99 / raw.p99 : 0.0);
 
   // Capacity on the elastic paper scene with 50 segments (stations in this process too).
-  auto scene = io::ParseScene(io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value(), "s").value();
+  auto scene = io::ParseScene(io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"), 1 << 26).value(), "s").value();
   std::string fifty = scene.canonical_json;
   const std::string key = "\"segments\":";
   const size_t at = fifty.find(key);

@@ -122,7 +122,7 @@ GTEST_TEST(FaultsTest, MalformedMessagesAreRejectedCountedAndTheSessionContinues
   EXPECT_NE(bad_scene.error().to_string().find("objects"), std::string::npos) << bad_scene.error().to_string();
   EXPECT_FALSE(c.Call(msg::kOpen, 0, std::string(proto::kMaxSceneJson + 1, ' ')).ok());
   EXPECT_FALSE(c.Call(msg::kStart, 777).ok());  // unknown session
-  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
   msg::SessionReply open = c.Call(msg::kOpen, 0, scene);
   ASSERT_TRUE(open.ok()) << open.error().to_string();
   const std::uint32_t id = open.session_id();
@@ -320,7 +320,7 @@ GTEST_TEST(FaultsTest, ProfileFilesLoadOrAreRefused) {
                  db + ".server.log");
   ASSERT_TRUE(server.WaitFor("virep-server ready", 20)) << server.Output();
   RawClient c(domain, profile);
-  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
   EXPECT_TRUE(c.Call(msg::kOpen, 0, scene).ok());
   server.Signal(SIGINT);
   EXPECT_EQ(server.Wait(20), 0) << server.Output();

@@ -123,7 +123,7 @@ void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool 
   // a moment on two loaded cores must not be declared dead.
   Live live = StartServer(name, domain, {"--max-sessions", "16", "--silence-timeout", "2"});
   const std::string csv_in = testing::SourcePath("deploy/demos/paper-fig4.csv");
-  const std::string text = io::ReadFile(csv_in).value();
+  const std::string text = io::ReadFile(csv_in, 1 << 30).value();
   size_t cut = 0;
   for (int lines = 0; lines < 3001 && cut != std::string::npos; ++lines) cut = text.find('\n', cut + 1);
   const std::string csv = live.db + ".head.csv";

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -74,6 +75,89 @@ GTEST_TEST(CliTest, ArchiveDbMustNameAFile) {
     EXPECT_NE(o.out.find("must name an archive file"), std::string::npos) << o.out;
     EXPECT_EQ(o.out.find("imported"), std::string::npos) << o.out;
   }
+}
+
+// One parser for every command: unknown, misspelled and repeated options and bad values are
+// refused (exit 2) before anything runs; --help works per command.
+GTEST_TEST(CliTest, UnknownRepeatedAndMistypedOptionsAreRefused) {
+  const std::string db = ::testing::TempDir() + "/cli-options.db";
+  std::remove(db.c_str());
+  struct Case {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases = {
+      {"archive --db " + db + " import " + kDemo + " --scene " + kScene + " --opertor ada", "--opertor"},
+      {"archive --db " + db + " export 1 --outt f.csv", "--outt"},
+      {"analyze --scene " + kScene + " --scene " + kScene + " --demo " + kDemo, "--scene"},
+      {"analyze --scene " + kScene + " --demo " + kDemo + " --jsn", "--jsn"},
+      {"simulate --scene " + kScene + " --demo " + kDemo + " --every -3", "--every"},
+      {"simulate --scene " + kScene + " --demo " + kDemo + " --every x", "--every"},
+      {"archive --db " + db + " list --since 2026-13-45", "--since: takes a date"},
+      {"archive --db " + db + " list --since 2026-02-30", "--since: takes a date"},
+      {"archive --db " + db + " list --status finished", "--status"},
+      {"archive --db " + db + " show 1x", "ID"},
+      {"archive --db " + db + " reanalyze 1 --delta-on -1", "--delta-on"},
+      {"archive --db " + db + " program status 1 shipped", "STATUS"},
+      {"demo tremor --in " + kDemo + " --out x.csv --noise-mm nan", "--noise-mm"},
+  };
+  for (const Case& c : cases) {
+    const Output o = RunCli(c.args);
+    EXPECT_EQ(o.code, 2) << c.args << "\n" << o.out;
+    EXPECT_NE(o.out.find(c.expect), std::string::npos) << c.args << "\n" << o.out;
+    EXPECT_EQ(o.out.find("imported"), std::string::npos) << o.out;
+  }
+  for (const char* help : {"archive --help", "archive list --help", "program status --help", "simulate --help"}) {
+    const Output o = RunCli(help);
+    EXPECT_EQ(o.code, 0) << help;
+    EXPECT_NE(o.out.find("Usage"), std::string::npos) << o.out;
+  }
+}
+
+// One exit-code map: writing (stdout, --program, --out, a full disk) is a runtime failure (1).
+GTEST_TEST(CliTest, WriteFailuresExitOne) {
+  EXPECT_EQ(RunCli("analyze --scene " + kScene + " --demo " + kDemo + " --json > /dev/full").code, 1);
+  EXPECT_EQ(RunCli("analyze --scene " + kScene + " --demo " + kDemo + " --program /dev/full").code, 1);
+  EXPECT_EQ(RunCli("demo tremor --in " + kDemo + " --out /nonexistent-dir/x.csv").code, 1);
+  const std::string db = ::testing::TempDir() + "/cli-write.db";
+  std::remove(db.c_str());
+  ASSERT_EQ(RunCli("archive --db " + db + " import " + kDemo + " --scene " + kScene).code, 0);
+  EXPECT_EQ(RunCli("archive --db " + db + " export 1 --out /dev/full").code, 1);
+  EXPECT_EQ(RunCli("archive --db " + db + " export 1 > /dev/full").code, 1);
+  EXPECT_EQ(RunCli("archive --db " + db + " list > /dev/full").code, 1);
+}
+
+// Messages name the value in a bounded excerpt; JSON is JSON; control characters never reach
+// the terminal raw; a directory is not "malformed JSON"; a BOM is accepted in CSV as in JSON.
+GTEST_TEST(CliTest, MessagesAreBoundedEscapedAndValidJson) {
+  const Output dir = RunCli("scene validate " + ::testing::TempDir());
+  EXPECT_EQ(dir.code, 2);
+  EXPECT_NE(dir.out.find("is a directory"), std::string::npos) << dir.out;
+  const Output quote = RunCli("scene validate --json " + Write("quote.json", "{\"format\": \"x\\\"y\"}"));
+  EXPECT_EQ(quote.code, 2);
+  const size_t brace = quote.out.find('{');  // stderr's line may come first.
+  ASSERT_NE(brace, std::string::npos) << quote.out;
+  const auto j = nlohmann::json::parse(quote.out.substr(brace, quote.out.find('\n', brace) - brace));  // Throws when not JSON.
+  EXPECT_FALSE(j["valid"].get<bool>());
+  EXPECT_NE(j["error"].get<std::string>().find("x\\\"y"), std::string::npos) << quote.out;
+  const std::string big(10 << 20, '7');
+  const Output huge = RunCli("analyze --scene " + kScene + " --demo " +
+                             Write("big.csv", "t,x,y,z,qw,qx,qy,qz\n0," + big + "x,0,0,1,0,0,0\n"));
+  EXPECT_EQ(huge.code, 2);
+  EXPECT_LT(huge.out.size(), 1000u);
+  EXPECT_NE(huge.out.find("bytes)"), std::string::npos) << huge.out.substr(0, 300);
+  std::ifstream in(kDemo);
+  const std::string demo((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(RunCli("analyze --scene " + kScene + " --demo " + Write("bom.csv", "\xEF\xBB\xBF" + demo)).code, 0);
+  const std::string db = ::testing::TempDir() + "/cli-escape.db";
+  std::remove(db.c_str());
+  ASSERT_EQ(RunCli("archive --db " + db + " import " + kDemo + " --scene " + kScene + " --operator \"$(printf 'ada\\n\\033[31mEVIL')\"").code, 0);
+  for (const char* cmd : {" list", " show 1"}) {
+    const Output o = RunCli("archive --db " + db + cmd);
+    EXPECT_EQ(o.out.find('\x1b'), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find("ada\\n\\x1b[31mEVIL"), std::string::npos) << o.out;
+  }
+  // Export keeps the stored bytes (it is data, not a table on a terminal).
+  EXPECT_NE(RunCli("archive --db " + db + " export 1 --format json").out.find("\\u001b"), std::string::npos);
 }
 
 GTEST_TEST(CliTest, SceneValidateAndHelp) {
@@ -212,7 +296,19 @@ GTEST_TEST(CliArchiveTest, ImportShowExportReanalyzeDelete) {
   const std::string pid = std::to_string(programs[0]["id"].get<long>());
   EXPECT_EQ(nlohmann::json::parse(RunCli("program --db " + db + " show " + pid).out)["ir"]["format"],
             "virep-program/1");
-  ASSERT_EQ(RunCli(A + "program status " + pid + " released").code, 0);
+  // The release workflow: one step at a time, each audited.
+  const Output skip = RunCli(A + "program status " + pid + " released");
+  EXPECT_EQ(skip.code, 2);
+  EXPECT_NE(skip.out.find("is draft; it can go to validated or retired, not released"), std::string::npos) << skip.out;
+  for (const char* next : {"validated", "approved", "released"}) {
+    ASSERT_EQ(RunCli(A + "program status " + pid + " " + next).code, 0) << next;
+  }
+  const auto history = nlohmann::json::parse(RunCli(A + "program show " + pid).out)["status_history"];
+  ASSERT_EQ(history.size(), 3u);
+  EXPECT_EQ(history[2]["from"], "approved");
+  EXPECT_EQ(history[2]["to"], "released");
+  EXPECT_FALSE(history[2]["actor"].get<std::string>().empty());
+  EXPECT_EQ(RunCli(A + "program status " + pid + " draft").code, 2);  // Never back past the guard.
   const Output refused = RunCli(A + "delete " + id + " --yes");
   EXPECT_EQ(refused.code, 2);
   EXPECT_NE(refused.out.find("released"), std::string::npos);

@@ -125,7 +125,7 @@ GTEST_TEST(SqliteStoreTest, FiltersAndUnknownIds) {
   EXPECT_EQ(s->DeleteDemonstration(999).code(), StatusCode::kNotFound);
   EXPECT_EQ(s->GetSamples(999).status().code(), StatusCode::kNotFound);
   EXPECT_FALSE(s->AppendSamples(999, std::vector<SampleRow>{Row(0)}).ok());
-  EXPECT_EQ(s->SetProgramStatus(999, ProgramStatus::kReleased).code(), StatusCode::kNotFound);
+  EXPECT_EQ(s->SetProgramStatus(999, ProgramStatus::kValidated, "t").code(), StatusCode::kNotFound);
   // Duplicate sequence numbers are refused, the earlier rows stay.
   ASSERT_TRUE(s->AppendSamples(a, std::vector<SampleRow>{Row(0)}).ok());
   EXPECT_FALSE(s->AppendSamples(a, std::vector<SampleRow>{Row(1), Row(0)}).ok());
@@ -154,18 +154,82 @@ GTEST_TEST(SqliteStoreTest, HostileTextIsStoredAndReturnedVerbatim) {
   EXPECT_TRUE(s->CheckIntegrity().ok());
 }
 
+// Walks a program from draft to `to` along the workflow.
+void Promote(Store& s, std::int64_t program, ProgramStatus to) {
+  for (ProgramStatus next : {ProgramStatus::kValidated, ProgramStatus::kApproved, ProgramStatus::kReleased}) {
+    if (static_cast<int>(next) > static_cast<int>(to)) break;
+    ASSERT_TRUE(s.SetProgramStatus(program, next, "qa").ok());
+  }
+}
+
 GTEST_TEST(SqliteStoreTest, ReleasedProgramsProtectTheirDemonstration) {
   auto s = OpenOrDie(":memory:");
   const std::int64_t demo = NewDemo(*s);
   const std::int64_t p = s->AddProgram({demo, std::nullopt, "{}", "0.1.0", "{}", 0}).value();
-  ASSERT_TRUE(s->SetProgramStatus(p, ProgramStatus::kReleased).ok());
+  Promote(*s, p, ProgramStatus::kReleased);
   const Status refused = s->DeleteDemonstration(demo);
   EXPECT_EQ(refused.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(refused.message().find("released"), std::string::npos);
   EXPECT_TRUE(s->GetDemonstration(demo).ok());
-  ASSERT_TRUE(s->SetProgramStatus(p, ProgramStatus::kRetired).ok());
+  ASSERT_TRUE(s->SetProgramStatus(p, ProgramStatus::kRetired, "qa").ok());
   EXPECT_TRUE(s->DeleteDemonstration(demo).ok());
   EXPECT_EQ(s->GetProgram(p).status().code(), StatusCode::kNotFound);  // Cascaded.
+}
+
+// The workflow draft -> validated -> approved -> released -> retired, every pair tried: one
+// step forward or straight to retired, nothing else (a released program cannot go back to
+// draft and so past the delete guard); each change audited with who and when.
+GTEST_TEST(SqliteStoreTest, ProgramStatusFollowsTheWorkflowAndIsAudited) {
+  const std::vector<ProgramStatus> all = {ProgramStatus::kDraft, ProgramStatus::kValidated, ProgramStatus::kApproved,
+                                          ProgramStatus::kReleased, ProgramStatus::kRetired};
+  auto s = OpenOrDie(":memory:");
+  const std::int64_t demo = NewDemo(*s);
+  for (ProgramStatus from : all) {
+    for (ProgramStatus to : all) {
+      const std::int64_t p = s->AddProgram({demo, std::nullopt, "{}", "0.1.0", "{}", 0}).value();
+      if (from == ProgramStatus::kRetired) {
+        ASSERT_TRUE(s->SetProgramStatus(p, ProgramStatus::kRetired, "qa").ok());
+      } else {
+        Promote(*s, p, from);
+      }
+      const size_t audited = s->GetStatusHistory(p).value().size();
+      const bool expected = from != ProgramStatus::kRetired && from != to &&
+                            (to == ProgramStatus::kRetired || static_cast<int>(to) == static_cast<int>(from) + 1);
+      EXPECT_EQ(IsAllowedTransition(from, to), expected) << ToString(from) << " -> " << ToString(to);
+      const Status st = s->SetProgramStatus(p, to, "ada@cell-3");
+      EXPECT_EQ(st.ok(), expected) << ToString(from) << " -> " << ToString(to) << ": " << st.ToString();
+      EXPECT_EQ(s->GetProgram(p).value().status, expected ? to : from);
+      const std::vector<StatusChange> history = s->GetStatusHistory(p).value();
+      ASSERT_EQ(history.size(), audited + (expected ? 1 : 0));
+      if (expected) {
+        EXPECT_EQ(history.back().from, from);
+        EXPECT_EQ(history.back().to, to);
+        EXPECT_EQ(history.back().actor, "ada@cell-3");
+        EXPECT_GT(history.back().at, 1.7e9);
+      } else {
+        EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+        EXPECT_NE(st.message().find(std::string("is ") + ToString(from)), std::string::npos) << st.message();
+      }
+    }
+  }
+}
+
+// An archive in a read-only directory is still readable (WAL files cannot be created there).
+GTEST_TEST(SqliteStoreTest, ReadOnlyArchivesCanBeRead) {
+  const std::string dir = ::testing::TempDir() + "/virep-ro-" + std::to_string(::getpid());
+  ASSERT_EQ(system(("rm -rf " + dir + " && mkdir -p " + dir).c_str()), 0);
+  const std::string path = dir + "/archive.db";
+  {
+    auto s = OpenOrDie(path);
+    NewDemo(*s);
+  }
+  ASSERT_EQ(system(("rm -f " + path + "-wal " + path + "-shm && chmod 555 " + dir).c_str()), 0);
+  auto ro = OpenSqliteStoreReadOnly(path);
+  ASSERT_TRUE(ro.ok()) << ro.status().ToString();
+  EXPECT_EQ((*ro)->ListDemonstrations({}).value().size(), 1u);
+  EXPECT_FALSE((*ro)->CreateDemonstration(NewDemonstration{}).ok());  // Nothing is written.
+  EXPECT_EQ(OpenSqliteStoreReadOnly(dir + "/none.db").status().code(), StatusCode::kNotFound);
+  ASSERT_EQ(system(("chmod 755 " + dir).c_str()), 0);
 }
 
 // A database written by schema version 1 (fixture) opens, is upgraded, keeps its data, and
