@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/io/analysis_json.h"
+#include "common/io/demo_csv.h"
 
 namespace virep::storage {
 
@@ -160,17 +161,15 @@ Result<std::string> ExportCsv(Store& store, std::int64_t id, const Progress& pro
   Result<std::vector<SampleRow>> rows = store.GetSamples(id, progress);
   if (!rows.ok()) return rows.status();
   std::string out = "t,x,y,z,qw,qx,qy,qz,grip,px,py,pz,pqw,pqx,pqy,pqz,fx,fy,fz,mx,my,mz,state\n";
-  char buf[640];
+  out.reserve(out.size() + rows->size() * 256);
   for (const auto& r : *rows) {
-    const auto& d = r.device;
-    const auto& p = r.proxy;
-    const auto& w = r.wrench;
-    std::snprintf(buf, sizeof(buf),
-                  "%.6f,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f,%u,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f,"
-                  "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,",
-                  r.t, d[0], d[1], d[2], d[3], d[4], d[5], d[6], r.buttons & 1u, p[0], p[1], p[2], p[3],
-                  p[4], p[5], p[6], w[0], w[1], w[2], w[3], w[4], w[5]);
-    out += buf;
+    // Shortest exact numbers: an exported file imports back to the very same doubles.
+    io::AppendCsvNumber(&out, r.t);
+    out += ',';
+    for (const double v : r.device) io::AppendCsvNumber(&out, v), out += ',';
+    out += (r.buttons & 1u) ? "1," : "0,";
+    for (const double v : r.proxy) io::AppendCsvNumber(&out, v), out += ',';
+    for (const double v : r.wrench) io::AppendCsvNumber(&out, v), out += ',';
     out += CsvQuote(r.state);
     out += '\n';
   }

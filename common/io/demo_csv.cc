@@ -167,15 +167,23 @@ Result<teach::Demonstration> ReadDemoFile(const std::string& path) {
   return ParseDemoCsv(*text, path);
 }
 
+void AppendCsvNumber(std::string* out, double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  out->append(buf, ec == std::errc() ? end : buf);
+}
+
 std::string WriteDemoCsv(const teach::Demonstration& demo) {
   std::string out = "t,x,y,z,qw,qx,qy,qz,grip\n";
-  char buf[256];
+  out.reserve(out.size() + demo.samples.size() * 96);
   for (const auto& s : demo.samples) {
     const auto q = geometry::QuaternionWxyz(s.X_WD);
     const Eigen::Vector3d& p = s.X_WD.translation();
-    std::snprintf(buf, sizeof(buf), "%.6f,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f,%d\n", s.t, p.x(),
-                  p.y(), p.z(), q[0], q[1], q[2], q[3], s.grip ? 1 : 0);
-    out += buf;
+    for (const double v : {s.t, p.x(), p.y(), p.z(), q[0], q[1], q[2], q[3]}) {
+      AppendCsvNumber(&out, v);
+      out += ',';
+    }
+    out += s.grip ? "1\n" : "0\n";
   }
   return out;
 }

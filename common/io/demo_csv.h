@@ -19,8 +19,11 @@ Result<teach::Demonstration> ParseDemoCsv(std::string_view text, const std::stri
 /// Reads a demonstration file; its name and SHA-256 go into the result for provenance.
 Result<teach::Demonstration> ReadDemoFile(const std::string& path);
 
-/// Writes `t,x,y,z,qw,qx,qy,qz,grip` with enough digits for an exact-enough round trip
-/// (1 ns in position, 1e-12 in quaternion components).
+/// Writes `t,x,y,z,qw,qx,qy,qz,grip`, every number in its shortest exact form: reading the file
+/// back gives the very same doubles, whatever their magnitude.
 std::string WriteDemoCsv(const teach::Demonstration& demo);
+
+/// Appends `v` in the shortest form that reads back to exactly `v` (at most 24 bytes).
+void AppendCsvNumber(std::string* out, double v);
 
 }  // namespace virep::io

@@ -1,5 +1,7 @@
 #include "common/io/demo_csv.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "tests/utilities/paper_demo.h"
@@ -76,8 +78,32 @@ GTEST_TEST(DemoCsvTest, ShippedPaperDemoMatchesTheGenerator) {
   Result<teach::Demonstration> generated = ParseDemoCsv(WriteDemoCsv(testing::MakePaperDemo()), "gen");
   ASSERT_TRUE(generated.ok());
   ASSERT_EQ(shipped->samples.size(), generated->samples.size());
+  // The shipped file was written with 9 decimals in position and 12 in the quaternion (the
+  // analysis contracts are on it as it is); the generator now writes exact numbers.
   for (size_t i = 0; i < shipped->samples.size(); ++i) {
-    ASSERT_EQ(shipped->samples[i].X_WD.matrix(), generated->samples[i].X_WD.matrix()) << i;
+    const geometry::Pose& a = shipped->samples[i].X_WD;
+    const geometry::Pose& b = generated->samples[i].X_WD;
+    ASSERT_LE((a.translation() - b.translation()).cwiseAbs().maxCoeff(), 5.1e-10) << i;
+    ASSERT_LE((a.linear() - b.linear()).cwiseAbs().maxCoeff(), 1e-11) << i;
+    ASSERT_NEAR(shipped->samples[i].t, generated->samples[i].t, 5e-7) << i;  // 6 decimals.
+  }
+}
+
+// Any value the reader accepts comes back bit for bit, whatever its magnitude (a fixed-width
+// buffer once cut rows with large values).
+GTEST_TEST(DemoCsvTest, WrittenNumbersReadBackExactly) {
+  teach::Demonstration d;
+  const double values[] = {1e-300, 0.1, 1.0 / 3.0, 123456.789012345678, 1e300, -1.7976931348623157e308};
+  double t = 0.0;
+  for (const double v : values) {
+    t = std::nextafter(t + 1e-3, 1.0);
+    d.samples.push_back(teach::DemoSample{t, geometry::MakePose({v, -v, v / 7}), true});
+  }
+  const teach::Demonstration back = ParseDemoCsv(WriteDemoCsv(d), "exact").value();
+  ASSERT_EQ(back.samples.size(), d.samples.size());
+  for (size_t i = 0; i < d.samples.size(); ++i) {
+    EXPECT_EQ(back.samples[i].t, d.samples[i].t);
+    EXPECT_EQ(back.samples[i].X_WD.translation(), d.samples[i].X_WD.translation()) << i;
   }
 }
 
