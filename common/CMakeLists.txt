@@ -15,7 +15,7 @@ virep_core_library(geometry
        geometry/internal/hull.cc geometry/internal/fcl_bridge.cc
   PUBLIC_DEPS virep::base Eigen3::Eigen
   PRIVATE_DEPS fcl Qhull::qhull_r)
-virep_core_library(world SRCS world/scene.cc PUBLIC_DEPS virep::geometry)
+virep_core_library(world SRCS world/scene.cc world/object_tree.cc PUBLIC_DEPS virep::geometry)
 virep_core_library(dlo
   SRCS dlo/dlo.cc dlo/elastic_rod.cc dlo/internal/gauss_seidel.cc dlo/internal/direct_solver.cc
        dlo/internal/envelope_ldlt.cc

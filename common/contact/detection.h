@@ -18,11 +18,16 @@ struct Proximity {
 };
 
 /// Appends to `out` every (segment, object) pair whose axis distance is at most `max_distance`
-/// (m). Segment j joins p_WN[j] and p_WN[j + 1]. Far objects are rejected by their bounding
-/// box before any narrow-phase query.
+/// (m), segments in order and objects in index order per segment. Segment j joins p_WN[j] and
+/// p_WN[j + 1]. Only the objects near the DLO's bounding box (the scene's tree) are visited;
+/// each is then rejected by its own box per segment before any narrow-phase query.
+/// `candidates` is scratch (reused, no allocation once grown).
 /// @pre p_WN.size() >= 2 and all finite. @throws std::exception otherwise.
-/// Pure function; safe to call concurrently.
+/// Pure function; safe to call concurrently with distinct scratch.
 void DetectProximities(const world::Scene& scene, const std::vector<Eigen::Vector3d>& p_WN,
-                       double max_distance, std::vector<Proximity>* out);
+                       double max_distance, std::vector<Proximity>* out, std::vector<int>* candidates);
+
+/// The bounding box of a polyline.
+geometry::Aabb BoundsOf(const std::vector<Eigen::Vector3d>& p_WN);
 
 }  // namespace virep::contact

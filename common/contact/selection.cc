@@ -21,6 +21,7 @@ ContactSelector::ContactSelector(const world::Scene& scene, const dlo::DloModel&
   proximities_.reserve(n);
   state_.contacts.reserve(n);
   drop_.reserve(n);
+  candidates_.reserve(std::min<size_t>(scene.objects().size(), 64));
   classify_scratch_.Reserve(scene);
 }
 
@@ -39,7 +40,7 @@ const ContactState& ContactSelector::Update(const std::vector<Eigen::Vector3d>& 
   state_.contacts.clear();
   next_tracks_.clear();
   const double search = model_.radius() + std::max(params_.delta_on, params_.delta_off);
-  DetectProximities(scene_, p_WN, search, &proximities_);
+  DetectProximities(scene_, p_WN, search, &proximities_, &candidates_);
   for (const Proximity& p : proximities_) {
     const long key = static_cast<long>(p.object_index) * (model_.num_segments() + 1L) + p.segment;
     const LabelHint* hint = FindTrack(key);

@@ -42,6 +42,7 @@ class ContactSelector {
   std::vector<Track> tracks_;       // sorted by key
   std::vector<Track> next_tracks_;
   std::vector<Proximity> proximities_;
+  std::vector<int> candidates_;  // Objects near the DLO (scratch).
   ClassifyScratch classify_scratch_;
   std::vector<unsigned char> drop_;
   ContactState state_;

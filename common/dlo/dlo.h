@@ -151,6 +151,7 @@ struct DloState {
   /// Second clamp (grasp inside the rod: the edge before the grasp node bends against it too).
   Eigen::Vector3d lambda_cb2{Eigen::Vector3d::Zero()};
   std::vector<SimContact> contacts;
+  std::vector<int> near_objects;  ///< Scratch: objects near the rod this step (broad phase).
   Eigen::Quaterniond q_grip{Eigen::Quaterniond::Identity()};  ///< Gripper orientation (edge-frame convention).
   Eigen::Quaterniond q_grip_prev{Eigen::Quaterniond::Identity()};
   Eigen::Vector3d omega_grip{Eigen::Vector3d::Zero()};

@@ -108,6 +108,7 @@ void InitElastic(const DloModel& model, const geometry::Pose& X_WG, DloState* s)
   s->lambda_b.assign(std::max(0, n - 1), Vector3d::Zero());
   s->contacts.clear();
   s->contacts.reserve(8 * n + 16);
+  s->near_objects.reserve(64);
   s->pinned_at.assign(n + 1, Vector3d::Zero());
   s->node_normal.assign(n + 1, Vector3d::Zero());
   for (int p : model.options().pinned_nodes) s->pinned_at[p] = s->p_WN[p];
@@ -139,8 +140,16 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
   for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
   const double margin = model.radius() + kContactMargin + 2.0 * vmax * dt;
   const auto& objects = scene.objects();
-  // Grows once per scene (n + 1 node and n crossing candidates per object), then never.
-  s->contacts.reserve((2 * n + 1) * objects.size());
+  // Only the objects near the rod (the scene's tree; ascending, as a loop over all would be).
+  geometry::Aabb bounds{s->p_WN.front(), s->p_WN.front()};
+  for (const Vector3d& p : s->p_WN) {
+    bounds.lo = bounds.lo.cwiseMin(p);
+    bounds.hi = bounds.hi.cwiseMax(p);
+  }
+  scene.tree().Overlapping(bounds, margin, &s->near_objects);
+  // Grows once per contact configuration (n + 1 node and n crossing candidates per near
+  // object), then never.
+  s->contacts.reserve((2 * n + 1) * s->near_objects.size());
   auto add = [&](int ob, int edge, double t, const geometry::SegmentClosestPoints& cp) {
     SimContact sc;
     sc.object_index = ob;
@@ -156,8 +165,8 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
     sc.p_WY = cp.p_WY;
     s->contacts.push_back(sc);
   };
-  for (size_t ob = 0; ob < objects.size(); ++ob) {
-    const int o_i = static_cast<int>(ob);
+  for (const int ob : s->near_objects) {
+    const int o_i = ob;
     for (int i = 0; i <= n; ++i) {
       auto cp = geometry::SegmentToPolyhedron(s->p_WN[i], s->p_WN[i], objects[ob].shape, margin);
       s->node_normal[i].setZero();

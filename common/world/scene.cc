@@ -138,6 +138,10 @@ Result<Scene> Scene::Make(std::string name, Eigen::Vector3d gravity,
 }
 
 void Scene::IndexGroups() {
+  std::vector<geometry::Aabb> boxes;
+  boxes.reserve(objects_.size());
+  for (const auto& o : objects_) boxes.push_back(o.shape.aabb());
+  tree_ = ObjectTree(std::move(boxes));
   // Faces of two parts of one group are coincident when they are opposite (n_a = -n_b) and lie
   // in one plane; where their polygons overlap the surface is internal to the group.
   const double plane_tol = 1e-7 * std::max(1.0, diagonal_);

@@ -11,6 +11,7 @@
 #include "common/base/status.h"
 #include "common/geometry/convex_polyhedron.h"
 #include "common/geometry/pose.h"
+#include "common/world/object_tree.h"
 
 namespace virep::world {
 
@@ -82,6 +83,8 @@ class Scene {
   /// is not a hand's (a unit mistake, a glitch): refused off-line, held live.
   const geometry::Aabb& workspace() const { return workspace_; }
   bool explicit_workspace() const { return explicit_workspace_; }
+  /// The objects' bounding-volume tree (the broad phase of every tick).
+  const ObjectTree& tree() const { return tree_; }
   /// Index into objects() of object `id`, or -1.
   int IndexOfId(int id) const;
   /// Diagonal of the bounding box of all objects (m); scales numerical tolerances.
@@ -103,7 +106,7 @@ class Scene {
 
  private:
   Scene() = default;
-  void IndexGroups();
+  void IndexGroups();  // Also builds tree_.
 
   std::string name_;
   Eigen::Vector3d gravity_{0, 0, -9.81};
@@ -111,6 +114,7 @@ class Scene {
   DloSpec dlo_;
   double diagonal_{1.0};
   geometry::Aabb workspace_;
+  ObjectTree tree_;
   bool explicit_workspace_{false};
   // coincident_[object][face] = (other object index, other face) pairs of the same group.
   std::vector<std::vector<std::vector<std::pair<int, int>>>> coincident_;

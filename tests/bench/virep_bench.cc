@@ -23,6 +23,7 @@
 #include "storage/recorder.h"
 #include "storage/sqlite/sqlite_store.h"
 #include "tests/utilities/paper_demo.h"
+#include "tests/utilities/scenes.h"
 
 #include <sqlite3.h>
 #include <unistd.h>
@@ -71,6 +72,20 @@ void BM_AnalyzePaperDemo(benchmark::State& st) {
       static_cast<double>(st.iterations() * p.demo.samples.size()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_AnalyzePaperDemo)->Unit(benchmark::kMillisecond);
+
+// The same analysis with N extra 10 cm boxes far from the cable (tests/utilities/scenes.h):
+// what a large cell costs per sample. Compare N = 100 with N = 100,000 (same demonstration,
+// same work near the cable).
+void BM_AnalyzePaperDemoFarObjects(benchmark::State& st) {
+  const Paper& p = GetPaper();
+  const world::Scene crowded = testing::WithFarBoxes(p.scene.scene, static_cast<int>(st.range(0)));
+  for (auto _ : st) {
+    auto r = teach::Analyze(crowded, p.scene.sha256, p.demo, {});
+    benchmark::DoNotOptimize(r);
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(p.demo.samples.size()));
+}
+BENCHMARK(BM_AnalyzePaperDemoFarObjects)->Arg(100)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 // Detection + classification + selection of one sample, cycling through every sample of the
 // demonstration in order (so hysteresis state is realistic). Arg 0: all samples; Arg k > 0:

@@ -5,7 +5,7 @@ virep_add_test(geometry_tests
   SRCS common/geometry/pose_test.cc common/geometry/convex_polyhedron_test.cc
        common/geometry/segment_distance_test.cc
   DEPS virep::geometry)
-virep_add_test(world_tests SRCS common/world/scene_test.cc DEPS virep::world)
+virep_add_test(world_tests SRCS common/world/scene_test.cc common/world/object_tree_test.cc DEPS virep::world)
 virep_add_test(dlo_tests
   SRCS common/dlo/dlo_test.cc common/dlo/elastic_rod_test.cc common/dlo/internal/envelope_ldlt_test.cc
   DEPS virep::dlo)

@@ -1,5 +1,8 @@
 #include "tests/utilities/scenes.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Geometry>
 
 namespace virep::testing {
@@ -25,6 +28,23 @@ world::Scene MakeScene(std::vector<world::SceneObject> objects, double length, d
 const world::Scene& EmptyScene() {
   static const world::Scene scene = MakeScene({});
   return scene;
+}
+
+world::Scene WithFarBoxes(const world::Scene& scene, int count) {
+  std::vector<world::SceneObject> objects = scene.objects();
+  int next_id = 1;
+  double x0 = scene.dlo().initial_gripper.translation().x();
+  for (const auto& o : objects) {
+    next_id = std::max(next_id, o.id + 1);
+    x0 = std::max(x0, o.shape.aabb().hi.x());
+  }
+  x0 += 3.0;
+  const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(std::max(count, 1)))));
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3d c(x0 + 0.3 * (i % side), 0.3 * ((i / side) % side), 0.3 * (i / (side * side)));
+    objects.push_back(Box(next_id + i, {0.1, 0.1, 0.1}, c));
+  }
+  return world::Scene::Make(scene.name(), scene.gravity(), std::move(objects), scene.dlo()).value();
 }
 
 geometry::Pose ArbitraryPose_AW() {

@@ -19,6 +19,10 @@ world::Scene MakeScene(std::vector<world::SceneObject> objects, double length = 
 /// A scene with no objects and standard gravity (0, 0, -9.81), for DLO steps in free space.
 const world::Scene& EmptyScene();
 
+/// `scene` plus `count` 10 cm boxes on a grid 0.3 m apart, starting 3 m beyond the scene's
+/// objects in +x (far from anything the DLO reaches); ids after the scene's.
+world::Scene WithFarBoxes(const world::Scene& scene, int count);
+
 /// A deliberately non-trivial pose for "rotated and off-origin copies".
 geometry::Pose ArbitraryPose_AW();
 

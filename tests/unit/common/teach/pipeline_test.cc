@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include "common/io/demo_csv.h"
+#include "common/io/scene_io.h"
+#include "common/io/analysis_json.h"
+#include "tests/utilities/paper_demo.h"
 #include "tests/utilities/compare.h"
 #include "tests/utilities/scenes.h"
 
@@ -141,6 +145,26 @@ GTEST_TEST(AnalyzeTest, InvariantUnderRigidMotionOfTheCell) {
   EXPECT_TRUE(CompareVectors(b->program.steps[1].direction_W,
                              X_AW.linear() * a->program.steps[1].direction_W, 1e-9));
   EXPECT_TRUE(CompareVectors(b->program.steps[1].direction_F, a->program.steps[1].direction_F, 1e-9));
+}
+
+// Far objects change nothing (the broad phase skips them, it must not skip near ones): the
+// paper's demonstration on the rigid and the elastic scene with 3,000 far boxes gives the same
+// per-sample states, runs and program as without.
+GTEST_TEST(AnalyzeTest, FarObjectsChangeNothing) {
+  const Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
+  for (const char* file : {"deploy/scenes/paper-fig4.json", "deploy/scenes/paper-fig4-elastic.json"}) {
+    const world::Scene scene = io::ReadSceneFile(testing::SourcePath(file)).value().scene;
+    const world::Scene crowded = testing::WithFarBoxes(scene, 3000);
+    const AnalysisResult a = Analyze(scene, "", demo, {}).value();
+    const AnalysisResult b = Analyze(crowded, "", demo, {}).value();
+    EXPECT_EQ(a.states, b.states) << file;
+    ASSERT_EQ(a.runs.size(), b.runs.size()) << file;
+    for (size_t i = 0; i < a.runs.size(); ++i) {
+      EXPECT_EQ(a.runs[i].state.ToString(), b.runs[i].state.ToString());
+      EXPECT_EQ(a.runs[i].first, b.runs[i].first);
+    }
+    EXPECT_EQ(io::ProgramToJson(a.program, 0), io::ProgramToJson(b.program, 0)) << file;
+  }
 }
 
 GTEST_TEST(AnalyzeTest, RejectsBadDemonstrations) {
