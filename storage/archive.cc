@@ -65,7 +65,9 @@ Result<std::int64_t> StoreAnalysis(Store& store, std::int64_t demo, const teach:
                                    const teach::PipelineParams& params,
                                    std::optional<std::int64_t> parent) {
   std::vector<RunRow> runs;
-  for (const auto& run : r.runs) runs.push_back(RunRow{run.first, run.last, run.state.ToString(), run.stable});
+  for (const auto& run : r.runs) {
+    runs.push_back(RunRow{run.first, run.last, run.state.ToString(), run.stable, run.undone, run.rejected});
+  }
   VIREP_RETURN_IF_ERROR(store.PutRuns(demo, runs));
   NewProgram p;
   p.demonstration_id = demo;

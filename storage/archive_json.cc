@@ -55,7 +55,8 @@ std::string DemoShowToJson(const DemoInfo& demo, const std::vector<RunRow>& runs
   Json j = DemoJson(demo);
   Json r = Json::array();
   for (const auto& run : runs) {
-    r.push_back({{"first", run.first}, {"last", run.last}, {"state", run.state}, {"stable", run.stable}});
+    r.push_back({{"first", run.first}, {"last", run.last}, {"state", run.state}, {"stable", run.stable},
+                 {"undone_frames", run.undone}, {"rejected_poses", run.rejected}});
   }
   j["runs"] = r;
   Json p = Json::array();

@@ -60,6 +60,8 @@ struct RunRow {
   std::int64_t last{0};
   std::string state;
   bool stable{true};
+  std::int64_t undone{0};    ///< Frames of the run the solver undid.
+  std::int64_t rejected{0};  ///< Device poses of the run that were held.
 };
 
 /// A lower-rate DLO shape (centre-line nodes, world frame, m).

@@ -203,8 +203,11 @@ int Show(Store& store, const Args& a) {
   std::fprintf(g_out, "\nContact states (first and last index of each run, as in Table 1)\n");
   std::fprintf(g_out, "  %8s  %8s  %-6s  %s\n", "first", "last", "stable", "state");
   for (const auto& r : *runs) {
-    std::fprintf(g_out, "  %8lld  %8lld  %-6s  %s\n", static_cast<long long>(r.first), static_cast<long long>(r.last),
+    std::fprintf(g_out, "  %8lld  %8lld  %-6s  %s", static_cast<long long>(r.first), static_cast<long long>(r.last),
                  r.stable ? "yes" : "no", Text(r.state).c_str());
+    if (r.undone > 0) std::fprintf(g_out, "  [%lld frames undone]", static_cast<long long>(r.undone));
+    if (r.rejected > 0) std::fprintf(g_out, "  [%lld poses held]", static_cast<long long>(r.rejected));
+    std::fprintf(g_out, "\n");
   }
   std::fprintf(g_out, "\nPrograms\n  %6s  %7s  %-9s  %6s  %s\n", "id", "version", "status", "parent", "sha256");
   for (const auto& p : *programs) {
@@ -251,7 +254,9 @@ Result<teach::PipelineParams> Params(const Args& a) {
 
 void PrintRuns(const teach::AnalysisResult& r) {
   for (const auto& run : r.runs) {
-    std::fprintf(g_out, "  %8ld  %8ld  %s\n", run.first, run.last, run.state.ToString().c_str());
+    std::fprintf(g_out, "  %8ld  %8ld  %s", run.first, run.last, run.state.ToString().c_str());
+    if (run.undone > 0) std::fprintf(g_out, "  [%ld frames undone]", run.undone);
+    std::fprintf(g_out, "\n");
   }
   for (const auto& w : r.warnings) std::fprintf(g_out, "warning: %s\n", Text(w).c_str());
 }

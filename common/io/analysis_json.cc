@@ -92,7 +92,8 @@ std::string AnalysisToJson(const teach::AnalysisResult& r, bool per_sample) {
   Json runs = Json::array();
   for (const auto& run : r.runs) {
     runs.push_back(
-        {{"first", run.first}, {"last", run.last}, {"state", run.state.ToString()}, {"stable", run.stable}});
+        {{"first", run.first}, {"last", run.last}, {"state", run.state.ToString()}, {"stable", run.stable},
+         {"undone_frames", run.undone}, {"rejected_poses", run.rejected}});
   }
   Json transitions = Json::array();
   for (const auto& t : r.transitions) {

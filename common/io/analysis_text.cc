@@ -42,8 +42,11 @@ std::string AnalysisToText(const teach::AnalysisResult& r) {
               r.samples);
   Append(&out, "  %8s  %8s  %-6s  %s\n", "first", "last", "stable", "state");
   for (const auto& run : r.runs) {
-    Append(&out, "  %8ld  %8ld  %-6s  %s\n", run.first, run.last, run.stable ? "yes" : "no",
-                run.state.ToString().c_str());
+    Append(&out, "  %8ld  %8ld  %-6s  %s", run.first, run.last, run.stable ? "yes" : "no", run.state.ToString().c_str());
+    // A run built on undone frames or held poses says so where it is read.
+    if (run.undone > 0) Append(&out, "  [%ld frames undone]", run.undone);
+    if (run.rejected > 0) Append(&out, "  [%ld poses held]", run.rejected);
+    Append(&out, "\n");
   }
   Append(&out, "\nTransitions (%zu)\n", r.transitions.size());
   int i = 1;

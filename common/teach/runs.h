@@ -14,6 +14,8 @@ struct Run {
   long last{0};
   contact::CompositeState state;
   bool stable{true};
+  long undone{0};    ///< Frames of the run the solver undid (its DLO shape is stale there).
+  long rejected{0};  ///< Device poses of the run that were not used (held).
   long length() const { return last - first + 1; }
 };
 

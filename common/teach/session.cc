@@ -7,6 +7,10 @@
 namespace virep::teach {
 
 namespace {
+constexpr std::uint8_t kUndone = 1, kRejected = 2;  // sample_flags_
+}  // namespace
+
+namespace {
 
 // A straight approach: the net displacement over R is most of the path travelled in it.
 constexpr double kStraightness = 0.8;
@@ -106,7 +110,9 @@ TeachingSession::TeachingSession(const world::Scene& scene, std::string sha,
       state_(dlo::MakeInitialState(model_, scene.dlo().initial_gripper)),
       selector_(scene, model_, options.params.contact),
       trace_(options.limits),
-      gate_(scene.workspace(), options.motion) {}
+      gate_(scene.workspace(), options.motion) {
+  sample_flags_.reserve(static_cast<size_t>(options.limits.max_samples));
+}
 
 void TeachingSession::Reset() {
   state_ = dlo::MakeInitialState(model_, scene_.dlo().initial_gripper);
@@ -114,6 +120,7 @@ void TeachingSession::Reset() {
   trace_.Clear();
   health_ = SessionHealth{};
   gate_.Reset();
+  sample_flags_.clear();
   last_t_ = 0.0;
 }
 
@@ -131,9 +138,11 @@ TeachOutput TeachingSession::Step(const TeachInput& in) {
   out.dlo = dlo::Step(model_, dlo::StepInput{out.X_WD_used, in.grip, dt, &scene_}, &state_);
   out.state = &selector_.Update(state_.p_WN);
   out.overflow = !trace_.Append(in.t, state_.X_WG, out.dlo.clamp, *out.state);
+  const bool rejected = out.input != PoseVerdict::kOk || out.dlo.input_rejected;
+  if (!out.overflow) sample_flags_.push_back((out.dlo.recovered ? kUndone : 0) | (rejected ? kRejected : 0));
   last_t_ = in.t;
   ++health_.steps;
-  health_.input_rejected += out.input != PoseVerdict::kOk || out.dlo.input_rejected;
+  health_.input_rejected += rejected;
   health_.recovered += out.dlo.recovered;
   health_.force_clamped += out.dlo.force_clamped;
   health_.overflowed += out.overflow;
@@ -167,6 +176,12 @@ Result<AnalysisResult> TeachingSession::Finish(const std::string& demo_name,
   }
   out.runs = FoldApproachRuns(RemoveFlicker(std::move(raw), trace_.times(), params.flicker_window),
                               trace_, scene_, params.fold_distance);
+  for (Run& run : out.runs) {
+    for (long k = run.first; k <= run.last; ++k) {
+      run.undone += (sample_flags_[k] & kUndone) != 0;
+      run.rejected += (sample_flags_[k] & kRejected) != 0;
+    }
+  }
   out.transitions = ExtractTransitions(out.runs, scene_);
   out.program = GenerateProgram(scene_, trace_, out.runs, &out.transitions, params.skill);
   out.program.name = scene_.name() + (demo_name.empty() ? "" : " / " + demo_name);
@@ -180,6 +195,12 @@ Result<AnalysisResult> TeachingSession::Finish(const std::string& demo_name,
   if (health_.recovered > 0) {
     out.warnings.push_back("the solver undid " + Plural(health_.recovered, "frame") + " of " +
                            std::to_string(health_.steps) + " (diverged); the result is built on them");
+    for (const Run& run : out.runs) {
+      if (run.undone == 0) continue;
+      out.warnings.push_back("run " + run.state.ToString() + " (samples " + std::to_string(run.first) + "-" +
+                             std::to_string(run.last) + "): " + std::to_string(run.undone) + " of " +
+                             std::to_string(run.length()) + " frames undone");
+    }
   }
   if (health_.input_rejected > 0) {
     out.warnings.push_back(Plural(health_.input_rejected, "device pose") +

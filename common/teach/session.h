@@ -6,6 +6,7 @@
 // growing.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -132,6 +133,7 @@ class TeachingSession {
   DemoTrace trace_;
   SessionHealth health_;
   PoseGate gate_;
+  std::vector<std::uint8_t> sample_flags_;  // Per traced sample: kUndone | kRejected.
   double last_t_{0.0};
 };
 

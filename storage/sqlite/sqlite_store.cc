@@ -126,6 +126,8 @@ CREATE TABLE program_status_log (
   program_id INTEGER NOT NULL REFERENCES programs(id) ON DELETE CASCADE,
   from_status TEXT NOT NULL, to_status TEXT NOT NULL, actor TEXT NOT NULL, at REAL NOT NULL);
 CREATE INDEX program_status_log_by_program ON program_status_log(program_id);
+ALTER TABLE runs ADD COLUMN undone INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE runs ADD COLUMN rejected INTEGER NOT NULL DEFAULT 0;
 )sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
@@ -622,10 +624,11 @@ Status SqliteStore::PutRuns(std::int64_t demo, const std::vector<RunRow>& runs) 
   Stmt del(db_, "DELETE FROM runs WHERE demonstration_id = ?");
   del.Bind(1, demo);
   VIREP_RETURN_IF_ERROR(Done(del, "store runs"));
-  Stmt s(db_, "INSERT INTO runs VALUES(?, ?, ?, ?, ?, ?)");
+  Stmt s(db_, "INSERT INTO runs(demonstration_id, idx, first, last, state, stable, undone, rejected) "
+              "VALUES(?, ?, ?, ?, ?, ?, ?, ?)");
   for (size_t i = 0; i < runs.size(); ++i) {
     s.Bind(1, demo).Bind(2, static_cast<std::int64_t>(i)).Bind(3, runs[i].first).Bind(4, runs[i].last);
-    s.Bind(5, runs[i].state).Bind(6, runs[i].stable ? 1 : 0);
+    s.Bind(5, runs[i].state).Bind(6, runs[i].stable ? 1 : 0).Bind(7, runs[i].undone).Bind(8, runs[i].rejected);
     const int rc = s.Step();
     if (rc != SQLITE_DONE) return Error("store runs", rc);
     s.Reset();
@@ -635,11 +638,13 @@ Status SqliteStore::PutRuns(std::int64_t demo, const std::vector<RunRow>& runs) 
 }
 
 Result<std::vector<RunRow>> SqliteStore::GetRuns(std::int64_t demo) {
-  Stmt s(db_, "SELECT first, last, state, stable FROM runs WHERE demonstration_id = ? ORDER BY idx");
+  Stmt s(db_, "SELECT first, last, state, stable, undone, rejected FROM runs WHERE demonstration_id = ? ORDER BY idx");
   s.Bind(1, demo);
   std::vector<RunRow> out;
   int rc;
-  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(RunRow{s.Int(0), s.Int(1), s.Text(2), s.Int(3) != 0});
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    out.push_back(RunRow{s.Int(0), s.Int(1), s.Text(2), s.Int(3) != 0, s.Int(4), s.Int(5)});
+  }
   if (rc != SQLITE_DONE) return Error("read runs", rc);
   return out;
 }

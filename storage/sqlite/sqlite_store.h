@@ -12,7 +12,7 @@ namespace virep::storage {
 /// Schema version written by this build (PRAGMA user_version). Version history:
 ///   1: scenes, demonstrations, samples, runs, programs.
 ///   2: tags, program lineage (parent_id), dlo_frames, artifacts, robots, deliveries, executions.
-///   3: program_status_log (the audit of program status changes).
+///   3: program_status_log (the audit of program status changes); runs.undone, runs.rejected.
 inline constexpr int kSchemaVersion = 3;
 
 struct SqliteOptions {

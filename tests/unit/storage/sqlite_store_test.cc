@@ -154,6 +154,18 @@ GTEST_TEST(SqliteStoreTest, HostileTextIsStoredAndReturnedVerbatim) {
   EXPECT_TRUE(s->CheckIntegrity().ok());
 }
 
+// Solver health is stored with each run.
+GTEST_TEST(SqliteStoreTest, RunsKeepTheirUndoneAndHeldCounts) {
+  auto s = OpenOrDie(":memory:");
+  const std::int64_t demo = NewDemo(*s);
+  ASSERT_TRUE(s->PutRuns(demo, {RunRow{0, 9, "N", true, 0, 0}, RunRow{10, 99, "E/F,5", true, 37, 4}}).ok());
+  const std::vector<RunRow> runs = s->GetRuns(demo).value();
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].undone, 0);
+  EXPECT_EQ(runs[1].undone, 37);
+  EXPECT_EQ(runs[1].rejected, 4);
+}
+
 // Walks a program from draft to `to` along the workflow.
 void Promote(Store& s, std::int64_t program, ProgramStatus to) {
   for (ProgramStatus next : {ProgramStatus::kValidated, ProgramStatus::kApproved, ProgramStatus::kReleased}) {

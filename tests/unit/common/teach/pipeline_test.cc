@@ -1,5 +1,6 @@
 #include "common/teach/pipeline.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -165,6 +166,30 @@ GTEST_TEST(AnalyzeTest, FarObjectsChangeNothing) {
     }
     EXPECT_EQ(io::ProgramToJson(a.program, 0), io::ProgramToJson(b.program, 0)) << file;
   }
+}
+
+// Solver health per run: undone frames are counted in the run they fall in, the counts add up
+// to the total, and each run built on them is named in the warnings. (A reproduction of the
+// elastic solver giving up for good: the paper demonstration with a constant orientation.)
+GTEST_TEST(AnalyzeTest, UndoneFramesAreCountedPerRunAndReported) {
+  Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
+  for (DemoSample& s : demo.samples) s.X_WD.linear().setIdentity();
+  const world::Scene scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value().scene;
+  const AnalysisResult r = Analyze(scene, "", demo, {}).value();
+  ASSERT_GT(r.health.recovered, 0) << "the reproduction no longer diverges: find another for this test";
+  long sum = 0, named = 0;
+  for (const teach::Run& run : r.runs) {
+    sum += run.undone;
+    EXPECT_LE(run.undone, run.length());
+    for (const std::string& w : r.warnings) {
+      if (run.undone > 0 && w.find("samples " + std::to_string(run.first) + "-") != std::string::npos) ++named;
+    }
+  }
+  EXPECT_EQ(sum, r.health.recovered);
+  EXPECT_EQ(named, std::count_if(r.runs.begin(), r.runs.end(), [](const teach::Run& x) { return x.undone > 0; }));
+  // On the rigid scene nothing is undone and no run says so.
+  const world::Scene rigid = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value().scene;
+  for (const teach::Run& run : Analyze(rigid, "", demo, {}).value().runs) EXPECT_EQ(run.undone, 0);
 }
 
 GTEST_TEST(AnalyzeTest, RejectsBadDemonstrations) {
