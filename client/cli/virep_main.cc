@@ -54,9 +54,10 @@ int Analyze(const AnalyzeArgs& a) {
   if (a.per_sample && !a.json) return Fail(Status::InvalidArgument("--per-sample needs --json"));
   auto scene = virep::io::ReadSceneFile(a.scene);
   if (!scene.ok()) return Fail(scene.status());
-  auto demo = virep::io::ReadDemoFile(a.demo);
+  // Read as a stream: memory for the runs, not the samples (unless --per-sample).
+  auto demo = virep::io::DemoCsvReader::Open(a.demo);
   if (!demo.ok()) return Fail(demo.status());
-  auto result = virep::teach::Analyze(scene->scene, scene->sha256, *demo, {});
+  auto result = virep::teach::AnalyzeStream(scene->scene, scene->sha256, **demo, {}, a.per_sample);
   if (!result.ok()) return Fail(result.status());
   if (!a.program.empty()) {
     if (Status s = WriteText(a.program, virep::io::ProgramToJson(result->program, 2) + "\n"); !s.ok()) return Fail(s);

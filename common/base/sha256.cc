@@ -1,5 +1,6 @@
 #include "common/base/sha256.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -43,19 +44,35 @@ void Compress(std::array<std::uint32_t, 8>& h, const unsigned char* block) {
 }
 }  // namespace
 
-std::string Sha256Hex(std::string_view data) {
-  std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                    0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+Sha256::Sha256()
+    : h_{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19} {}
+
+void Sha256::Update(std::string_view data) {
   const auto* p = reinterpret_cast<const unsigned char*>(data.data());
   size_t n = data.size();
-  size_t i = 0;
-  for (; i + 64 <= n; i += 64) Compress(h, p + i);
+  total_ += n;
+  if (buffered_ > 0) {
+    const size_t take = std::min(n, 64 - buffered_);
+    std::copy(p, p + take, block_.begin() + buffered_);
+    buffered_ += take;
+    p += take;
+    n -= take;
+    if (buffered_ < 64) return;
+    Compress(h_, block_.data());
+    buffered_ = 0;
+  }
+  for (; n >= 64; p += 64, n -= 64) Compress(h_, p);
+  std::copy(p, p + n, block_.begin());
+  buffered_ = n;
+}
+
+std::string Sha256::HexDigest() const {
+  std::array<std::uint32_t, 8> h = h_;
   unsigned char tail[128] = {};
-  const size_t rest = n - i;
-  for (size_t k = 0; k < rest; ++k) tail[k] = p[i + k];
-  tail[rest] = 0x80;
-  const size_t tail_len = rest + 9 <= 64 ? 64 : 128;
-  const std::uint64_t bits = static_cast<std::uint64_t>(n) * 8;
+  std::copy(block_.begin(), block_.begin() + buffered_, tail);
+  tail[buffered_] = 0x80;
+  const size_t tail_len = buffered_ + 9 <= 64 ? 64 : 128;
+  const std::uint64_t bits = static_cast<std::uint64_t>(total_) * 8;
   for (int k = 0; k < 8; ++k) tail[tail_len - 1 - k] = static_cast<unsigned char>(bits >> (8 * k));
   Compress(h, tail);
   if (tail_len == 128) Compress(h, tail + 64);
@@ -65,6 +82,12 @@ std::string Sha256Hex(std::string_view data) {
     for (int k = 7; k >= 0; --k) out += kHex[(v >> (4 * k)) & 0xf];
   }
   return out;
+}
+
+std::string Sha256Hex(std::string_view data) {
+  Sha256 s;
+  s.Update(data);
+  return s.HexDigest();
 }
 
 }  // namespace virep

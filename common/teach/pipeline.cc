@@ -16,6 +16,20 @@ constexpr long kReplayContactsPerRun = 8;
 constexpr double kStartTolerance = 0.01;
 }  // namespace
 
+namespace {
+// What the input itself deserves a word about, first in the warnings.
+void AddInputWarnings(const world::Scene& scene, const DemoSample& first, const std::vector<std::string>& rate_warnings,
+                      AnalysisResult* out) {
+  const double start_offset = (first.X_WD.translation() - scene.dlo().initial_gripper.translation()).norm();
+  if (start_offset > kStartTolerance) {
+    std::ostringstream w;
+    w << "the first sample is " << start_offset << " m from the scene's initial_gripper; the DLO is picked up there";
+    out->warnings.insert(out->warnings.begin(), w.str());
+  }
+  out->warnings.insert(out->warnings.begin(), rate_warnings.begin(), rate_warnings.end());
+}
+}  // namespace
+
 Status CheckDemo(const Demonstration& demo) {
   if (demo.samples.empty()) return Status::InvalidArgument("the demonstration has no samples");
   for (size_t i = 0; i < demo.samples.size(); ++i) {
@@ -33,9 +47,13 @@ Status CheckDemo(const Demonstration& demo) {
 }
 
 SessionOptions ReplayOptions(const Demonstration& demo, const PipelineParams& params) {
+  return ReplayOptions(static_cast<long>(demo.samples.size()), params);
+}
+
+SessionOptions ReplayOptions(long samples, const PipelineParams& params) {
   SessionOptions o;
   o.params = params;
-  const long n = std::max<long>(1, static_cast<long>(demo.samples.size()));
+  const long n = std::max<long>(1, samples);
   o.limits.max_samples = n;
   o.limits.max_runs = std::min(n, kMaxReplayRuns);
   o.limits.max_run_contacts = o.limits.max_runs * kReplayContactsPerRun;
@@ -53,15 +71,42 @@ Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& sce
   for (const DemoSample& s : demo.samples) (*session)->Step(TeachInput{s.t, s.X_WD, s.grip});
   Result<AnalysisResult> out = (*session)->Finish(demo.name, demo.sha256);
   if (!out.ok()) return out;
-  const double start_offset = (demo.samples.front().X_WD.translation() -
-                               scene.dlo().initial_gripper.translation()).norm();
-  if (start_offset > kStartTolerance) {
-    std::ostringstream w;
-    w << "the first sample is " << start_offset
-      << " m from the scene's initial_gripper; the DLO is picked up there";
-    out->warnings.insert(out->warnings.begin(), w.str());
+  AddInputWarnings(scene, demo.samples.front(), rate_warnings, &*out);
+  return out;
+}
+
+Result<AnalysisResult> AnalyzeStream(const world::Scene& scene, const std::string& scene_sha256, DemoStream& demo,
+                                     const PipelineParams& params, bool per_sample) {
+  const MotionLimits limits;
+  VIREP_RETURN_IF_ERROR(ValidateMotionLimits(limits));
+  PlausibilityChecker check(scene.workspace(), limits, demo.name());
+  DemoSample s, first;
+  for (;;) {
+    Result<bool> more = demo.Next(&s);
+    if (!more.ok()) return more.status();
+    if (!*more) break;
+    if (check.samples() == 0) first = s;
+    VIREP_RETURN_IF_ERROR(check.Add(s, demo.line()));
   }
-  out->warnings.insert(out->warnings.begin(), rate_warnings.begin(), rate_warnings.end());
+  if (check.samples() == 0) return Status::InvalidArgument("the demonstration has no samples");
+  std::vector<std::string> rate_warnings;
+  check.Finish(&rate_warnings);
+  const std::string sha = demo.sha256();
+  VIREP_RETURN_IF_ERROR(demo.Rewind());
+  SessionOptions o = ReplayOptions(check.samples(), params);
+  o.limits.keep_clamp = per_sample;
+  o.per_sample_output = per_sample;
+  auto session = TeachingSession::Create(scene, scene_sha256, o);
+  if (!session.ok()) return session.status();
+  for (long k = 0; k < check.samples(); ++k) {
+    Result<bool> more = demo.Next(&s);
+    if (!more.ok()) return more.status();
+    if (!*more) return Status::InvalidArgument(demo.name() + ": changed while it was read");
+    (*session)->Step(TeachInput{s.t, s.X_WD, s.grip});
+  }
+  Result<AnalysisResult> out = (*session)->Finish(demo.name(), sha);
+  if (!out.ok()) return out;
+  AddInputWarnings(scene, first, rate_warnings, &*out);
   return out;
 }
 

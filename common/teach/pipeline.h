@@ -24,6 +24,16 @@ SessionOptions ReplayOptions(const Demonstration& demo, const PipelineParams& pa
 Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& scene_sha256,
                                const Demonstration& demo, const PipelineParams& params);
 
+/// Analyze for a demonstration read as a stream (two passes: the checks of Analyze, then the
+/// replay), never held in memory: with `per_sample` false the result has no per-sample states,
+/// gripper poses or clamp wrenches, and memory grows with the runs and the session's trace
+/// (64 bytes a sample) only. Same result as Analyze otherwise.
+Result<AnalysisResult> AnalyzeStream(const world::Scene& scene, const std::string& scene_sha256, DemoStream& demo,
+                                     const PipelineParams& params, bool per_sample);
+
+/// The session options that replay a demonstration of `samples` samples exactly.
+SessionOptions ReplayOptions(long samples, const PipelineParams& params);
+
 /// Checks what replay requires of a recorded demonstration: at least one sample, finite and
 /// strictly increasing times, finite poses (a live session records the pose it held instead
 /// of a non-finite one, so a stored demonstration never has one).

@@ -11,18 +11,6 @@ bool Inside(const geometry::Aabb& box, const Eigen::Vector3d& p) {
   return (p.array() >= box.lo.array()).all() && (p.array() <= box.hi.array()).all();
 }
 
-// "demo.csv: sample 99 (line 102, t = 0.099 s)"
-std::string Where(const Demonstration& demo, size_t i, bool with_source = true) {
-  char buf[96];
-  const std::string source = demo.name.empty() || !with_source ? "" : demo.name + ": ";
-  if (i < demo.lines.size()) {
-    std::snprintf(buf, sizeof buf, "sample %zu (line %ld, t = %.6g s)", i, demo.lines[i], demo.samples[i].t);
-  } else {
-    std::snprintf(buf, sizeof buf, "sample %zu (t = %.6g s)", i, demo.samples[i].t);
-  }
-  return source + buf;
-}
-
 std::string Number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
@@ -79,50 +67,73 @@ void PoseGate::Use(double t, const geometry::Pose& X) {
   X_ref_ = X;
 }
 
+PlausibilityChecker::PlausibilityChecker(const geometry::Aabb& workspace, const MotionLimits& limits,
+                                         std::string source)
+    : gate_(workspace, limits), limits_(limits), source_(std::move(source)) {}
+
+// "demo.csv: sample 99 (line 102, t = 0.099 s)"
+std::string PlausibilityChecker::Where(long index, double t, long line, bool with_source) const {
+  char buf[96];
+  if (line >= 0) {
+    std::snprintf(buf, sizeof buf, "sample %ld (line %ld, t = %.6g s)", index, line, t);
+  } else {
+    std::snprintf(buf, sizeof buf, "sample %ld (t = %.6g s)", index, t);
+  }
+  return (source_.empty() || !with_source ? "" : source_ + ": ") + buf;
+}
+
+Status PlausibilityChecker::Add(const DemoSample& s, long line) {
+  // Steps are differences of sample times: a step of exactly a limit may round beyond it.
+  constexpr double kRoundOff = 1e-9;  // relative
+  const long i = n_++;
+  if (i > 0) {
+    const double dt = s.t - t_prev_;
+    if (dt > limits_.max_step * (1 + kRoundOff)) {
+      return Status::InvalidArgument(Where(i, s.t, line) + ": a gap of " + Number(dt) + " s after the previous sample (more than " +
+                                     Number(limits_.max_step) + " s): split the demonstration there");
+    }
+    if ((dt < limits_.min_nominal_step * (1 - kRoundOff) || dt > limits_.max_nominal_step * (1 + kRoundOff)) &&
+        off_rate_++ == 0) {
+      first_off_ = i;
+      first_off_line_ = line;
+      first_off_t_ = s.t;
+    }
+  }
+  t_prev_ = s.t;
+  double rate = 0.0;
+  const PoseVerdict v = gate_.Check(s.t, s.X_WD, &rate);
+  if (v == PoseVerdict::kOutsideWorkspace) {
+    const Eigen::Vector3d& p = s.X_WD.translation();
+    return Status::InvalidArgument(Where(i, s.t, line) + ": device position (" + Number(p.x()) + ", " + Number(p.y()) + ", " +
+                                   Number(p.z()) + ") m is outside the scene's workspace");
+  }
+  if (v == PoseVerdict::kTooFast || v == PoseVerdict::kTurnsTooFast) {
+    return Status::InvalidArgument(Where(i, s.t, line) + ": the device moves " + Number(rate) +
+                                   (v == PoseVerdict::kTooFast ? " m/s (limit " + Number(limits_.max_speed) + " m/s)"
+                                                               : " rad/s (limit " + Number(limits_.max_angular_speed) + " rad/s)") +
+                                   ", faster than a hand");
+  }
+  if (v == PoseVerdict::kNotFinite) return Status::InvalidArgument(Where(i, s.t, line) + ": pose is not finite");
+  gate_.Use(s.t, s.X_WD);
+  return Status::Ok();
+}
+
+void PlausibilityChecker::Finish(std::vector<std::string>* warnings) const {
+  if (off_rate_ == 0 || !warnings) return;
+  warnings->push_back(std::to_string(off_rate_) + " of " + std::to_string(n_ - 1) + " time steps are outside " +
+                      Number(limits_.min_nominal_step * 1e3) + "-" + Number(limits_.max_nominal_step * 1e3) +
+                      " ms (nominal 1 ms), first at " + Where(first_off_, first_off_t_, first_off_line_, false) +
+                      ": the simulation and the time windows depend on the step");
+}
+
 Status CheckPlausible(const Demonstration& demo, const geometry::Aabb& workspace, const MotionLimits& limits,
                       std::vector<std::string>* warnings) {
   VIREP_RETURN_IF_ERROR(ValidateMotionLimits(limits));
-  // Steps are differences of sample times: a step of exactly a limit may round beyond it.
-  constexpr double kRoundOff = 1e-9;  // relative
-  PoseGate gate(workspace, limits);
-  long off_rate = 0;
-  size_t first_off = 0;
+  PlausibilityChecker checker(workspace, limits, demo.name);
   for (size_t i = 0; i < demo.samples.size(); ++i) {
-    const DemoSample& s = demo.samples[i];
-    if (i > 0) {
-      const double dt = s.t - demo.samples[i - 1].t;
-      if (dt > limits.max_step * (1 + kRoundOff)) {
-        return Status::InvalidArgument(Where(demo, i) + ": a gap of " + Number(dt) +
-                                       " s after the previous sample (more than " + Number(limits.max_step) +
-                                       " s): split the demonstration there");
-      }
-      if (dt < limits.min_nominal_step * (1 - kRoundOff) || dt > limits.max_nominal_step * (1 + kRoundOff)) {
-        if (off_rate++ == 0) first_off = i;
-      }
-    }
-    double rate = 0.0;
-    const PoseVerdict v = gate.Check(s.t, s.X_WD, &rate);
-    if (v == PoseVerdict::kOutsideWorkspace) {
-      const Eigen::Vector3d& p = s.X_WD.translation();
-      return Status::InvalidArgument(Where(demo, i) + ": device position (" + Number(p.x()) + ", " + Number(p.y()) + ", " +
-                                     Number(p.z()) + ") m is outside the scene's workspace");
-    }
-    if (v == PoseVerdict::kTooFast || v == PoseVerdict::kTurnsTooFast) {
-      return Status::InvalidArgument(Where(demo, i) + ": the device moves " + Number(rate) +
-                                     (v == PoseVerdict::kTooFast ? " m/s (limit " + Number(limits.max_speed) + " m/s)"
-                                                                 : " rad/s (limit " + Number(limits.max_angular_speed) +
-                                                                       " rad/s)") +
-                                     ", faster than a hand");
-    }
-    if (v == PoseVerdict::kNotFinite) return Status::InvalidArgument(Where(demo, i) + ": pose is not finite");
-    gate.Use(s.t, s.X_WD);
+    VIREP_RETURN_IF_ERROR(checker.Add(demo.samples[i], i < demo.lines.size() ? demo.lines[i] : -1));
   }
-  if (off_rate > 0 && warnings) {
-    warnings->push_back(std::to_string(off_rate) + " of " + std::to_string(demo.samples.size() - 1) +
-                        " time steps are outside " + Number(limits.min_nominal_step * 1e3) + "-" +
-                        Number(limits.max_nominal_step * 1e3) + " ms (nominal 1 ms), first at " + Where(demo, first_off, false) +
-                        ": the simulation and the time windows depend on the step");
-  }
+  checker.Finish(warnings);
   return Status::Ok();
 }
 

@@ -52,6 +52,29 @@ class PoseGate {
   geometry::Pose X_ref_{geometry::Pose::Identity()};
 };
 
+/// CheckPlausible one sample at a time (for demonstrations read as a stream).
+class PlausibilityChecker {
+ public:
+  /// `source` names the demonstration in messages (may be empty).
+  PlausibilityChecker(const geometry::Aabb& workspace, const MotionLimits& limits, std::string source);
+  /// The next sample, from source line `line` (or -1). @returns InvalidArgument as CheckPlausible.
+  Status Add(const DemoSample& s, long line);
+  /// Appends the off-rate warning, if any.
+  void Finish(std::vector<std::string>* warnings) const;
+  long samples() const { return n_; }
+
+ private:
+  std::string Where(long index, double t, long line, bool with_source = true) const;
+  PoseGate gate_;
+  MotionLimits limits_;
+  std::string source_;
+  long n_{0};
+  double t_prev_{0.0};
+  long off_rate_{0};
+  long first_off_{0}, first_off_line_{-1};
+  double first_off_t_{0.0};
+};
+
 /// Checks a whole demonstration (finite, increasing times assumed: CheckDemo): every pose
 /// inside `workspace` and within the speed limits, no step longer than max_step.
 /// @returns InvalidArgument naming the first offending sample, its line (when known) and time;

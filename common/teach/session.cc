@@ -163,16 +163,19 @@ Result<AnalysisResult> TeachingSession::Finish(const std::string& demo_name,
   AnalysisResult out;
   out.samples = trace_.size();
   out.health = health_;
-  out.clamp = trace_.clamp();
-  out.gripper.reserve(out.samples);
-  for (long k = 0; k < out.samples; ++k) out.gripper.push_back(trace_.X_WG(k));
+  const bool per_sample = options_.per_sample_output;
+  if (per_sample) {
+    out.clamp = trace_.clamp();
+    out.gripper.reserve(out.samples);
+    for (long k = 0; k < out.samples; ++k) out.gripper.push_back(trace_.X_WG(k));
+    out.states.reserve(out.samples);
+  }
   std::vector<Run> raw;
   raw.reserve(trace_.raw_runs().size());
-  out.states.reserve(out.samples);
   for (size_t i = 0; i < trace_.raw_runs().size(); ++i) {
     const RawRun& r = trace_.raw_runs()[i];
     raw.push_back(Run{r.first, r.last, trace_.RunState(i), r.stable});
-    out.states.insert(out.states.end(), r.last - r.first + 1, raw.back().state.ToString());
+    if (per_sample) out.states.insert(out.states.end(), r.last - r.first + 1, raw.back().state.ToString());
   }
   out.runs = FoldApproachRuns(RemoveFlicker(std::move(raw), trace_.times(), params.flicker_window),
                               trace_, scene_, params.fold_distance);

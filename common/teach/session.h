@@ -50,6 +50,9 @@ struct SessionOptions {
   TraceLimits limits;
   double nominal_dt{1e-3};  ///< s; the first step's size.
   MotionLimits motion;      ///< A device pose beyond them (or outside the workspace) is held.
+  /// Finish() gives the per-sample states, gripper poses and clamp wrenches (AnalysisResult);
+  /// without them an analysis needs memory for the runs only (plus the trace).
+  bool per_sample_output{true};
 };
 
 /// One step's input.

@@ -26,6 +26,8 @@
 #include "tests/utilities/scenes.h"
 
 #include <sqlite3.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -85,6 +87,49 @@ void BM_AnalyzePaperDemoFarObjects(benchmark::State& st) {
   }
   st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(p.demo.samples.size()));
 }
+// Peak memory (max RSS of a child process) of analysing a 2,000,000-sample demonstration (33
+// minutes at 1 kHz, a slow circle over the paper scene's table): arg 0 streams it without
+// per-sample output (what `virep analyze` does), 1 streams it with per-sample output
+// (`--per-sample`), 2 reads it whole and analyses in memory (the previous path; baseline).
+void BM_AnalyzeLongDemoPeakMemory(benchmark::State& st) {
+  const Paper& p = GetPaper();
+  static const std::string csv = [&] {
+    static std::string path = "/tmp/virep-bench-long-" + std::to_string(::getpid()) + ".csv";
+    std::atexit([] { std::remove(path.c_str()); });
+    const Eigen::Vector3d c = p.scene.scene.dlo().initial_gripper.translation() + Eigen::Vector3d(0, 0, 0.05);
+    FILE* f = std::fopen(path.c_str(), "w");
+    std::fprintf(f, "t,x,y,z,qw,qx,qy,qz,grip\n");
+    for (long k = 0; k < 2000000; ++k) {
+      const double t = k * 1e-3, a = 2 * M_PI * 0.02 * t;  // 0.02 Hz circle of 5 cm: 6 mm/s.
+      std::fprintf(f, "%.3f,%.9f,%.9f,%.9f,1,0,0,0,1\n", t, c.x() + 0.05 * std::cos(a) - 0.05, c.y() + 0.05 * std::sin(a), c.z());
+    }
+    std::fclose(f);
+    return path;
+  }();
+  const int mode = static_cast<int>(st.range(0));
+  double peak_mb = 0;
+  for (auto _ : st) {
+    const pid_t child = ::fork();
+    if (child == 0) {
+      Result<teach::AnalysisResult> r = Status::Internal("unset");
+      if (mode == 2) {
+        r = teach::Analyze(p.scene.scene, p.scene.sha256, io::ReadDemoFile(csv).value(), {});
+      } else {
+        auto reader = io::DemoCsvReader::Open(csv).value();
+        r = teach::AnalyzeStream(p.scene.scene, p.scene.sha256, *reader, {}, mode == 1);
+      }
+      ::_exit(r.ok() && r->samples == 2000000 ? 0 : 3);
+    }
+    int status = 0;
+    rusage usage{};
+    ::wait4(child, &status, 0, &usage);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) st.SkipWithError("the analysis failed");
+    peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  }
+  st.counters["peak_MB"] = peak_mb;
+}
+BENCHMARK(BM_AnalyzeLongDemoPeakMemory)->DenseRange(0, 2)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
 BENCHMARK(BM_AnalyzePaperDemoFarObjects)->Arg(100)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 // Detection + classification + selection of one sample, cycling through every sample of the

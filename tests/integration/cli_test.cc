@@ -144,7 +144,13 @@ GTEST_TEST(CliTest, MessagesAreBoundedEscapedAndValidJson) {
                              Write("big.csv", "t,x,y,z,qw,qx,qy,qz\n0," + big + "x,0,0,1,0,0,0\n"));
   EXPECT_EQ(huge.code, 2);
   EXPECT_LT(huge.out.size(), 1000u);
-  EXPECT_NE(huge.out.find("bytes)"), std::string::npos) << huge.out.substr(0, 300);
+  EXPECT_NE(huge.out.find("big.csv:2: a line longer than 64 KiB"), std::string::npos) << huge.out.substr(0, 300);
+  // A long field within a line is quoted in an excerpt.
+  const Output field = RunCli("analyze --scene " + kScene + " --demo " +
+                              Write("field.csv", "t,x,y,z,qw,qx,qy,qz\n0," + big.substr(0, 50000) + "x,0,0,1,0,0,0\n"));
+  EXPECT_EQ(field.code, 2);
+  EXPECT_LT(field.out.size(), 1000u);
+  EXPECT_NE(field.out.find("... (50001 bytes)"), std::string::npos) << field.out.substr(0, 300);
   std::ifstream in(kDemo);
   const std::string demo((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(RunCli("analyze --scene " + kScene + " --demo " + Write("bom.csv", "\xEF\xBB\xBF" + demo)).code, 0);

@@ -21,5 +21,17 @@ GTEST_TEST(Sha256Test, KnownVectors) {
             "ffe054fe7ae0cb6dc65c3af9b61d5209f439851db43d0ba5997337df154668eb");
 }
 
+// Fed in pieces of every size, the digest is the one of the whole.
+GTEST_TEST(Sha256Test, IncrementalEqualsWhole) {
+  std::string data;
+  for (int i = 0; i < 1000; ++i) data += static_cast<char>(i * 7 + 3);
+  for (const size_t piece : {1u, 3u, 63u, 64u, 65u, 127u, 500u}) {
+    Sha256 s;
+    for (size_t at = 0; at < data.size(); at += piece) s.Update(std::string_view(data).substr(at, piece));
+    EXPECT_EQ(s.HexDigest(), Sha256Hex(data)) << piece;
+  }
+  EXPECT_EQ(Sha256().HexDigest(), Sha256Hex(""));
+}
+
 }  // namespace
 }  // namespace virep

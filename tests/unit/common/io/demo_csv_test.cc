@@ -1,6 +1,7 @@
 #include "common/io/demo_csv.h"
 
 #include <cmath>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -105,6 +106,46 @@ GTEST_TEST(DemoCsvTest, WrittenNumbersReadBackExactly) {
     EXPECT_EQ(back.samples[i].t, d.samples[i].t);
     EXPECT_EQ(back.samples[i].X_WD.translation(), d.samples[i].X_WD.translation()) << i;
   }
+}
+
+// The stream reader takes the same files with the same messages, and hashes the same bytes.
+GTEST_TEST(DemoCsvTest, TheStreamReaderAgreesWithTheParser) {
+  const std::vector<std::string> texts = {
+      "t,x,y,z,qw,qx,qy,qz,grip\n0,1,2,3,1,0,0,0,1\n0.001,1,2,3,1,0,0,0,0",
+      "\xEF\xBB\xBF# bom\nt,x,y,z,qw,qx,qy,qz\r\n0,1,2,3,1,0,0,0\r\n",
+      "", "t,x,y\n", "t,x,y,z,qw,qx,qy,qz\n", "t,x,y,z,qw,qx,qy,qz\n0,1,2,3,1,0,0,0\n0,1,2,3,1,0,0,0\n",
+      "t,x,y,z,qw,qx,qy,qz\n0,1,2,3,2,0,0,0\n", std::string("t,x,y,z,qw,qx,qy,qz\n0,1,2\0,3,1,0,0,0\n", 38),
+      "t,x,y,z,qw,qx,qy,qz,grip\n0,1,2,3,1,0,0,0,2\n"};
+  for (size_t c = 0; c < texts.size(); ++c) {
+    const std::string path = ::testing::TempDir() + "/stream-" + std::to_string(c) + ".csv";
+    { std::ofstream(path, std::ios::binary) << texts[c]; }
+    const Result<teach::Demonstration> whole = ParseDemoCsv(texts[c], path);
+    auto reader = DemoCsvReader::Open(path).value();
+    std::vector<teach::DemoSample> samples;
+    Status status;
+    for (teach::DemoSample s;;) {
+      Result<bool> more = reader->Next(&s);
+      if (!more.ok()) {
+        status = more.status();
+        break;
+      }
+      if (!*more) break;
+      samples.push_back(s);
+    }
+    ASSERT_EQ(whole.ok(), status.ok()) << c << ": " << status.ToString() << " vs " << whole.status().ToString();
+    if (!whole.ok()) {
+      EXPECT_EQ(status.message(), whole.status().message()) << c;
+      continue;
+    }
+    ASSERT_EQ(samples.size(), whole->samples.size()) << c;
+    for (size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(samples[i].X_WD.matrix(), whole->samples[i].X_WD.matrix());
+    EXPECT_EQ(reader->sha256(), whole->sha256) << c;
+    ASSERT_TRUE(reader->Rewind().ok());
+    teach::DemoSample first;
+    EXPECT_TRUE(reader->Next(&first).value());
+    EXPECT_EQ(first.t, whole->samples[0].t);
+  }
+  EXPECT_EQ(DemoCsvReader::Open("/nonexistent.csv").status().code(), StatusCode::kNotFound);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -190,6 +191,35 @@ GTEST_TEST(AnalyzeTest, UndoneFramesAreCountedPerRunAndReported) {
   // On the rigid scene nothing is undone and no run says so.
   const world::Scene rigid = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value().scene;
   for (const teach::Run& run : Analyze(rigid, "", demo, {}).value().runs) EXPECT_EQ(run.undone, 0);
+}
+
+// The stream (never holding the demonstration) gives what Analyze gives; without per-sample
+// output the result holds runs only.
+GTEST_TEST(AnalyzeTest, StreamedAnalysisEqualsTheInMemoryOne) {
+  const std::string csv = testing::SourcePath("deploy/demos/paper-fig4.csv");
+  for (const char* file : {"deploy/scenes/paper-fig4.json", "deploy/scenes/paper-fig4-elastic.json"}) {
+    const io::LoadedScene scene = io::ReadSceneFile(testing::SourcePath(file)).value();
+    const AnalysisResult a = Analyze(scene.scene, scene.sha256, io::ReadDemoFile(csv).value(), {}).value();
+    for (const bool per_sample : {true, false}) {
+      auto reader = io::DemoCsvReader::Open(csv).value();
+      const AnalysisResult b = AnalyzeStream(scene.scene, scene.sha256, *reader, {}, per_sample).value();
+      EXPECT_EQ(io::AnalysisToJson(a, per_sample), io::AnalysisToJson(b, per_sample)) << file;
+      EXPECT_EQ(b.states.size(), per_sample ? a.states.size() : 0u);
+      EXPECT_EQ(b.gripper.size(), per_sample ? a.gripper.size() : 0u);
+      EXPECT_EQ(b.clamp.size(), per_sample ? a.clamp.size() : 0u);
+    }
+  }
+  // The checks of Analyze hold on the stream too, with the line.
+  const std::string bad = ::testing::TempDir() + "/stream-jump.csv";
+  {
+    std::ofstream out(bad);
+    out << "t,x,y,z,qw,qx,qy,qz\n0,0.52,0,0.0537,1,0,0,0\n0.001,0.52,0.5,0.0537,1,0,0,0\n";
+  }
+  const world::Scene scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value().scene;
+  auto reader = io::DemoCsvReader::Open(bad).value();
+  const auto r = AnalyzeStream(scene, "", *reader, {}, false);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("sample 1 (line 3"), std::string::npos) << r.status().message();
 }
 
 GTEST_TEST(AnalyzeTest, RejectsBadDemonstrations) {
