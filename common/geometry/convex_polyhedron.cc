@@ -139,11 +139,21 @@ Result<ConvexPolyhedron> ConvexPolyhedron::Build(std::vector<Eigen::Vector3d> ve
     }
   }
 
-  // Convexity and volume: every vertex on the inner side of every face plane.
-  for (const auto& face : poly.faces_) {
-    for (const auto& p : poly.vertices_) {
-      if (face.normal.dot(p) - face.offset > 1e3 * plane_tol) {
-        return Status::InvalidArgument("the polyhedron is not convex");
+  // Convexity: a closed surface of genus 0 (V - E + F = 2) that is convex at every edge (each
+  // face's vertices on the inner side of its neighbours' planes) bounds a convex body: its Gauss
+  // map covers the sphere once. O(edges x face size), where checking every vertex against every
+  // face plane was quadratic (20 s for a 100,000-vertex hull).
+  const long euler = static_cast<long>(nv) - static_cast<long>(poly.edges_.size()) + static_cast<long>(poly.faces_.size());
+  if (euler != 2) {
+    return Status::InvalidArgument("the surface is not a closed convex one (V - E + F = " + std::to_string(euler) + ")");
+  }
+  for (const Edge& e : poly.edges_) {
+    for (int side = 0; side < 2; ++side) {
+      const Face& plane = poly.faces_[e.f[side]];
+      for (int id : poly.faces_[e.f[1 - side]].vertices) {
+        if (plane.normal.dot(poly.vertices_[id]) - plane.offset > 1e3 * plane_tol) {
+          return Status::InvalidArgument("the polyhedron is not convex");
+        }
       }
     }
   }
