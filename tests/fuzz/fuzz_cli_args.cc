@@ -7,14 +7,28 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "client/cli/archive_cmd.h"
 #include "storage/sqlite/sqlite_store.h"
 
+namespace {
+const std::string& Db() {
+  static const std::string db = [] {
+    static std::string path = "/tmp/virep-fuzz-cli-" + std::to_string(::getpid()) + ".db";
+    std::atexit([] {
+      for (const char* suffix : {"", "-wal", "-shm"}) std::remove((path + suffix).c_str());
+    });
+    return path;
+  }();
+  return db;
+}
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const std::string db = "/tmp/virep-fuzz-cli-" + std::to_string(::getpid()) + ".db";
+  const std::string& db = Db();
   std::vector<std::string> args;
   std::string current;
   for (size_t i = 0; i < size; ++i) {
