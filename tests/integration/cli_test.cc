@@ -337,6 +337,27 @@ GTEST_TEST(CliArchiveTest, BadIdsAndBadDatabasesExitTwo) {
   EXPECT_NE(o.out.find("not-a-db.sqlite"), std::string::npos) << o.out;
 }
 
+// New data goes only into a sound archive: a page of garbage in the middle of the file fails
+// the integrity check, and the import is refused (exit 2) instead of growing a corrupt file.
+GTEST_TEST(CliArchiveTest, ImportIntoACorruptArchiveIsRefused) {
+  const std::string db = ::testing::TempDir() + "/cli-corrupt-" + std::to_string(::getpid()) + ".db";
+  std::remove(db.c_str());
+  ASSERT_EQ(RunCli("archive --db " + db + " import " + kDemo + " --scene " + kScene).code, 0);
+  {
+    std::fstream f(db, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(0, std::ios::end);
+    const std::streamoff size = f.tellg();
+    ASSERT_GT(size, 64 * 4096);
+    f.seekp(size / 2 / 4096 * 4096);
+    const std::string garbage(4096, '\x55');
+    f.write(garbage.data(), static_cast<std::streamsize>(garbage.size()));
+  }
+  const Output o = RunCli("archive --db " + db + " import " + kDemo + " --scene " + kScene);
+  EXPECT_EQ(o.code, 2) << o.out;
+  EXPECT_EQ(o.out.find("imported"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("integrity check"), std::string::npos) << o.out;  // Refused before any write.
+}
+
 }  // namespace
 
 namespace {

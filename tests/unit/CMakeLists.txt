@@ -28,4 +28,5 @@ virep_add_test(storage_tests
 # Own binary: it replaces the global operator new to count allocations.
 virep_add_test(tick_allocation_tests SRCS common/teach/tick_allocation_test.cc
   DEPS virep::teach virep::io virep::storage)
+virep_add_test(cli_tests SRCS client/cli/cli_common_test.cc DEPS virep_archive_cli)
 virep_add_test(client_tests SRCS client/teach/safety_test.cc client/teach/passivity_test.cc DEPS virep::client)
