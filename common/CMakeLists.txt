@@ -31,7 +31,7 @@ virep_core_library(program SRCS program/program.cc PUBLIC_DEPS virep::world)
 # Demonstration files alone (for clients that link no simulation).
 virep_core_library(io_demo SRCS io/file.cc io/demo_csv.cc PUBLIC_DEPS virep::geometry)
 virep_core_library(io
-  SRCS io/internal/json_util.cc io/scene_io.cc io/analysis_json.cc io/analysis_text.cc
+  SRCS io/internal/json_util.cc io/scene_io.cc io/analysis_json.cc io/analysis_text.cc io/program_json.cc
   PUBLIC_DEPS virep::teach virep::io_demo
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

@@ -28,30 +28,6 @@ namespace {
 using storage::Store;
 
 
-const char* kHelp = R"(Usage: virep archive [--db FILE] <command> [options]
-
-The archive of demonstrations and program versions (SQLite). Default database:
-$XDG_DATA_HOME/virep/archive.db (or ~/.local/share/virep/archive.db).
-
-Commands:
-  list [--scene NAME|SHA] [--operator NAME] [--status recording|complete|interrupted]
-       [--tag TAG] [--since DATE] [--until DATE] [--json]
-                        list demonstrations (DATE: YYYY-MM-DD (UTC) or unix seconds)
-  show ID [--json]      metadata, runs (as in the paper's Table 1) and programs
-  export ID [--format csv|json] [--out FILE]
-                        the demonstration as CSV (device pose, grip, proxy pose, wrench,
-                        state) or JSON (show --json)
-  import FILE.csv --scene SCENE.json [--operator NAME] [--notes TEXT] [--tag TAG]...
-                        store and analyse a demonstration (program version 1)
-  reanalyze ID [--delta-on M] [--delta-off M] [--theta-n DEG] [--flicker-window S]
-                        a new program version from the stored samples (lineage kept)
-  delete ID [--yes]     delete a demonstration (refused while a program is released)
-  program list [--demo ID] [--json] | program show ID | program status ID STATUS
-                        program versions; STATUS: draft validated approved released retired
-
-Common: --progress prints progress of long operations to stderr (automatic on a terminal).
-Exit codes: 0 success, 1 runtime failure, 2 bad usage, bad input or unknown id.
-)";
 
 // Everything the archive commands take, typed; CLI11 fills it.
 struct Args {

@@ -37,7 +37,7 @@ struct FeatureRef {
 struct DetectSpec {
   std::array<double, 6> alpha{0, 0, 1, 0, 0, 0};
   double lever_length{0.2};     ///< ell (m).
-  std::string shape{"kink"};    ///< "kink" (slope change), "step" (level change).
+  std::string shape{"kink"};    ///< "kink" (slope change), "step" (level change), "none" (a free move).
   double threshold{2.0};        ///< |c| (N) for steps, |b - a| (N/m) scale for kinks.
   std::string source{"geometric"};  ///< What alpha was derived from.
 };

@@ -21,7 +21,8 @@ virep_add_test(teach_tests
 virep_add_test(program_tests SRCS common/program/program_test.cc DEPS virep::program)
 virep_add_test(io_tests
   SRCS common/io/scene_io_test.cc common/io/demo_csv_test.cc common/io/analysis_json_test.cc
-  DEPS virep::io)
+       common/io/program_json_test.cc
+  DEPS virep::io nlohmann_json::nlohmann_json)
 virep_add_test(storage_tests
   SRCS storage/sqlite_store_test.cc storage/recorder_test.cc storage/archive_test.cc
   DEPS virep::archive SQLite::SQLite3)

@@ -190,7 +190,8 @@ GTEST_TEST(AnalyzeTest, UndoneFramesAreCountedPerRunAndReported) {
   EXPECT_EQ(named, std::count_if(r.runs.begin(), r.runs.end(), [](const teach::Run& x) { return x.undone > 0; }));
   // On the rigid scene nothing is undone and no run says so.
   const world::Scene rigid = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value().scene;
-  for (const teach::Run& run : Analyze(rigid, "", demo, {}).value().runs) EXPECT_EQ(run.undone, 0);
+  const AnalysisResult on_rigid = Analyze(rigid, "", demo, {}).value();
+  for (const teach::Run& run : on_rigid.runs) EXPECT_EQ(run.undone, 0);
 }
 
 // The stream (never holding the demonstration) gives what Analyze gives; without per-sample
