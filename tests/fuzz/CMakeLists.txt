@@ -1,5 +1,5 @@
 # libFuzzer targets (clang): cmake -DVIREP_BUILD_FUZZ=ON with CC=clang CXX=clang++.
-foreach(target fuzz_scene fuzz_demo_csv)
+foreach(target fuzz_scene fuzz_demo_csv fuzz_program)
   add_executable(${target} ${target}.cc)
   target_link_libraries(${target} PRIVATE virep::io virep::warnings)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
