@@ -120,6 +120,7 @@ struct Capacity {
   double late_p99_ms{0};
   double late_share{0};
   double cpu_per_session{0};  // cores
+  int interrupted{0};         // sessions the server interrupted (their station seemed silent)
 };
 
 Capacity RunSessions(int n, int domain, const std::string& scene_json, double seconds) {
@@ -200,7 +201,8 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
     return r.ru_utime.tv_sec + r.ru_stime.tv_sec + 1e-6 * (r.ru_utime.tv_usec + r.ru_stime.tv_usec);
   };
   force->OnData(nullptr);
-  for (std::uint32_t id : ids) call(msg::kAbort, id, "");
+  int interrupted = 0;  // An abort of a recording the server already ended: it interrupted it.
+  for (std::uint32_t id : ids) interrupted += call(msg::kAbort, id, "").ok() ? 0 : 1;
   stop = true;
   serve.join();
   srv.reset();
@@ -213,6 +215,7 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   if (!all.empty()) c.late_p99_ms = all[std::min(all.size() - 1, all.size() * 99 / 100)];
   c.late_share = gaps ? static_cast<double>(late_ms.size()) / gaps : 0.0;
   c.cpu_per_session = (cpu(r1) - cpu(r0)) / wall / n;
+  c.interrupted = interrupted;
   return c;
 }
 
@@ -302,8 +305,11 @@ int main(int argc, char** argv) {
               capacity_seconds);
   for (int n : session_counts) {
     const Capacity c = RunSessions(n, domain + 2 + n, fifty, capacity_seconds);
-    std::printf("  %2d sessions: lateness p99 %6.2f ms, late gaps %5.2f %%, process CPU %.3f cores per session\n", n,
+    std::printf("  %2d sessions: lateness p99 %6.2f ms, late gaps %5.2f %%, process CPU %.3f cores per session", n,
                 c.late_p99_ms, 100.0 * c.late_share, c.cpu_per_session);
+    // A result built on a failure says so: an interrupted session sent no more forces.
+    if (c.interrupted > 0) std::printf("  -- INVALID: %d of %d sessions interrupted (overloaded)", c.interrupted, n);
+    std::printf("\n");
   }
   return 0;
 }
