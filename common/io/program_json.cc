@@ -239,20 +239,7 @@ Result<program::Program> ProgramFrom(const Json& root) {
 }  // namespace
 
 Result<program::Program> ProgramFromJson(std::string_view text, const std::string& source) {
-  if (text.size() > (64u << 20)) return Status::InvalidArgument(source + ": larger than 64 MiB");
-  Json root;
-  try {
-    root = Json::parse(text.begin(), text.end());
-  } catch (const Json::exception& e) {
-    return Status::InvalidArgument(source + ": malformed JSON: " + std::string(e.what()).substr(0, 300));
-  }
-  try {
-    Result<program::Program> p = ProgramFrom(root);
-    if (!p.ok()) return p.status().WithContext(source);
-    return p;
-  } catch (const Json::exception& e) {
-    return Status::InvalidArgument(source + ": " + std::string(e.what()).substr(0, 300));
-  }
+  return internal::ParseWith<program::Program>(text, source, 64u << 20, ProgramFrom);
 }
 
 }  // namespace virep::io

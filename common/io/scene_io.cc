@@ -221,21 +221,7 @@ Result<LoadedScene> ParseSceneJson(const Json& root) {
 }  // namespace
 
 Result<LoadedScene> ParseScene(std::string_view text, const std::string& source) {
-  if (text.size() > kMaxSceneBytes) return Status::InvalidArgument(source + ": file too large");
-  Json root;
-  try {
-    root = Json::parse(text.begin(), text.end());
-  } catch (const Json::exception& e) {
-    return Status::InvalidArgument(source + ": malformed JSON: " + std::string(e.what()).substr(0, 300));
-  }
-  try {
-    Result<LoadedScene> out = ParseSceneJson(root);
-    if (!out.ok()) return out.status().WithContext(source);
-    return out;
-  } catch (const Json::exception& e) {
-    // A type mismatch we did not anticipate: still a clear error, never a crash.
-    return Status::InvalidArgument(source + ": " + std::string(e.what()).substr(0, 300));
-  }
+  return internal::ParseWith<LoadedScene>(text, source, kMaxSceneBytes, ParseSceneJson);
 }
 
 Result<LoadedScene> ReadSceneFile(const std::string& path) {

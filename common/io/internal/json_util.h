@@ -4,6 +4,7 @@
 #include <array>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,6 +28,29 @@ Result<std::string> ReadString(const Json& j, const std::string& path);
 Result<Eigen::Vector3d> ReadVector3(const Json& j, const std::string& path);
 /// {"p": [x, y, z], "q": [w, x, y, z]} with q optional (identity).
 Result<geometry::Pose> ReadPose(const Json& j, const std::string& path);
+
+/// Parses `text` (at most `max_bytes`) and reads the document with `read` (const Json& ->
+/// Result<T>). Every error names `source`; a JSON library exception from `read` (a type it did
+/// not anticipate) becomes a clear error, never a crash.
+template <typename T, typename Read>
+Result<T> ParseWith(std::string_view text, const std::string& source, size_t max_bytes, Read&& read) {
+  if (text.size() > max_bytes) {
+    return Status::InvalidArgument(source + ": larger than " + std::to_string(max_bytes >> 20) + " MiB");
+  }
+  Json root;
+  try {
+    root = Json::parse(text.begin(), text.end());
+  } catch (const Json::exception& e) {
+    return Status::InvalidArgument(source + ": malformed JSON: " + std::string(e.what()).substr(0, 300));
+  }
+  try {
+    Result<T> out = read(root);
+    if (!out.ok()) return out.status().WithContext(source);
+    return out;
+  } catch (const Json::exception& e) {
+    return Status::InvalidArgument(source + ": " + std::string(e.what()).substr(0, 300));
+  }
+}
 
 Json PoseToJson(const geometry::Pose& X);
 Json Vector3ToJson(const Eigen::Vector3d& v);
