@@ -157,28 +157,42 @@ int List(Store& store, const Args& a) {
   return kOk;
 }
 
+// A demonstration with its runs and programs (show, export --format json).
+struct Shown {
+  storage::DemoInfo demo;
+  std::vector<storage::RunRow> runs;
+  std::vector<storage::ProgramRecord> programs;
+};
+
+Result<Shown> Fetch(Store& store, std::int64_t id) {
+  Result<storage::DemoInfo> d = store.GetDemonstration(id);
+  if (!d.ok()) return d.status();
+  Result<std::vector<storage::RunRow>> runs = store.GetRuns(id);
+  if (!runs.ok()) return runs.status();
+  Result<std::vector<storage::ProgramRecord>> programs = store.ListPrograms(id);
+  if (!programs.ok()) return programs.status();
+  return Shown{*std::move(d), *std::move(runs), *std::move(programs)};
+}
+
 int Show(Store& store, const Args& a) {
-  auto d = store.GetDemonstration(a.id);
-  if (!d.ok()) return Fail(d.status());
-  auto runs = store.GetRuns(a.id);
-  if (!runs.ok()) return Fail(runs.status());
-  auto programs = store.ListPrograms(a.id);
-  if (!programs.ok()) return Fail(programs.status());
+  Result<Shown> shown = Fetch(store, a.id);
+  if (!shown.ok()) return Fail(shown.status());
+  const auto& [d, runs, programs] = *shown;
   if (a.json) {
-    Out(storage::DemoShowToJson(*d, *runs, *programs) + "\n");
+    Out(storage::DemoShowToJson(d, runs, programs) + "\n");
     return kOk;
   }
   std::string tags;
-  for (size_t i = 0; i < d->tags.size(); ++i) tags += (i ? ", " : "") + Text(d->tags[i]);
+  for (size_t i = 0; i < d.tags.size(); ++i) tags += (i ? ", " : "") + Text(d.tags[i]);
   std::fprintf(g_out,
                "demonstration %lld\n  scene      %s (sha256 %s)\n  operator   %s\n  started    %s UTC\n"
                "  status     %s\n  samples    %lld\n  source     %s\n  notes      %s\n  tags       %s\n",
-               static_cast<long long>(d->id), Text(d->scene_name).c_str(), d->scene_sha256.c_str(),
-               Text(d->operator_name).c_str(), Date(d->started).c_str(), storage::ToString(d->status),
-               static_cast<long long>(d->num_samples), Text(d->source).c_str(), Text(d->notes).c_str(), tags.c_str());
+               static_cast<long long>(d.id), Text(d.scene_name).c_str(), d.scene_sha256.c_str(),
+               Text(d.operator_name).c_str(), Date(d.started).c_str(), storage::ToString(d.status),
+               static_cast<long long>(d.num_samples), Text(d.source).c_str(), Text(d.notes).c_str(), tags.c_str());
   std::fprintf(g_out, "\nContact states (first and last index of each run, as in Table 1)\n");
   std::fprintf(g_out, "  %8s  %8s  %-6s  %s\n", "first", "last", "stable", "state");
-  for (const auto& r : *runs) {
+  for (const auto& r : runs) {
     std::fprintf(g_out, "  %8lld  %8lld  %-6s  %s", static_cast<long long>(r.first), static_cast<long long>(r.last),
                  r.stable ? "yes" : "no", Text(r.state).c_str());
     if (r.undone > 0) std::fprintf(g_out, "  [%lld frames undone]", static_cast<long long>(r.undone));
@@ -186,7 +200,7 @@ int Show(Store& store, const Args& a) {
     std::fprintf(g_out, "\n");
   }
   std::fprintf(g_out, "\nPrograms\n  %6s  %7s  %-9s  %6s  %s\n", "id", "version", "status", "parent", "sha256");
-  for (const auto& p : *programs) {
+  for (const auto& p : programs) {
     std::fprintf(g_out, "  %6lld  %7d  %-9s  %6s  %s\n", static_cast<long long>(p.id), p.version, storage::ToString(p.status),
                  p.parent_id ? std::to_string(*p.parent_id).c_str() : "-", p.sha256.c_str());
   }
@@ -200,12 +214,9 @@ int Export(Store& store, const Args& a) {
     if (!csv.ok()) return Fail(csv.status());
     text = *std::move(csv);
   } else {
-    auto d = store.GetDemonstration(a.id);
-    if (!d.ok()) return Fail(d.status());
-    auto runs = store.GetRuns(a.id);
-    auto programs = store.ListPrograms(a.id);
-    if (!runs.ok() || !programs.ok()) return Fail(runs.ok() ? programs.status() : runs.status());
-    text = storage::DemoShowToJson(*d, *runs, *programs) + "\n";
+    Result<Shown> shown = Fetch(store, a.id);
+    if (!shown.ok()) return Fail(shown.status());
+    text = storage::DemoShowToJson(shown->demo, shown->runs, shown->programs) + "\n";
   }
   if (a.out.empty()) {
     Out(text);  // The data as stored, byte for byte.

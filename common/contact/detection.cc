@@ -4,15 +4,6 @@
 
 namespace virep::contact {
 
-geometry::Aabb BoundsOf(const std::vector<Eigen::Vector3d>& p_WN) {
-  geometry::Aabb box{p_WN.front(), p_WN.front()};
-  for (const auto& p : p_WN) {
-    box.lo = box.lo.cwiseMin(p);
-    box.hi = box.hi.cwiseMax(p);
-  }
-  return box;
-}
-
 void DetectProximities(const world::Scene& scene, const std::vector<Eigen::Vector3d>& p_WN,
                        double max_distance, std::vector<Proximity>* out, std::vector<int>* candidates) {
   VIREP_THROW_UNLESS(out != nullptr && candidates != nullptr);
@@ -22,7 +13,7 @@ void DetectProximities(const world::Scene& scene, const std::vector<Eigen::Vecto
                                                     << p_WN[i].transpose() << ")");
   }
   const auto& objects = scene.objects();
-  scene.tree().Overlapping(BoundsOf(p_WN), max_distance, candidates);
+  scene.tree().Overlapping(geometry::BoundsOf(p_WN), max_distance, candidates);
   for (size_t j = 0; j + 1 < p_WN.size(); ++j) {
     for (const int k : *candidates) {
       auto cp = geometry::SegmentToPolyhedron(p_WN[j], p_WN[j + 1], objects[k].shape, max_distance);

@@ -27,7 +27,4 @@ struct Proximity {
 void DetectProximities(const world::Scene& scene, const std::vector<Eigen::Vector3d>& p_WN,
                        double max_distance, std::vector<Proximity>* out, std::vector<int>* candidates);
 
-/// The bounding box of a polyline.
-geometry::Aabb BoundsOf(const std::vector<Eigen::Vector3d>& p_WN);
-
 }  // namespace virep::contact

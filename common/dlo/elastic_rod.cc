@@ -141,12 +141,7 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
   const double margin = model.radius() + kContactMargin + 2.0 * vmax * dt;
   const auto& objects = scene.objects();
   // Only the objects near the rod (the scene's tree; ascending, as a loop over all would be).
-  geometry::Aabb bounds{s->p_WN.front(), s->p_WN.front()};
-  for (const Vector3d& p : s->p_WN) {
-    bounds.lo = bounds.lo.cwiseMin(p);
-    bounds.hi = bounds.hi.cwiseMax(p);
-  }
-  scene.tree().Overlapping(bounds, margin, &s->near_objects);
+  scene.tree().Overlapping(geometry::BoundsOf(s->p_WN), margin, &s->near_objects);
   // Grows once per contact configuration (n + 1 node and n crossing candidates per near
   // object), then never.
   s->contacts.reserve((2 * n + 1) * s->near_objects.size());

@@ -42,6 +42,16 @@ struct Aabb {
   }
 };
 
+/// The bounding box of points (a DLO's nodes). @pre !points.empty().
+inline Aabb BoundsOf(const std::vector<Eigen::Vector3d>& points) {
+  Aabb box{points.front(), points.front()};
+  for (const auto& p : points) {
+    box.lo = box.lo.cwiseMin(p);
+    box.hi = box.hi.cwiseMax(p);
+  }
+  return box;
+}
+
 /// Immutable convex polyhedron. Feature ids (indices into vertices(), edges(), faces()) are
 /// stable: the same input always gives the same ids. Coordinates are in one frame (the world
 /// frame for scene objects). Thread safety: immutable after Make*(); safe to share.

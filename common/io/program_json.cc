@@ -13,15 +13,32 @@ using internal::PathError;
 
 namespace {
 
-// Required members, each read with its path.
-Status Number(const Json& j, const std::string& path, const char* key, double* out) {
-  if (!j.contains(key)) return PathError(path + "." + key, "missing");
-  Result<double> v = internal::ReadNumber(j[key], path + "." + key);
+// A required member `key` of `j`, read by `read` (one of the internal::Read* readers) at its path.
+template <typename T, typename Read>
+Status Required(const Json& j, const std::string& path, const char* key, Read read, T* out) {
+  const std::string p = path + "." + key;
+  if (!j.contains(key)) return PathError(p, "missing");
+  Result<T> v = read(j[key], p);
   if (!v.ok()) return v.status();
-  *out = *v;
+  *out = *std::move(v);
   return Status::Ok();
 }
 
+Status Number(const Json& j, const std::string& path, const char* key, double* out) {
+  return Required(j, path, key, internal::ReadNumber, out);
+}
+Status String(const Json& j, const std::string& path, const char* key, std::string* out) {
+  return Required(j, path, key, internal::ReadString, out);
+}
+Status Vector(const Json& j, const std::string& path, const char* key, Eigen::Vector3d* out) {
+  return Required(j, path, key, internal::ReadVector3, out);
+}
+Status PoseOf(const Json& j, const std::string& path, const char* key, geometry::Pose* out) {
+  return Required(j, path, key, internal::ReadPose, out);
+}
+
+// An integer that fits I (an integer-valued double such as 1e3 is refused: the writer never
+// writes one).
 template <typename I>
 Status Integer(const Json& j, const std::string& path, const char* key, I* out) {
   const std::string p = path + "." + key;
@@ -35,33 +52,9 @@ Status Integer(const Json& j, const std::string& path, const char* key, I* out) 
   return Status::Ok();
 }
 
-Status String(const Json& j, const std::string& path, const char* key, std::string* out) {
-  if (!j.contains(key)) return PathError(path + "." + key, "missing");
-  Result<std::string> v = internal::ReadString(j[key], path + "." + key);
-  if (!v.ok()) return v.status();
-  *out = *v;
-  return Status::Ok();
-}
-
 Status Bool(const Json& j, const std::string& path, const char* key, bool* out) {
   if (!j.contains(key) || !j[key].is_boolean()) return PathError(path + "." + key, "expected true or false");
   *out = j[key].get<bool>();
-  return Status::Ok();
-}
-
-Status Vector(const Json& j, const std::string& path, const char* key, Eigen::Vector3d* out) {
-  if (!j.contains(key)) return PathError(path + "." + key, "missing");
-  Result<Eigen::Vector3d> v = internal::ReadVector3(j[key], path + "." + key);
-  if (!v.ok()) return v.status();
-  *out = *v;
-  return Status::Ok();
-}
-
-Status PoseOf(const Json& j, const std::string& path, const char* key, geometry::Pose* out) {
-  if (!j.contains(key)) return PathError(path + "." + key, "missing");
-  Result<geometry::Pose> v = internal::ReadPose(j[key], path + "." + key);
-  if (!v.ok()) return v.status();
-  *out = *v;
   return Status::Ok();
 }
 
