@@ -4,9 +4,11 @@
 // of `virep analyze` on the original CSV, their boundaries within a few samples.
 #include <algorithm>
 #include <fstream>
+#include <set>
 
 #include <gtest/gtest.h>
 
+#include "common/contact/state.h"
 #include "common/io/demo_csv.h"
 #include "common/io/file.h"
 #include "common/io/scene_io.h"
@@ -109,14 +111,42 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
   }
 }
 
+// The non-strict rule for a starved session: same first and last state, every off-line state in
+// order (a subsequence of the live ones), and a live state the off-line analysis did not see
+// touches only objects the off-line states touch (a jerked cable may touch again what it is
+// leaving, never anything else).
+void ExpectOfflineStatesWithRetouches(const std::vector<std::string>& live, const std::vector<std::string>& offline,
+                                      long id) {
+  ASSERT_FALSE(live.empty());
+  EXPECT_EQ(live.front(), offline.front()) << id;
+  EXPECT_EQ(live.back(), offline.back()) << id;
+  size_t next = 0;
+  for (const auto& st : live) {
+    if (next < offline.size() && st == offline[next]) ++next;
+  }
+  EXPECT_EQ(next, offline.size()) << id << ": off-line state " << (next < offline.size() ? offline[next] : "")
+                                  << " missing or out of order live";
+  std::set<int> touched;
+  for (const auto& st : offline) {
+    const contact::CompositeState parsed = contact::ParseState(st).value();
+    for (const auto& k : parsed.items()) touched.insert(k.object_id);
+  }
+  for (const auto& st : live) {
+    auto parsed = contact::ParseState(st);
+    ASSERT_TRUE(parsed.ok()) << st;
+    for (const auto& k : parsed->items()) EXPECT_TRUE(touched.count(k.object_id)) << id << ": live state " << st;
+  }
+}
+
 // Several stations teach at once on different scenes (rigid proxy and elastic cable), each
 // replaying the first 3 s of the paper demonstration (its next event is 1 s later): every
 // demonstration is complete, its
 // re-analysis equals its live result, and its states are the off-line analysis's.
 // `strict`: the live states equal the off-line ones. With many stations on two cores, stations
 // and loops are starved now and then, poses are held or skipped, and an elastic cable jerked
-// that way may touch once more: then the live states must be off-line states, with the same
-// first and last (the live result still equals its re-analysis exactly).
+// that way may touch again what it is leaving (seen under ASan: a V/F,7 touch of the block the
+// cable had just left): then ExpectOfflineStatesWithRetouches applies (the live result still
+// equals its re-analysis exactly).
 void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool strict) {
   const std::string domain = Domain(domain_offset);
   // Correctness of concurrent sessions, not detection of dead stations: a station starved for
@@ -163,15 +193,9 @@ void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool 
       EXPECT_EQ(live_states, offline_states) << info.id << " on " << info.scene_name;
       continue;
     }
-    ASSERT_FALSE(live_states.empty());
-    EXPECT_EQ(live_states.front(), offline_states.front()) << info.id;
-    EXPECT_EQ(live_states.back(), offline_states.back()) << info.id;
-    for (const auto& st : live_states) {
-      EXPECT_NE(std::find(offline_states.begin(), offline_states.end(), st), offline_states.end()) << st;
-    }
+    ExpectOfflineStatesWithRetouches(live_states, offline_states, info.id);
   }
 }
-
 GTEST_TEST(LiveTeachingTest, TwoConcurrentSessionsOnDifferentScenes) { ConcurrentSessions(2, "live-two", 1, true); }
 GTEST_TEST(LiveTeachingTest, EightConcurrentSessionsOnDifferentScenes) {
   ConcurrentSessions(8, "live-eight", 2, false);
