@@ -4,10 +4,10 @@
 # The archive commands, local or through a server (virep-server runs them for remote calls).
 if(VIREP_HAVE_DDS)
   add_library(virep_archive_cli cli/archive_cmd.cc cli/cli_common.cc cli/remote_archive.cc)
-  target_link_libraries(virep_archive_cli PUBLIC virep::archive PRIVATE virep::proto virep::warnings)
+  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen PRIVATE virep::proto virep::warnings)
 else()
   add_library(virep_archive_cli cli/archive_cmd.cc cli/cli_common.cc cli/remote_archive_stub.cc)
-  target_link_libraries(virep_archive_cli PUBLIC virep::archive PRIVATE virep::warnings)
+  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen PRIVATE virep::warnings)
 endif()
 target_include_directories(virep_archive_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 

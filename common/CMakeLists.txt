@@ -28,6 +28,10 @@ virep_core_library(teach
        teach/simulate.cc teach/plausibility.cc
   PUBLIC_DEPS virep::contact virep::program)
 virep_core_library(program SRCS program/program.cc PUBLIC_DEPS virep::world)
+# Robot code from the IR (URScript, RAPID, KRL).
+virep_core_library(codegen
+  SRCS program/emit.cc program/emit_urscript.cc program/emit_rapid.cc program/emit_krl.cc
+  PUBLIC_DEPS virep::program)
 # Demonstration files alone (for clients that link no simulation).
 virep_core_library(io_demo SRCS io/file.cc io/demo_csv.cc PUBLIC_DEPS virep::geometry)
 virep_core_library(io

@@ -319,7 +319,7 @@ msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
   };
   if (args.empty() || args[0] != "archive") return refuse("over --server only `archive ...` and `program ...` commands run");
   for (const std::string& a : args) {
-    for (const char* option : {"--db", "--out"}) {
+    for (const char* option : {"--db", "--out", "--program", "--cell"}) {
       if (a == option || a.rfind(std::string(option) + "=", 0) == 0) {
         return refuse(std::string(option) + " is not available over --server (the server's archive and files)");
       }

@@ -71,7 +71,8 @@ std::string ProgramListToJson(const std::vector<ProgramRecord>& programs) {
   return Dump(Json{{"format", "virep-program-list/1"}, {"programs", a}});
 }
 
-std::string ProgramShowToJson(const ProgramRecord& program, const std::vector<StatusChange>& history) {
+std::string ProgramShowToJson(const ProgramRecord& program, const std::vector<StatusChange>& history,
+                              const std::vector<ArtifactRecord>& artifacts) {
   Json j = ProgramMeta(program);
   j["ir"] = NestedOrText(program.ir_json);
   Json h = Json::array();
@@ -79,6 +80,13 @@ std::string ProgramShowToJson(const ProgramRecord& program, const std::vector<St
     h.push_back({{"from", ToString(c.from)}, {"to", ToString(c.to)}, {"actor", c.actor}, {"at", c.at}});
   }
   j["status_history"] = std::move(h);
+  Json exports = Json::array();
+  for (const ArtifactRecord& a : artifacts) {
+    exports.push_back({{"id", a.id}, {"target", a.target}, {"controller_version", a.controller_version},
+                       {"skill_lib_version", a.skill_lib_version}, {"sha256", a.sha256},
+                       {"bytes", a.code.size()}, {"at", a.created}, {"actor", a.actor}});
+  }
+  j["exports"] = std::move(exports);
   return Dump(j);
 }
 

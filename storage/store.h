@@ -80,6 +80,8 @@ struct ArtifactRecord {
   std::string skill_lib_version;
   std::string code;
   std::string sha256;
+  double created{0.0};  ///< Unix time (s); 0 on AddArtifact: now.
+  std::string actor;    ///< Who exported it.
 };
 
 struct NewDemonstration {

@@ -10,12 +10,17 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iostream>
 #include <optional>
 
+#include "common/io/analysis_json.h"
 #include "common/io/demo_csv.h"
+#include "common/io/file.h"
+#include "common/io/program_json.h"
+#include "common/program/emit.h"
 #include "common/io/scene_io.h"
 #include "storage/archive.h"
 #include "storage/archive_json.h"
@@ -35,6 +40,7 @@ struct Args {
   bool progress{false}, json{false}, yes{false};
   std::int64_t id{0}, demo_filter{0};
   std::string file, format{"csv"}, out, scene, operator_name, notes, status, since, until, program_status;
+  std::string target, program_file, controller;
   std::vector<std::string> tags;
   std::optional<double> delta_on, delta_off, theta_n_deg, flicker_window;
 };
@@ -329,7 +335,9 @@ int ProgramShow(Store& store, const Args& a) {
   if (!p.ok()) return Fail(p.status());
   auto history = store.GetStatusHistory(a.id);
   if (!history.ok()) return Fail(history.status());
-  Out(storage::ProgramShowToJson(*p, *history) + "\n");
+  auto exports = store.ListArtifacts(a.id);
+  if (!exports.ok()) return Fail(exports.status());
+  Out(storage::ProgramShowToJson(*p, *history, *exports) + "\n");
   return kOk;
 }
 
@@ -337,6 +345,59 @@ int ProgramStatus(Store& store, const Args& a) {
   const auto st = storage::ParseProgramStatus(a.program_status);
   if (Status s = store.SetProgramStatus(a.id, *st, ActorName()); !s.ok()) return Fail(s);
   std::fprintf(g_out, "program %lld: %s\n", static_cast<long long>(a.id), storage::ToString(*st));
+  return kOk;
+}
+
+// The code to stdout (all files, each after a "file:" comment line) or to --out: a file for a
+// one-file target, a directory (created) for several files.
+Status WriteArtifact(const program::Artifact& art, const std::string& out) {
+  if (out.empty()) {
+    Out(art.Joined());
+    return Status::Ok();
+  }
+  if (art.files.size() == 1) return WriteTextFile(out, art.files[0].text);
+  if (::mkdir(out.c_str(), 0755) != 0 && errno != EEXIST) {
+    return Status::IoError(out + ": cannot create the directory: " + std::strerror(errno));
+  }
+  for (const program::CodeFile& f : art.files) VIREP_RETURN_IF_ERROR(WriteTextFile(out + "/" + f.name, f.text));
+  return Status::Ok();
+}
+
+Result<program::Artifact> EmitFrom(const program::Program& prog, const Args& a, program::ExportInfo info) {
+  auto target = program::ParseTarget(a.target);
+  if (!target.ok()) return target.status();
+  info.controller_version = a.controller;
+  return program::Emit(prog, *target, info, io::ProgramToJson(prog, 2));
+}
+
+// `program export --program FILE`: an IR file, no archive (no lineage recorded).
+int ProgramExportFile(const Args& a) {
+  auto text = io::ReadFile(a.program_file, 64 << 20);
+  if (!text.ok()) return Fail(text.status());
+  auto prog = io::ProgramFromJson(*text, a.program_file);
+  if (!prog.ok()) return Fail(prog.status());
+  const std::string base = a.program_file.substr(a.program_file.rfind('/') + 1);
+  auto art = EmitFrom(*prog, a, {base.substr(0, base.rfind('.')), 0, prog->provenance.demonstration, ""});
+  if (!art.ok()) return Fail(art.status());
+  if (Status s = WriteArtifact(*art, a.out); !s.ok()) return Fail(s);
+  return kOk;
+}
+
+// `program export ID`: the stored version's code, recorded against it (lineage).
+int ProgramExport(Store& store, const Args& a) {
+  auto p = store.GetProgram(a.id);
+  if (!p.ok()) return Fail(p.status());
+  auto prog = io::ProgramFromJson(p->ir_json, "program " + std::to_string(a.id));
+  if (!prog.ok()) return Fail(prog.status());
+  auto art = EmitFrom(*prog, a, {std::to_string(a.id), p->version, "demonstration " + std::to_string(p->demonstration_id), ""});
+  if (!art.ok()) return Fail(art.status());
+  storage::ArtifactRecord rec{0, a.id, program::TargetName(art->target), art->controller_version, art->skill_lib_version,
+                              art->Joined(), "", 0.0, ActorName()};
+  auto id = store.AddArtifact(rec);
+  if (!id.ok()) return Fail(id.status());
+  if (Status s = WriteArtifact(*art, a.out); !s.ok()) return Fail(s);
+  Err("program " + std::to_string(a.id) + " version " + std::to_string(p->version) + ": " + program::TargetName(art->target) +
+      " code for " + art->controller_version + " recorded as export " + std::to_string(*id) + "\n");
   return kOk;
 }
 
@@ -421,6 +482,15 @@ std::vector<Choice> BuildArchiveApp(CLI::App* app, Args* a) {
       ->required()
       ->check(CLI::IsMember({"draft", "validated", "approved", "released", "retired"}));
   out.push_back({pstatus, ProgramStatus, true});
+  CLI::App* pexp = prog->add_subcommand("export", "robot code of a program version (recorded in its lineage) or of an IR file");
+  pexp->add_option("ID", a->id, "program id")->check(kId);
+  pexp->add_option("--program", a->program_file, "an IR file (virep-program/1) instead of an archived version");
+  pexp->add_option("--target", a->target, "urscript, rapid, rapid-fc, krl or json")
+      ->required()
+      ->check(CLI::IsMember({"urscript", "rapid", "rapid-fc", "krl", "json"}));
+  pexp->add_option("--controller", a->controller, "target controller version written into the header");
+  pexp->add_option("--out", a->out, "file (one-file targets) or directory (default: standard output)");
+  out.push_back({pexp, ProgramExport, true});
   return out;
 }
 
@@ -449,6 +519,10 @@ int RunArchiveCommand(const std::vector<std::string>& raw, FILE* out, FILE* err,
   if (const int code = Parse(&app, args, out, err); code >= 0) return code;
   for (const Choice& c : choices) {
     if (!c.app->parsed()) continue;
+    if (c.run == ProgramExport) {
+      if ((a.id > 0) == !a.program_file.empty()) return Usage("program export takes a program ID or --program FILE");
+      if (!a.program_file.empty()) return ProgramExportFile(a);
+    }
     auto store = Open(a, c.writes);
     if (!store.ok()) return Fail(store.status());
     // New data goes only into an archive that is sound (a corrupt one is refused, not grown).

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 
 namespace virep::cli {
 
@@ -100,6 +101,14 @@ int Finish(int code, FILE* out) {
     return code == kOk ? kRuntime : code;
   }
   return code;
+}
+
+Status WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.flush();
+  if (!out) return Status::IoError("cannot write " + path);
+  return Status::Ok();
 }
 
 }  // namespace virep::cli

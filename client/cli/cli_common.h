@@ -42,4 +42,7 @@ int Parse(CLI::App* app, std::vector<std::string> args, FILE* out, FILE* err);
 /// success into kRuntime with a message on stderr.
 int Finish(int code, FILE* out);
 
+/// Writes `text` to `path`; a failure (a full disk included) is IoError.
+Status WriteTextFile(const std::string& path, const std::string& text);
+
 }  // namespace virep::cli

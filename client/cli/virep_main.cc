@@ -30,15 +30,6 @@ int Fail(const Status& s) {
   return ExitCode(s);
 }
 
-// Writes `text` to `path`; a failure (a full disk included) is a runtime failure.
-Status WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.flush();
-  if (!out) return Status::IoError("cannot write " + path);
-  return Status::Ok();
-}
-
 std::string Vec(const Eigen::Vector3d& v, int precision = 4) {
   char buf[128];
   std::snprintf(buf, sizeof(buf), "[%.*f, %.*f, %.*f]", precision, v.x(), precision, v.y(), precision, v.z());
@@ -60,7 +51,7 @@ int Analyze(const AnalyzeArgs& a) {
   auto result = virep::teach::AnalyzeStream(scene->scene, scene->sha256, **demo, {}, a.per_sample);
   if (!result.ok()) return Fail(result.status());
   if (!a.program.empty()) {
-    if (Status s = WriteText(a.program, virep::io::ProgramToJson(result->program, 2) + "\n"); !s.ok()) return Fail(s);
+    if (Status s = WriteTextFile(a.program, virep::io::ProgramToJson(result->program, 2) + "\n"); !s.ok()) return Fail(s);
   }
   if (a.json) {
     std::fputs((virep::io::AnalysisToJson(*result, a.per_sample) + "\n").c_str(), stdout);
@@ -157,7 +148,7 @@ int DemoTremor(TremorArgs a) {
   }
   auto demo = virep::io::ReadDemoFile(a.in);
   if (!demo.ok()) return Fail(demo.status());
-  const Status s = WriteText(a.out, virep::io::WriteDemoCsv(virep::teach::AddTremor(*demo, a.p)));
+  const Status s = WriteTextFile(a.out, virep::io::WriteDemoCsv(virep::teach::AddTremor(*demo, a.p)));
   return s.ok() ? kOk : Fail(s);
 }
 

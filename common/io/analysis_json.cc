@@ -41,6 +41,7 @@ Json StepToJson(const program::Step& s) {
   }
   j["speed"] = s.speed;
   j["max_travel"] = s.max_travel;
+  j["timeout"] = s.timeout;
   Json features = Json::array();
   for (const auto& f : s.features) features.push_back(FeatureToJson(f));
   j["features"] = features;

@@ -134,7 +134,7 @@ Status OnFail(const Json& j, const std::string& path, program::FailureRoutine* f
 
 Result<program::Step> StepFrom(const Json& j, const std::string& path) {
   VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"index", "skill", "from", "via", "to", "demo", "goal", "approach", "direction",
-                                            "rotation", "feature_frame", "speed", "max_travel", "features", "detect",
+                                            "rotation", "feature_frame", "speed", "max_travel", "timeout", "features", "detect",
                                             "on_fail", "valid", "note"}));
   program::Step s;
   VIREP_RETURN_IF_ERROR(Integer(j, path, "index", &s.index));
@@ -160,6 +160,7 @@ Result<program::Step> StepFrom(const Json& j, const std::string& path) {
   VIREP_RETURN_IF_ERROR(FeatureFrame(j["feature_frame"], path + ".feature_frame", &s));
   VIREP_RETURN_IF_ERROR(Number(j, path, "speed", &s.speed));
   VIREP_RETURN_IF_ERROR(Number(j, path, "max_travel", &s.max_travel));
+  if (j.contains("timeout")) VIREP_RETURN_IF_ERROR(Number(j, path, "timeout", &s.timeout));
   if (!j.contains("features") || !j["features"].is_array()) return PathError(path + ".features", "expected an array");
   for (size_t i = 0; i < j["features"].size(); ++i) {
     Result<program::FeatureRef> f = Feature(j["features"][i], path + ".features[" + std::to_string(i) + "]");

@@ -36,6 +36,9 @@ Status ValidateProgram(const Program& program) {
         !std::isfinite(s.max_travel)) {
       return Status::InvalidArgument(where + ": speed and max_travel must be > 0");
     }
+    if (!(s.timeout >= 0) || !std::isfinite(s.timeout)) {
+      return Status::InvalidArgument(where + ".timeout must be >= 0 s");
+    }
   }
   return Status::Ok();
 }

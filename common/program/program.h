@@ -74,6 +74,9 @@ struct Step {
   std::array<double, 4> orientation_F{1, 0, 0, 0};  ///< Gripper orientation in F, [w,x,y,z].
   double speed{0.02};        ///< m/s
   double max_travel{0.04};   ///< m
+  /// s; the guarded move gives up after this long (0: none given, e.g. a program written before
+  /// timeouts existed; such a program cannot be released).
+  double timeout{0.0};
   std::vector<FeatureRef> features;  ///< Features involved (before and after).
   DetectSpec detect;
   FailureRoutine on_fail;

@@ -82,7 +82,8 @@ std::map<std::string, double> ParameterMap(const PipelineParams& p) {
           {"motion_window", p.skill.motion_window},
           {"approach_distance", p.skill.approach_distance},
           {"transfer_distance", p.skill.transfer_distance},
-          {"force_threshold", p.skill.force_threshold}};
+          {"force_threshold", p.skill.force_threshold},
+          {"settle_time", p.skill.settle_time}};
 }
 
 Result<std::unique_ptr<TeachingSession>> TeachingSession::Create(const world::Scene& scene,

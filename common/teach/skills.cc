@@ -227,6 +227,12 @@ program::Step TransferTo(const DemoTrace& trace, long first, const geometry::Pos
   return tr;
 }
 
+// The time a skill may take: twice its travel at its speed (acceleration, a slower robot) plus
+// the settling time, so a timeout means the motion stalled, never that it was slow.
+double TimeoutFor(const program::Step& s, const SkillParams& params) {
+  return 2.0 * s.max_travel / s.speed + params.settle_time;
+}
+
 // Stage 5: a TransferTo before the first skill out of an N run with motion (to the skill's
 // approach pose) and at the end if the demonstration ends with such a move. Transitions split
 // from one run boundary follow each other with no free motion and get none between them.
@@ -273,6 +279,7 @@ program::Program GenerateProgram(const world::Scene& scene, const DemoTrace& tra
     steps.push_back(std::move(s));
   }
   prog.steps = WithTransfers(trace, runs, *transitions, std::move(steps), params);
+  for (program::Step& s : prog.steps) s.timeout = TimeoutFor(s, params);
   return prog;
 }
 

@@ -23,6 +23,7 @@ struct SkillParams {
   double force_threshold{2.0};     ///< F/T detection threshold (N).
   double min_speed{0.005};         ///< Guarded-move speed clamp (m/s).
   double max_speed{0.05};
+  double settle_time{1.0};         ///< s added to every skill's timeout.
 };
 
 /// The skill of a transition (`contact-states.md` §4): TransferTo, EstablishContact,

@@ -129,6 +129,11 @@ CREATE INDEX program_status_log_by_program ON program_status_log(program_id);
 ALTER TABLE runs ADD COLUMN undone INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE runs ADD COLUMN rejected INTEGER NOT NULL DEFAULT 0;
 )sql",
+    // 3 -> 4: who exported which code when (program lineage).
+    R"sql(
+ALTER TABLE artifacts ADD COLUMN created REAL NOT NULL DEFAULT 0;
+ALTER TABLE artifacts ADD COLUMN actor TEXT NOT NULL DEFAULT '';
+)sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 
@@ -826,10 +831,10 @@ Result<std::vector<DloFrameRow>> SqliteStore::GetDloFrames(std::int64_t demo) {
 
 Result<std::int64_t> SqliteStore::AddArtifact(const ArtifactRecord& a) {
   Stmt s(db_,
-         "INSERT INTO artifacts(program_id, target, controller_version, skill_lib_version, code, sha256) "
-         "VALUES(?, ?, ?, ?, ?, ?)");
+         "INSERT INTO artifacts(program_id, target, controller_version, skill_lib_version, code, sha256, created, actor) "
+         "VALUES(?, ?, ?, ?, ?, ?, ?, ?)");
   s.Bind(1, a.program_id).Bind(2, a.target).Bind(3, a.controller_version).Bind(4, a.skill_lib_version);
-  s.Bind(5, a.code).Bind(6, Sha256Hex(a.code));
+  s.Bind(5, a.code).Bind(6, Sha256Hex(a.code)).Bind(7, a.created > 0 ? a.created : Now()).Bind(8, a.actor);
   if (Status st = Done(s, "add artifact"); !st.ok()) {
     if (st.code() == StatusCode::kInvalidArgument) return Status::NotFound("no program " + std::to_string(a.program_id));
     return st;
@@ -839,13 +844,14 @@ Result<std::int64_t> SqliteStore::AddArtifact(const ArtifactRecord& a) {
 
 Result<std::vector<ArtifactRecord>> SqliteStore::ListArtifacts(std::int64_t program_id) {
   Stmt s(db_,
-         "SELECT id, program_id, target, controller_version, skill_lib_version, code, sha256 FROM artifacts "
+         "SELECT id, program_id, target, controller_version, skill_lib_version, code, sha256, created, actor FROM artifacts "
          "WHERE program_id = ? ORDER BY id");
   s.Bind(1, program_id);
   std::vector<ArtifactRecord> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
-    out.push_back(ArtifactRecord{s.Int(0), s.Int(1), s.Text(2), s.Text(3), s.Text(4), s.Text(5), s.Text(6)});
+    out.push_back(ArtifactRecord{s.Int(0), s.Int(1), s.Text(2), s.Text(3), s.Text(4), s.Text(5), s.Text(6),
+                                 s.Real(7), s.Text(8)});
   }
   if (rc != SQLITE_DONE) return Error("list artifacts", rc);
   return out;

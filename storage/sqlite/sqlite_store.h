@@ -13,7 +13,7 @@ namespace virep::storage {
 ///   1: scenes, demonstrations, samples, runs, programs.
 ///   2: tags, program lineage (parent_id), dlo_frames, artifacts, robots, deliveries, executions.
 ///   3: program_status_log (the audit of program status changes); runs.undone, runs.rejected.
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 
 struct SqliteOptions {
   /// How long a locked database is retried before Unavailable (ms).

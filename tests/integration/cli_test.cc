@@ -324,6 +324,65 @@ GTEST_TEST(CliArchiveTest, ImportShowExportReanalyzeDelete) {
   EXPECT_EQ(RunCli(A + "show " + id).code, 2);
 }
 
+// Robot code of a stored program version: each export is recorded in its lineage (program
+// show lists target, controller, sha256, size and who); several files go into a directory; an
+// IR file works without an archive; bad programs and bad choices exit 2 with the reason.
+GTEST_TEST(CliProgramTest, ExportRecordsLineageAndRefusesBadPrograms) {
+  const std::string db = virep::testing::FreshTempDb("cli-export");
+  const std::string P = "program --db " + db + " ";
+  const Output imp = RunCli("archive --db " + db + " import " + kDemo + " --scene " + kScene + " --json");
+  ASSERT_EQ(imp.code, 0) << imp.out;
+  const std::string pid = std::to_string(nlohmann::json::parse(imp.out)["program"].get<long>());
+  const std::string script = ::testing::TempDir() + "/export-" + std::to_string(::getpid()) + ".script";
+  const Output ur = RunCli(P + "export " + pid + " --target urscript --out " + script);
+  ASSERT_EQ(ur.code, 0) << ur.out;
+  const Output ur_text = RunCli(P + "export " + pid + " --target urscript 2>/dev/null");
+  EXPECT_NE(ur_text.out.find("def virep_" + pid + "_v1():"), std::string::npos);
+  EXPECT_NE(ur_text.out.find("program: " + pid + " version 1"), std::string::npos);
+  const std::string dir = ::testing::TempDir() + "/krl-" + std::to_string(::getpid());
+  const Output krl = RunCli(P + "export " + pid + " --target krl --out " + dir + " --controller 'KSS 8.7'");
+  ASSERT_EQ(krl.code, 0) << krl.out;
+  EXPECT_NE(krl.out.find("krl code for KSS 8.7 recorded as export 3"), std::string::npos) << krl.out;
+  for (const std::string& f : {"virep_" + pid + "_v1.src", "virep_" + pid + "_v1.dat", std::string("vr_skills.src"),
+                              std::string("vr_skills.dat")}) {
+    EXPECT_TRUE(std::ifstream(dir + "/" + f).good()) << f;
+  }
+  const auto exports = nlohmann::json::parse(RunCli(P + "show " + pid).out)["exports"];
+  ASSERT_EQ(exports.size(), 3u);
+  EXPECT_EQ(exports[0]["target"], "urscript");
+  std::ifstream written(script, std::ios::binary | std::ios::ate);
+  EXPECT_EQ(exports[0]["bytes"].get<size_t>(), static_cast<size_t>(written.tellg()));  // What was written.
+  EXPECT_EQ(exports[0]["sha256"], exports[1]["sha256"]);  // Deterministic code.
+  EXPECT_EQ(exports[2]["controller_version"], "KSS 8.7");
+  EXPECT_EQ(exports[2]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_FALSE(exports[2]["actor"].get<std::string>().empty());
+
+  const Output fc = RunCli(P + "export " + pid + " --target rapid-fc");
+  EXPECT_EQ(fc.code, 2);
+  EXPECT_NE(fc.out.find("LayDown) turns the tool"), std::string::npos) << fc.out;
+  EXPECT_EQ(nlohmann::json::parse(RunCli(P + "show " + pid).out)["exports"].size(), 3u);  // A refusal records nothing.
+  EXPECT_EQ(RunCli(P + "export " + pid + " --target fanuc").code, 2);
+  EXPECT_EQ(RunCli(P + "export " + pid).code, 2);  // --target is required.
+  EXPECT_EQ(RunCli(P + "export 999 --target krl").code, 2);
+
+  // An IR file: no archive needed; hand-edited or truncated files are refused with the path.
+  const std::string ir = ::testing::TempDir() + "/export-ir.json";
+  ASSERT_EQ(RunCli("analyze --scene " + kScene + " --demo " + kDemo + " --program " + ir).code, 0);
+  const Output file = RunCli("program export --program " + ir + " --target rapid");
+  ASSERT_EQ(file.code, 0) << file.out.substr(0, 300);
+  EXPECT_NE(file.out.find("MODULE VrSkillLib(SYSMODULE)"), std::string::npos);
+  EXPECT_EQ(RunCli(P + "export " + pid + " --program " + ir + " --target krl").code, 2);  // One source.
+  auto j = nlohmann::json::parse(std::ifstream(ir));
+  j["steps"][2]["speed"] = "fast";
+  const Output edited = RunCli("program export --program " + Write("edited.json", j.dump()) + " --target krl");
+  EXPECT_EQ(edited.code, 2);
+  EXPECT_NE(edited.out.find("steps[2].speed"), std::string::npos) << edited.out;
+  const std::string text = j.dump();
+  const Output cut = RunCli("program export --program " + Write("cut.json", text.substr(0, text.size() / 2)) + " --target krl");
+  EXPECT_EQ(cut.code, 2);
+  EXPECT_NE(cut.out.find("cut.json"), std::string::npos) << cut.out;
+}
+
 GTEST_TEST(CliArchiveTest, BadIdsAndBadDatabasesExitTwo) {
   const std::string db = ::testing::TempDir() + "/cli-empty-" + std::to_string(::getpid()) + ".db";
   EXPECT_EQ(RunCli("archive --db " + db + " show 42").code, 2);

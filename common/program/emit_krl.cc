@@ -1,0 +1,175 @@
+// KUKA KRL for KR C4 / KSS 8.x (robot-programs-and-ecosystem.md §3.3): the main program
+// (.src/.dat) and the skill library vr_skills (.src/.dat). A guarded move is a LIN to the
+// tool-relative search end, abandoned by an interrupt on the contact input (raised by the F/T
+// electronics or an RSI context while alpha . w > threshold; the parameters go to
+// $SEN_PREA[1..8]) or on a timer: BRAKE F, $POS_INT, RESUME. The interrupts are declared in
+// vr_search, one level above the motion (RESUME returns there), with $ADVANCE = 0. Positions
+// mm, angles degrees (A about Z, B about Y, C about X), $VEL.CP in m/s.
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "common/program/emit.h"
+
+namespace virep::program::internal {
+
+namespace {
+
+// {X, Y, Z, A, B, C} with R = Rz(A) Ry(B) Rx(C).
+std::string Frame(const geometry::Pose& X) {
+  const Eigen::Matrix3d& R = X.linear();
+  const double b = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double a = std::atan2(R(1, 0), R(0, 0));
+  const double c = std::atan2(R(2, 1), R(2, 2));
+  const Eigen::Vector3d p = 1000.0 * X.translation();
+  constexpr double kDeg = 180.0 / M_PI;
+  return "{X " + Fixed(p.x(), 2) + ", Y " + Fixed(p.y(), 2) + ", Z " + Fixed(p.z(), 2) + ", A " + Fixed(a * kDeg, 4) +
+         ", B " + Fixed(b * kDeg, 4) + ", C " + Fixed(c * kDeg, 4) + "}";
+}
+
+constexpr const char* kLibDat = R"(DEFDAT vr_skills PUBLIC
+  ; PLACEHOLDER (commissioning): the input the F/T electronics or the RSI context set while
+  ; alpha . (F, M / lever) > threshold in the tool frame.
+  SIGNAL VR_CONTACT $IN[17]
+  DECL GLOBAL BOOL vr_hit = FALSE
+  DECL GLOBAL BOOL vr_timed_out = FALSE
+  DECL GLOBAL E6POS vr_hit_pos
+  DECL GLOBAL INT vr_failed_step = -1
+ENDDAT
+)";
+
+constexpr const char* kLibSrc = R"(DEF vr_skills( )
+END
+
+; The search parameters for the contact logic: alpha1..6, lever (m), threshold (N); tares it.
+GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN)
+  DECL REAL a1, a2, a3, a4, a5, a6, lever, fth
+  $SEN_PREA[1] = a1
+  $SEN_PREA[2] = a2
+  $SEN_PREA[3] = a3
+  $SEN_PREA[4] = a4
+  $SEN_PREA[5] = a5
+  $SEN_PREA[6] = a6
+  $SEN_PREA[7] = lever
+  $SEN_PREA[8] = fth
+END
+
+; A free motion to a pose in the scene frame ($BASE).
+GLOBAL DEF vr_transfer(step:IN, goal:IN, v:IN)
+  DECL INT step
+  DECL FRAME goal
+  DECL REAL v
+  $VEL.CP = v
+  LIN goal
+END
+
+; A guarded move with its failure routine: retract along -M and retry, then stop with
+; vr_failed_step set.
+GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, back:IN, retries:IN)
+  DECL INT step, retries, attempt
+  DECL FRAME rel, back
+  DECL REAL v, timeout
+  attempt = 0
+  WHILE attempt <= retries
+    vr_search(rel, v, timeout)
+    IF vr_hit THEN
+      RETURN
+    ENDIF
+    $VEL.CP = v
+    LIN_REL back #TOOL
+    attempt = attempt + 1
+  ENDWHILE
+  vr_failed_step = step
+  HALT
+END
+
+; One search: the interrupts live at this level, the motion one level below (RESUME returns
+; after the call of vr_search_move).
+DEF vr_search(rel:IN, v:IN, timeout:IN)
+  DECL FRAME rel
+  DECL REAL v, timeout
+  DECL E6POS target
+  INTERRUPT DECL 21 WHEN VR_CONTACT == TRUE DO vr_on_contact( )
+  INTERRUPT DECL 22 WHEN $TIMER_FLAG[1] == TRUE DO vr_on_timeout( )
+  $ADVANCE = 0
+  vr_hit = FALSE
+  vr_timed_out = FALSE
+  target = $POS_ACT
+  target = target : rel
+  $VEL.CP = v
+  $TIMER_STOP[1] = TRUE
+  $TIMER[1] = -1000.0 * timeout
+  $TIMER_STOP[1] = FALSE
+  INTERRUPT ON 21
+  INTERRUPT ON 22
+  vr_search_move(target)
+  INTERRUPT OFF 21
+  INTERRUPT OFF 22
+  $TIMER_STOP[1] = TRUE
+END
+
+DEF vr_search_move(target:IN)
+  DECL E6POS target
+  LIN target
+END
+
+DEF vr_on_contact( )
+  INTERRUPT OFF 21
+  INTERRUPT OFF 22
+  BRAKE F
+  vr_hit_pos = $POS_INT
+  vr_hit = TRUE
+  RESUME
+END
+
+DEF vr_on_timeout( )
+  INTERRUPT OFF 21
+  INTERRUPT OFF 22
+  BRAKE F
+  vr_timed_out = TRUE
+  RESUME
+END
+)";
+
+std::string Attributes(bool main) {
+  std::string s = "&ACCESS RVP\n&REL 1\n";
+  if (main) s += "&PARAM TEMPLATE = C:\\KRC\\Roboter\\Template\\vorgabe\n&PARAM EDITMASK = *\n";
+  return s;
+}
+
+std::string Call(const Step& s) {
+  const std::string step = std::to_string(s.index);
+  if (!Guarded(s)) return "  vr_transfer(" + step + ", " + Frame(s.goal) + ", " + Fixed(s.speed, 4) + ")\n";
+  const geometry::Pose rel = SearchRelative(s);
+  geometry::Pose back = geometry::Pose::Identity();
+  back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
+  std::string arm = "  vr_arm(";
+  for (int i = 0; i < 6; ++i) arm += Fixed(s.detect.alpha[i], 6) + ", ";
+  arm += Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ")\n";
+  return arm + "  vr_guarded(" + step + ", " + Frame(rel) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) +
+         ", " + Frame(back) + ", " + std::to_string(s.on_fail.retries) + ")\n";
+}
+
+}  // namespace
+
+std::vector<CodeFile> EmitKrl(const Program& program, const std::vector<std::string>& header, const std::string& name) {
+  std::string head;
+  for (const std::string& line : header) head += "; " + line + "\n";
+  head += "; units: mm, degrees, $VEL.CP in m/s, N, N m\n";
+  std::string src = Attributes(true) + head + "DEF " + name + "( )\n  ;FOLD INI\n  BAS(#INITMOV, 0)\n  ;ENDFOLD\n";
+  src += "  ; PLACEHOLDERS (commissioning): the gripper TCP and the scene frame W.\n";
+  src += "  $TOOL = TOOL_DATA[1]\n  $BASE = BASE_DATA[1]\n  PTP $AXIS_ACT\n";
+  for (const Step& s : program.steps) {
+    src += "  ; " + StepComment(s) + "\n";
+    src += Call(s);
+  }
+  src += "END\n";
+  const std::string dat = Attributes(false) + head + "DEFDAT " + name + "\nENDDAT\n";
+  const std::string lib_head = "; ---- ViRep skill library krl " + std::string(kSkillLibraryVersion) + " ----\n";
+  return {{name + ".src", src},
+          {name + ".dat", dat},
+          {"vr_skills.src", Attributes(false) + head + lib_head + kLibSrc},
+          {"vr_skills.dat", Attributes(false) + head + lib_head + kLibDat}};
+}
+
+}  // namespace virep::program::internal

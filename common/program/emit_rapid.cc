@@ -1,0 +1,206 @@
+// ABB RAPID (robot-programs-and-ecosystem.md §3.2): a main module plus the system module
+// VrSkillLib. Without Force Control a guarded move is `SearchL \SStop` on the contact input
+// the F/T electronics raise while alpha . w > threshold (armed per move by vrArmContact); with
+// Force Control (rapid-fc) it runs under FCAct with a force reference along M, reads
+// FCGetForce every 4 ms and stops on alpha . w > threshold, with FCSupvForce/FCSupvTCPSpeed as
+// supervision (FC disables collision detection and world zones). Positions mm, angles
+// degrees, speeds mm/s, forces N.
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "common/program/emit.h"
+
+namespace virep::program::internal {
+
+namespace {
+
+std::string Mm(const Eigen::Vector3d& v) {
+  return "[" + Fixed(1000 * v.x(), 2) + "," + Fixed(1000 * v.y(), 2) + "," + Fixed(1000 * v.z(), 2) + "]";
+}
+
+std::string Quat(const Eigen::Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();  // One sign: deterministic text.
+  return "[" + Fixed(q.w(), 6) + "," + Fixed(q.x(), 6) + "," + Fixed(q.y(), 6) + "," + Fixed(q.z(), 6) + "]";
+}
+
+std::string RapidPose(const geometry::Pose& X) { return "[" + Mm(X.translation()) + "," + Quat(X.linear()) + "]"; }
+
+// robtarget with placeholder configuration and external axes (the controller resolves conf
+// with ConfL \Off in the library).
+std::string RobTarget(const geometry::Pose& X) {
+  return "[" + Mm(X.translation()) + "," + Quat(X.linear()) + ",[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]]";
+}
+
+std::string Alpha(const DetectSpec& d) {
+  std::string s = "[";
+  for (int i = 0; i < 6; ++i) s += (i ? "," : "") + Fixed(d.alpha[i], 6);
+  return s + "]";
+}
+
+constexpr const char* kCommon = R"(  ! PLACEHOLDERS, set at commissioning: the gripper TCP with the held DLO's load, and the
+  ! scene frame W as a work object. Never run with these values.
+  PERS tooldata tVrGripper := [TRUE,[[0,0,0],[1,0,0,0]],[0.5,[0,0,50],[1,0,0,0],0,0,0]];
+  PERS wobjdata wobjVrScene := [FALSE,TRUE,"",[[0,0,0],[1,0,0,0]],[[0,0,0],[1,0,0,0]]];
+  PERS num nVrFailedStep := -1;
+
+  PROC vrAbort(num step, string why)
+    StopMove;
+    nVrFailedStep := step;
+    ErrWrite "ViRep: step " + NumToStr(step,0), why;
+    TPWrite "ViRep: step " + NumToStr(step,0) + " aborted: " + why;
+    EXIT;
+  ENDPROC
+
+  ! A free motion to a pose in the scene frame.
+  PROC vrTransfer(num step, robtarget goal, speeddata v)
+    ConfL \Off;
+    MoveL goal, v, fine, tVrGripper \WObj:=wobjVrScene;
+  ENDPROC
+
+  ! The end of a search relative to the tool: start * rel.
+  FUNC robtarget vrRelative(robtarget start, pose rel)
+    VAR pose p;
+    VAR robtarget t;
+    p := PoseMult([start.trans, start.rot], rel);
+    t := start;
+    t.trans := p.trans;
+    t.rot := p.rot;
+    RETURN t;
+  ENDFUNC
+)";
+
+constexpr const char* kSearch = R"(  ! The contact input: high while alpha . (F, M / lever) > threshold in the tool frame,
+  ! computed by the F/T sensor electronics (PLACEHOLDER: map to the installed sensor).
+  ! vrArmContact sends the parameters and tares the sensor.
+  PROC vrArmContact(num alpha{*}, num lever, num threshold)
+    ! PLACEHOLDER: write alpha, lever and threshold to the sensor box and tare it, e.g. over
+    ! group outputs. Until then the controller stops here.
+    ErrWrite "ViRep", "vrArmContact: connect the F/T sensor box first";
+    EXIT;
+  ENDPROC
+
+  ! A guarded move with its failure routine: retract along -M and retry, then abort. The
+  ! search ends at start * rel (SearchL's ToPoint), so it is bounded by max travel and lasts
+  ! at most dist / v, below the step's timeout.
+  PROC vrGuarded(num step, pose rel, speeddata v, num alpha{*}, num lever, num threshold, pose back, num retries)
+    VAR robtarget pStart;
+    VAR robtarget pHit;
+    VAR num attempt := 0;
+    VAR bool hit;
+    WHILE attempt <= retries DO
+      pStart := CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene);
+      vrArmContact alpha, lever, threshold;
+      hit := TRUE;
+      SearchL \SStop, diVrContact, pHit, vrRelative(pStart, rel), v, tVrGripper \WObj:=wobjVrScene;
+      IF hit RETURN;
+      MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), back), v, fine, tVrGripper \WObj:=wobjVrScene;
+      attempt := attempt + 1;
+    ENDWHILE
+    vrAbort step, "the expected transition was not detected";
+  ERROR
+    IF ERRNO = ERR_WHLSEARCH THEN
+      hit := FALSE;
+      TRYNEXT;
+    ENDIF
+    RAISE;
+  ENDPROC
+)";
+
+constexpr const char* kForceControl = R"(  ! The load of the gripper with the held DLO for FCCalib (PLACEHOLDER: identify with FCLoadId).
+  PERS loaddata lVrGripperCable := [0.5,[0,0,50],[1,0,0,0],0,0,0];
+
+  FUNC num vrSignal(num alpha{*}, num lever, fcforcevector f0)
+    VAR fcforcevector f;
+    f := FCGetForce(\Tool:=tVrGripper \ContactForce);
+    RETURN alpha{1} * (f.xforce - f0.xforce) + alpha{2} * (f.yforce - f0.yforce) + alpha{3} * (f.zforce - f0.zforce)
+      + (alpha{4} * (f.xtorque - f0.xtorque) + alpha{5} * (f.ytorque - f0.ytorque) + alpha{6} * (f.ztorque - f0.ztorque)) / lever;
+  ENDFUNC
+
+  ! One search under Force Control: a force reference of fref along M (tool frame) drives the
+  ! robot, its speed capped by FCSupvTCPSpeed; TRUE when alpha . w rose above the threshold,
+  ! FALSE after dist or the timeout.
+  FUNC bool vrSearchFC(pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold)
+    VAR robtarget pStart;
+    VAR fcforcevector f0;
+    VAR clock c;
+    VAR num fref;
+    VAR bool hit := FALSE;
+    pStart := CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene);
+    fref := 0.5 * threshold;
+    FCCalib lVrGripperCable;
+    FCAct tVrGripper;
+    FCSupvForce \Fx:=[-4 * threshold, 4 * threshold] \Fy:=[-4 * threshold, 4 * threshold] \Fz:=[-4 * threshold, 4 * threshold];
+    FCSupvTCPSpeed vmax * 1.2;
+    FCRefForce \Fx:=fref * rel.trans.x / dist \Fy:=fref * rel.trans.y / dist \Fz:=fref * rel.trans.z / dist;
+    FCRefStart;
+    f0 := FCGetForce(\Tool:=tVrGripper \ContactForce);
+    ClkReset c;
+    ClkStart c;
+    WHILE NOT hit AND Distance(CPos(\Tool:=tVrGripper \WObj:=wobjVrScene), pStart.trans) < dist AND ClkRead(c) < timeout DO
+      hit := vrSignal(alpha, lever, f0) > threshold;
+      WaitTime 0.004;
+    ENDWHILE
+    FCRefStop;
+    FCDeact;
+    RETURN hit;
+  ENDFUNC
+
+  PROC vrGuardedFC(num step, pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold, pose back, num retries)
+    VAR num attempt := 0;
+    WHILE attempt <= retries DO
+      IF vrSearchFC(rel, dist, vmax, timeout, alpha, lever, threshold) RETURN;
+      MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), back), [vmax * 1000, 30, 5000, 1000], fine, tVrGripper \WObj:=wobjVrScene;
+      attempt := attempt + 1;
+    ENDWHILE
+    vrAbort step, "the expected transition was not detected";
+  ENDPROC
+)";
+
+std::string Speed(double v) { return "[" + Fixed(1000 * v, 1) + ",30,5000,1000]"; }
+
+std::string Call(const Step& s, bool fc) {
+  if (!Guarded(s)) {
+    return "    vrTransfer " + std::to_string(s.index) + ", " + RobTarget(s.goal) + ", " + Speed(s.speed) + ";\n";
+  }
+  const geometry::Pose rel = SearchRelative(s);
+  geometry::Pose back = geometry::Pose::Identity();
+  back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
+  const std::string common = Alpha(s.detect) + ", " + Fixed(s.detect.lever_length, 4) + ", " +
+                             Fixed(s.detect.threshold, 3) + ", " + RapidPose(back) + ", " +
+                             std::to_string(s.on_fail.retries) + ";\n";
+  if (fc) {
+    return "    vrGuardedFC " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Fixed(s.max_travel, 6) + ", " +
+           Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " + common;
+  }
+  return "    vrGuarded " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Speed(s.speed) + ", " + common;
+}
+
+std::string Header(const std::vector<std::string>& header, bool fc) {
+  std::string out;
+  for (const std::string& line : header) out += "! " + line + "\n";
+  out += "! units: mm, degrees, mm/s, N, N m (the IR's SI values converted)\n";
+  if (fc) out += "! Force Control: collision detection and world zones are off while FC is active (see FCSupv*)\n";
+  return out;
+}
+
+}  // namespace
+
+std::vector<CodeFile> EmitRapid(const Program& program, const std::vector<std::string>& header, const std::string& name,
+                                bool fc) {
+  std::string main = Header(header, fc) + "MODULE " + name + "\n  PROC main()\n";
+  for (const Step& s : program.steps) {
+    main += "    ! " + StepComment(s) + "\n";
+    main += Call(s, fc);
+  }
+  main += "    TPWrite \"" + name + ": " + std::to_string(program.steps.size()) + " skills done\";\n";
+  main += "  ENDPROC\nENDMODULE\n";
+  std::string lib = Header(header, fc) + "MODULE VrSkillLib(SYSMODULE)\n  ! ---- ViRep skill library " +
+                    std::string(fc ? "rapid-fc " : "rapid ") + kSkillLibraryVersion + " ----\n" + kCommon + "\n" +
+                    (fc ? kForceControl : kSearch) + "ENDMODULE\n";
+  return {{name + ".mod", main}, {"VrSkillLib.sys", lib}};
+}
+
+}  // namespace virep::program::internal

@@ -1,0 +1,160 @@
+// URScript (robot-programs-and-ecosystem.md §3.1): one `def` with the skill library first.
+// Motion stays in the main thread (CB3 allows no movel/stopl in a secondary thread): a guarded
+// move re-issues speedl every cycle (idiom A) and checks alpha . w on a software-tared
+// get_tcp_force() (idiom B's feature, also on CB3); a transfer is a movel watched by a thread
+// that stops the program on an unexpected contact.
+#include <Eigen/Geometry>
+
+#include "common/program/emit.h"
+
+namespace virep::program::internal {
+
+namespace {
+
+std::string Vec(const Eigen::Vector3d& v, int d) {
+  return Fixed(v.x(), d) + ", " + Fixed(v.y(), d) + ", " + Fixed(v.z(), d);
+}
+
+// p[x, y, z, rx, ry, rz]: position (m) and rotation vector (rad).
+std::string UrPose(const geometry::Pose& X) {
+  const Eigen::AngleAxisd aa(X.linear());
+  return "p[" + Vec(X.translation(), 6) + ", " + Vec(aa.axis() * aa.angle(), 6) + "]";
+}
+
+std::string Alpha(const DetectSpec& d) {
+  std::string s = "[";
+  for (int i = 0; i < 6; ++i) s += (i ? ", " : "") + Fixed(d.alpha[i], 6);
+  return s + "]";
+}
+
+constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 ----
+  global vr_W = p[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # set below: the scene frame W in the base frame
+  global vr_watch_th = 0.0
+  global vr_watching = False
+  # v (3 numbers) from tool axes to base axes (pose's rotation), and back.
+  def vr_rot(pose, v):
+    local r = pose_trans(p[0, 0, 0, pose[3], pose[4], pose[5]], p[v[0], v[1], v[2], 0, 0, 0])
+    return [r[0], r[1], r[2]]
+  end
+  def vr_unrot(pose, v):
+    local r = pose_trans(pose_inv(p[0, 0, 0, pose[3], pose[4], pose[5]]), p[v[0], v[1], v[2], 0, 0, 0])
+    return [r[0], r[1], r[2]]
+  end
+  # S = alpha . (F, M / lever) in the tool frame, relative to the tare w0 (base axes).
+  def vr_signal(alpha, lever, w0):
+    local tcp = get_actual_tcp_pose()
+    local w = get_tcp_force()
+    local f = vr_unrot(tcp, [w[0] - w0[0], w[1] - w0[1], w[2] - w0[2]])
+    local m = vr_unrot(tcp, [w[3] - w0[3], w[4] - w0[4], w[5] - w0[5]])
+    return alpha[0] * f[0] + alpha[1] * f[1] + alpha[2] * f[2] + (alpha[3] * m[0] + alpha[4] * m[1] + alpha[5] * m[2]) / lever
+  end
+  def vr_abort(name, why):
+    stopl(2.0)
+    textmsg(str_cat(name, why))
+    popup(str_cat(name, why), title="ViRep: program aborted", error=True, blocking=True)
+    halt
+  end
+  # Stops the program when the force changes by more than vr_watch_f during a transfer (no
+  # stopl here: CB3 allows no motion command in a secondary thread; halt stops the arm).
+  global vr_watch_f = 2.0
+  global vr_watch_name = ""
+  thread vr_watch():
+    local w0 = get_tcp_force()
+    while vr_watching:
+      local w = get_tcp_force()
+      if norm([w[0] - w0[0], w[1] - w0[1], w[2] - w0[2]]) > vr_watch_f:
+        textmsg(str_cat(vr_watch_name, ": unexpected contact during a transfer"))
+        popup(str_cat(vr_watch_name, ": unexpected contact during a transfer"), title="ViRep: program aborted", error=True, blocking=False)
+        halt
+      end
+      sync()
+    end
+  end
+  # A free motion to goal (scene frame), stopped by an unexpected contact.
+  def vr_transfer(name, goal_W, v, f_th):
+    vr_watch_name = name
+    vr_watch_f = f_th
+    vr_watching = True
+    local th = run vr_watch()
+    movel(pose_trans(vr_W, goal_W), a=0.5, v=v)
+    vr_watching = False
+    join th
+  end
+  # One search relative to the tool: 1 when S rose above f_th, 0 at the end of the travel or
+  # the timeout. speedl is re-issued every cycle (its short time is the loop's clock).
+  def vr_search(rel, dist, v, omega_T, timeout, alpha, lever, f_th):
+    local p0 = get_actual_tcp_pose()
+    local w0 = get_tcp_force()
+    local d = vr_rot(p0, [rel[0] / dist, rel[1] / dist, rel[2] / dist])
+    local w = vr_rot(p0, omega_T)
+    local xd = [v * d[0], v * d[1], v * d[2], w[0], w[1], w[2]]
+    local t = 0.0
+    while True:
+      if vr_signal(alpha, lever, w0) > f_th:
+        stopl(2.0)
+        return 1
+      end
+      if point_dist(get_actual_tcp_pose(), p0) >= dist or t > timeout:
+        stopl(2.0)
+        return 0
+      end
+      speedl(xd, 0.5, 0.008)
+      t = t + get_steptime()
+    end
+    return 0
+  end
+  # A guarded move with its failure routine: retract along -M and retry, then abort.
+  def vr_guarded(name, rel, dist, v, omega_T, timeout, alpha, lever, f_th, back, retries):
+    local attempt = 0
+    while attempt <= retries:
+      if vr_search(rel, dist, v, omega_T, timeout, alpha, lever, f_th) == 1:
+        return True
+      end
+      textmsg(str_cat(name, ": transition not detected, retracting"))
+      movel(pose_trans(get_actual_tcp_pose(), back), a=0.5, v=v)
+      attempt = attempt + 1
+    end
+    vr_abort(name, ": the expected transition was not detected")
+    return False
+  end
+  # ---- end of the skill library ----
+)";
+
+std::string Call(const Step& s) {
+  const std::string name = "\"step " + std::to_string(s.index) + " " + s.skill + "\"";
+  if (!Guarded(s)) {
+    return "  vr_transfer(" + name + ", " + UrPose(s.goal) + ", " + Fixed(s.speed, 4) + ", " +
+           Fixed(s.detect.threshold, 3) + ")\n";
+  }
+  const geometry::Pose rel = SearchRelative(s);
+  const Eigen::AngleAxisd turn(rel.linear());
+  // The turn is spread over the travel: omega = angle * v / max_travel (tool axes).
+  const Eigen::Vector3d omega_T = turn.axis() * (turn.angle() * s.speed / s.max_travel);
+  geometry::Pose back = geometry::Pose::Identity();
+  back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
+  return "  vr_guarded(" + name + ", " + UrPose(rel) + ", " + Fixed(s.max_travel, 6) + ", " + Fixed(s.speed, 4) +
+         ", [" + Vec(omega_T, 6) + "], " + Fixed(s.timeout, 3) + ", " + Alpha(s.detect) + ", " +
+         Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " + UrPose(back) + ", " +
+         std::to_string(s.on_fail.retries) + ")\n";
+}
+
+}  // namespace
+
+std::string EmitUrscript(const Program& program, const std::vector<std::string>& header, const std::string& name) {
+  std::string out;
+  for (const std::string& line : header) out += "# " + line + "\n";
+  out += "# units: m, s, rad, N, N m; get_tcp_force() is tared in software at the start of every move\n";
+  out += "def " + name + "():\n";
+  out += kLibrary;
+  out += "  # PLACEHOLDER: the scene frame W in the robot base frame, measured at commissioning.\n";
+  out += "  vr_W = p[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
+  for (const Step& s : program.steps) {
+    out += "  # " + StepComment(s) + "\n";
+    out += Call(s);
+  }
+  out += "  textmsg(\"" + name + ": " + std::to_string(program.steps.size()) + " skills done\")\n";
+  out += "end\n";
+  return out;
+}
+
+}  // namespace virep::program::internal
