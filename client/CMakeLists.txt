@@ -11,9 +11,9 @@ else()
 endif()
 target_include_directories(virep_archive_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 
-add_executable(virep cli/virep_main.cc)
+add_executable(virep cli/virep_main.cc cli/execute_cmd.cc)
 target_include_directories(virep PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(virep PRIVATE virep_archive_cli virep::io virep::teach virep::archive nlohmann_json::nlohmann_json virep::warnings)
+target_link_libraries(virep PRIVATE virep_archive_cli virep::io virep::teach virep::exec virep::archive nlohmann_json::nlohmann_json virep::warnings)
 
 add_library(virep_client teach/safety.cc teach/device.cc teach/passivity.cc teach/link.cc)
 add_library(virep::client ALIAS virep_client)

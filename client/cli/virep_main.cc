@@ -13,6 +13,7 @@
 
 #include "client/cli/archive_cmd.h"
 #include "client/cli/cli_common.h"
+#include "client/cli/execute_cmd.h"
 #include "common/io/analysis_json.h"
 #include "common/io/analysis_text.h"
 #include "common/io/demo_csv.h"
@@ -199,6 +200,9 @@ int Main(const std::vector<std::string>& args) {
   tremor->add_option("--frequency-hz", tr.frequency, "LO:HI");
   tremor->add_option("--noise-mm", tr.noise_mm, "noise sigma (mm)")->check(FiniteRange(0.0, 100.0));
 
+  ExecuteArgs ex;
+  CLI::App* execute = AddExecuteCommand(&app, &ex);
+
   app.add_subcommand("archive", "the demonstration and program archive (see virep archive --help)");
   app.add_subcommand("program", "program versions: list, show, status (= virep archive program)");
   app.add_subcommand("version", "print the version");
@@ -211,6 +215,7 @@ int Main(const std::vector<std::string>& args) {
   if (const int code = Parse(&app, args, stdout, stderr); code >= 0) return code;
   if (analyze->parsed()) return Analyze(an);
   if (simulate->parsed()) return Simulate(sim);
+  if (execute->parsed()) return virep::cli::Execute(ex);
   if (validate->parsed()) return SceneValidate(scene_file, scene_json);
   if (tremor->parsed()) return DemoTremor(tr);
   std::printf("virep %s\n", virep::program::kGeneratorVersion);  // version

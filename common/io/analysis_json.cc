@@ -24,12 +24,18 @@ Json StepToJson(const program::Step& s) {
   j["demo"] = {{"sample", s.demo_sample}, {"t", s.demo_time}};
   j["goal"] = PoseToJson(s.goal);
   j["approach"] = PoseToJson(s.approach);
+  if (!s.waypoints.empty()) {
+    Json w = Json::array();
+    for (const auto& X : s.waypoints) w.push_back(PoseToJson(X));
+    j["waypoints"] = std::move(w);
+  }
   j["direction"] = s.has_direction
                        ? Json{{"world", Vector3ToJson(s.direction_W)},
                               {"feature", Vector3ToJson(s.direction_F)}}
                        : Json(nullptr);
   j["rotation"] = s.has_rotation ? Json{{"axis_world", Vector3ToJson(s.rotation_axis_W)},
-                                        {"angle", s.rotation_angle}}
+                                        {"angle", s.rotation_angle},
+                                        {"travel", s.rotation_travel}}
                                  : Json(nullptr);
   if (s.frame_feature) {
     j["feature_frame"] = {{"feature", FeatureToJson(*s.frame_feature)},
@@ -46,7 +52,7 @@ Json StepToJson(const program::Step& s) {
   for (const auto& f : s.features) features.push_back(FeatureToJson(f));
   j["features"] = features;
   j["detect"] = {{"alpha", s.detect.alpha},       {"lever_length", s.detect.lever_length},
-                 {"shape", s.detect.shape},       {"threshold", s.detect.threshold},
+                 {"shape", s.detect.shape},       {"threshold", s.detect.threshold}, {"rule", s.detect.rule},
                  {"abscissa", "travelled_distance"}, {"source", s.detect.source}};
   j["on_fail"] = {{"on_no_transition", s.on_fail.on_no_transition},
                   {"on_unexpected_state", s.on_fail.on_unexpected_state},

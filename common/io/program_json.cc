@@ -78,9 +78,10 @@ Status Direction(const Json& j, const std::string& path, program::Step* s) {
 
 Status Rotation(const Json& j, const std::string& path, program::Step* s) {
   if (j.is_null()) return Status::Ok();
-  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"axis_world", "angle"}));
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"axis_world", "angle", "travel"}));
   s->has_rotation = true;
   VIREP_RETURN_IF_ERROR(Vector(j, path, "axis_world", &s->rotation_axis_W));
+  if (j.contains("travel")) VIREP_RETURN_IF_ERROR(Number(j, path, "travel", &s->rotation_travel));
   return Number(j, path, "angle", &s->rotation_angle);
 }
 
@@ -105,7 +106,7 @@ Status FeatureFrame(const Json& j, const std::string& path, program::Step* s) {
 }
 
 Status Detect(const Json& j, const std::string& path, program::DetectSpec* d) {
-  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"alpha", "lever_length", "shape", "threshold", "abscissa", "source"}));
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"alpha", "lever_length", "shape", "threshold", "rule", "abscissa", "source"}));
   const std::string ap = path + ".alpha";
   if (!j.contains("alpha") || !j["alpha"].is_array() || j["alpha"].size() != 6) return PathError(ap, "expected 6 numbers");
   for (size_t i = 0; i < 6; ++i) {
@@ -119,6 +120,15 @@ Status Detect(const Json& j, const std::string& path, program::DetectSpec* d) {
     return PathError(path + ".shape", "expected kink, step or none");
   }
   VIREP_RETURN_IF_ERROR(Number(j, path, "threshold", &d->threshold));
+  if (j.contains("rule")) {
+    VIREP_RETURN_IF_ERROR(String(j, path, "rule", &d->rule));
+    if (d->rule != "rise" && d->rule != "unload" && d->rule != "none") {
+      return PathError(path + ".rule", "expected rise, unload or none");
+    }
+  } else {
+    // Programs written before rules existed: what the generator of that time meant.
+    d->rule = d->shape == "none" ? "none" : "rise";
+  }
   return String(j, path, "source", &d->source);
 }
 
@@ -133,7 +143,7 @@ Status OnFail(const Json& j, const std::string& path, program::FailureRoutine* f
 }
 
 Result<program::Step> StepFrom(const Json& j, const std::string& path) {
-  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"index", "skill", "from", "via", "to", "demo", "goal", "approach", "direction",
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"index", "skill", "from", "via", "to", "demo", "goal", "approach", "waypoints", "direction",
                                             "rotation", "feature_frame", "speed", "max_travel", "timeout", "features", "detect",
                                             "on_fail", "valid", "note"}));
   program::Step s;
@@ -152,6 +162,18 @@ Result<program::Step> StepFrom(const Json& j, const std::string& path) {
   VIREP_RETURN_IF_ERROR(Number(j["demo"], path + ".demo", "t", &s.demo_time));
   VIREP_RETURN_IF_ERROR(PoseOf(j, path, "goal", &s.goal));
   VIREP_RETURN_IF_ERROR(PoseOf(j, path, "approach", &s.approach));
+  if (j.contains("waypoints")) {
+    const std::string wp = path + ".waypoints";
+    if (!j["waypoints"].is_array()) return PathError(wp, "expected an array of poses");
+    if (j["waypoints"].size() > program::kMaxWaypoints) {
+      return PathError(wp, "more than " + std::to_string(program::kMaxWaypoints) + " poses");
+    }
+    for (size_t i = 0; i < j["waypoints"].size(); ++i) {
+      Result<geometry::Pose> X = internal::ReadPose(j["waypoints"][i], wp + "[" + std::to_string(i) + "]");
+      if (!X.ok()) return X.status();
+      s.waypoints.push_back(*X);
+    }
+  }
   for (const char* key : {"direction", "rotation", "feature_frame"}) {
     if (!j.contains(key)) return PathError(path + "." + key, "missing (null when absent)");
   }

@@ -167,6 +167,16 @@ std::string Identifier(const ExportInfo& info) {
   return id.substr(0, 24);  // KRL names: at most 24 characters.
 }
 
+double TurnTravel(const Step& step) {
+  return step.has_rotation && step.rotation_travel > 0 ? step.rotation_travel : step.max_travel;
+}
+
+geometry::Pose TurnRelative(const Step& step) {
+  geometry::Pose rel = SearchRelative(step);
+  rel.translation() *= TurnTravel(step) / step.max_travel;
+  return rel;
+}
+
 geometry::Pose SearchRelative(const Step& step) {
   const Eigen::Matrix3d R_WT = step.approach.linear();
   geometry::Pose rel = geometry::Pose::Identity();

@@ -12,7 +12,8 @@
 // sensor is zeroed at the start of a guarded move; S = alpha . (F, M / lever_length) in the
 // tool frame; the transition is detected when S rises above `threshold` (alpha is signed so
 // that the expected change is positive). The search end is internal::SearchRelative from the
-// pose where the move starts; the orientation is interpolated along the path. No detection within max_travel or
+// pose where the move starts; the orientation is interpolated along the path. An "unload"
+// move goes on by kReleaseClearance after its detection. No detection within max_travel or
 // timeout: retract along -M by retract_distance and retry (retries times), then abort with the
 // step's name and a clear status.
 #pragma once
@@ -81,10 +82,16 @@ std::vector<CodeFile> EmitRapid(const Program& program, const std::vector<std::s
                                 const std::string& name, bool force_control);
 std::vector<CodeFile> EmitKrl(const Program& program, const std::vector<std::string>& header, const std::string& name);
 /// The search motion of a guarded step as a pose relative to the tool frame (end = start *
-/// relative): max_travel along M and the turn about the rotation axis through the TCP, both
-/// expressed in the tool frame of the step's approach pose. Every target moves relative to the
-/// tool this way, so the motion follows the tool as it was demonstrated.
+/// relative): max_travel along M and, for LayDown/LiftUp, the demonstrated turn about the axis
+/// through the TCP, both expressed in the tool frame of the step's approach pose. The turn is
+/// made over the first TurnTravel of the path (as demonstrated), the rest of the search goes on
+/// turned: TurnRelative is where the turn is complete. Every target moves relative to the tool
+/// this way (straight lines, the orientation interpolated).
 geometry::Pose SearchRelative(const Step& step);
+/// m along M over which the turn is made: rotation_travel, or max_travel without one.
+double TurnTravel(const Step& step);
+/// The pose (relative to the start) where the turn is complete.
+geometry::Pose TurnRelative(const Step& step);
 /// True for steps that are guarded moves (everything but TransferTo).
 inline bool Guarded(const Step& s) { return s.skill != "TransferTo"; }
 }  // namespace internal

@@ -41,9 +41,12 @@ ENDDAT
 constexpr const char* kLibSrc = R"(DEF vr_skills( )
 END
 
-; The search parameters for the contact logic: alpha1..6, lever (m), threshold (N); tares it.
-GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN)
+; The search parameters for the contact logic: alpha1..6, lever (m), threshold (N), rule
+; (1 rise: tared S above the threshold; 2 unload: 80 % of the untared, payload-compensated
+; start value gone and at least the threshold); it tares the sensor.
+GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, rule:IN)
   DECL REAL a1, a2, a3, a4, a5, a6, lever, fth
+  DECL INT rule
   $SEN_PREA[1] = a1
   $SEN_PREA[2] = a2
   $SEN_PREA[3] = a3
@@ -52,6 +55,7 @@ GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN)
   $SEN_PREA[6] = a6
   $SEN_PREA[7] = lever
   $SEN_PREA[8] = fth
+  $SEN_PREA[9] = rule
 END
 
 ; A free motion to a pose in the scene frame ($BASE).
@@ -65,14 +69,19 @@ END
 
 ; A guarded move with its failure routine: retract along -M and retry, then stop with
 ; vr_failed_step set.
-GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, back:IN, retries:IN)
+; The turn of a LayDown/LiftUp ends at start : turn (more: the search goes on to start : rel);
+; after an unload the robot moves on by clear.
+GLOBAL DEF vr_guarded(step:IN, turn:IN, more:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
   DECL INT step, retries, attempt
-  DECL FRAME rel, back
+  DECL FRAME turn, rel, clear, back
+  DECL BOOL more
   DECL REAL v, timeout
   attempt = 0
   WHILE attempt <= retries
-    vr_search(rel, v, timeout)
+    vr_search(turn, more, rel, v, timeout)
     IF vr_hit THEN
+      $VEL.CP = v
+      LIN_REL clear #TOOL
       RETURN
     ENDIF
     $VEL.CP = v
@@ -85,32 +94,38 @@ END
 
 ; One search: the interrupts live at this level, the motion one level below (RESUME returns
 ; after the call of vr_search_move).
-DEF vr_search(rel:IN, v:IN, timeout:IN)
-  DECL FRAME rel
+DEF vr_search(turn:IN, more:IN, rel:IN, v:IN, timeout:IN)
+  DECL FRAME turn, rel
+  DECL BOOL more
   DECL REAL v, timeout
-  DECL E6POS target
+  DECL E6POS start, target1, target
   INTERRUPT DECL 21 WHEN VR_CONTACT == TRUE DO vr_on_contact( )
   INTERRUPT DECL 22 WHEN $TIMER_FLAG[1] == TRUE DO vr_on_timeout( )
   $ADVANCE = 0
   vr_hit = FALSE
   vr_timed_out = FALSE
-  target = $POS_ACT
-  target = target : rel
+  start = $POS_ACT
+  target1 = start : turn
+  target = start : rel
   $VEL.CP = v
   $TIMER_STOP[1] = TRUE
   $TIMER[1] = -1000.0 * timeout
   $TIMER_STOP[1] = FALSE
   INTERRUPT ON 21
   INTERRUPT ON 22
-  vr_search_move(target)
+  vr_search_move(target1, more, target)
   INTERRUPT OFF 21
   INTERRUPT OFF 22
   $TIMER_STOP[1] = TRUE
 END
 
-DEF vr_search_move(target:IN)
-  DECL E6POS target
-  LIN target
+DEF vr_search_move(target1:IN, more:IN, target:IN)
+  DECL E6POS target1, target
+  DECL BOOL more
+  LIN target1
+  IF more THEN
+    LIN target
+  ENDIF
 END
 
 DEF vr_on_contact( )
@@ -145,9 +160,14 @@ std::string Call(const Step& s) {
   back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
   std::string arm = "  vr_arm(";
   for (int i = 0; i < 6; ++i) arm += Fixed(s.detect.alpha[i], 6) + ", ";
-  arm += Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ")\n";
-  return arm + "  vr_guarded(" + step + ", " + Frame(rel) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) +
-         ", " + Frame(back) + ", " + std::to_string(s.on_fail.retries) + ")\n";
+  arm += Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " +
+         (s.detect.rule == "unload" ? "2" : "1") + ")\n";
+  geometry::Pose clear = geometry::Pose::Identity();
+  if (s.detect.rule == "unload") clear.translation() = rel.translation().normalized() * kReleaseClearance;
+  const bool more = TurnTravel(s) < s.max_travel;
+  return arm + "  vr_guarded(" + step + ", " + Frame(TurnRelative(s)) + ", " + (more ? "TRUE" : "FALSE") + ", " +
+         Frame(rel) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " + Frame(clear) + ", " + Frame(back) +
+         ", " + std::to_string(s.on_fail.retries) + ")\n";
 }
 
 }  // namespace

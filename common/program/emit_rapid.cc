@@ -72,10 +72,12 @@ constexpr const char* kCommon = R"(  ! PLACEHOLDERS, set at commissioning: the g
   ENDFUNC
 )";
 
-constexpr const char* kSearch = R"(  ! The contact input: high while alpha . (F, M / lever) > threshold in the tool frame,
-  ! computed by the F/T sensor electronics (PLACEHOLDER: map to the installed sensor).
-  ! vrArmContact sends the parameters and tares the sensor.
-  PROC vrArmContact(num alpha{*}, num lever, num threshold)
+constexpr const char* kSearch = R"(  ! The contact input: high when S = alpha . (F, M / lever) in the tool frame, tared at the
+  ! start, rose above the threshold (unload FALSE), or (unload TRUE) by 80 % of the untared,
+  ! payload-compensated start value and at least the threshold; computed by the F/T sensor
+  ! electronics (PLACEHOLDER: map to the installed sensor). vrArmContact sends the parameters
+  ! and tares the sensor.
+  PROC vrArmContact(num alpha{*}, num lever, num threshold, bool unload)
     ! PLACEHOLDER: write alpha, lever and threshold to the sensor box and tare it, e.g. over
     ! group outputs. Until then the controller stops here.
     ErrWrite "ViRep", "vrArmContact: connect the F/T sensor box first";
@@ -85,17 +87,26 @@ constexpr const char* kSearch = R"(  ! The contact input: high while alpha . (F,
   ! A guarded move with its failure routine: retract along -M and retry, then abort. The
   ! search ends at start * rel (SearchL's ToPoint), so it is bounded by max travel and lasts
   ! at most dist / v, below the step's timeout.
-  PROC vrGuarded(num step, pose rel, speeddata v, num alpha{*}, num lever, num threshold, pose back, num retries)
+  ! The turn of a LayDown/LiftUp ends at start * turn (more TRUE: the search goes on to
+  ! start * rel); after an unload the robot moves on by `clear`.
+  PROC vrGuarded(num step, pose turn, bool more, pose rel, speeddata v, num alpha{*}, num lever, num threshold, bool unload, pose clear, pose back, num retries)
     VAR robtarget pStart;
     VAR robtarget pHit;
     VAR num attempt := 0;
     VAR bool hit;
     WHILE attempt <= retries DO
       pStart := CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene);
-      vrArmContact alpha, lever, threshold;
+      vrArmContact alpha, lever, threshold, unload;
       hit := TRUE;
-      SearchL \SStop, diVrContact, pHit, vrRelative(pStart, rel), v, tVrGripper \WObj:=wobjVrScene;
-      IF hit RETURN;
+      SearchL \SStop, diVrContact, pHit, vrRelative(pStart, turn), v, tVrGripper \WObj:=wobjVrScene;
+      IF NOT hit AND more THEN
+        hit := TRUE;
+        SearchL \SStop, diVrContact, pHit, vrRelative(pStart, rel), v, tVrGripper \WObj:=wobjVrScene;
+      ENDIF
+      IF hit THEN
+        IF unload MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), clear), v, fine, tVrGripper \WObj:=wobjVrScene;
+        RETURN;
+      ENDIF
       MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), back), v, fine, tVrGripper \WObj:=wobjVrScene;
       attempt := attempt + 1;
     ENDWHILE
@@ -122,25 +133,32 @@ constexpr const char* kForceControl = R"(  ! The load of the gripper with the he
   ! One search under Force Control: a force reference of fref along M (tool frame) drives the
   ! robot, its speed capped by FCSupvTCPSpeed; TRUE when alpha . w rose above the threshold,
   ! FALSE after dist or the timeout.
-  FUNC bool vrSearchFC(pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold)
+  FUNC bool vrSearchFC(pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold, bool unload)
     VAR robtarget pStart;
     VAR fcforcevector f0;
+    VAR fcforcevector fZero := [0,0,0,0,0,0];
     VAR clock c;
     VAR num fref;
+    VAR num need;
     VAR bool hit := FALSE;
     pStart := CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene);
     fref := 0.5 * threshold;
+    need := threshold;
     FCCalib lVrGripperCable;
     FCAct tVrGripper;
     FCSupvForce \Fx:=[-4 * threshold, 4 * threshold] \Fy:=[-4 * threshold, 4 * threshold] \Fz:=[-4 * threshold, 4 * threshold];
     FCSupvTCPSpeed vmax * 1.2;
     FCRefForce \Fx:=fref * rel.trans.x / dist \Fy:=fref * rel.trans.y / dist \Fz:=fref * rel.trans.z / dist;
     FCRefStart;
+    IF unload THEN
+      need := -0.8 * vrSignal(alpha, lever, fZero);
+      IF need < threshold need := threshold;
+    ENDIF
     f0 := FCGetForce(\Tool:=tVrGripper \ContactForce);
     ClkReset c;
     ClkStart c;
     WHILE NOT hit AND Distance(CPos(\Tool:=tVrGripper \WObj:=wobjVrScene), pStart.trans) < dist AND ClkRead(c) < timeout DO
-      hit := vrSignal(alpha, lever, f0) > threshold;
+      hit := vrSignal(alpha, lever, f0) > need;
       WaitTime 0.004;
     ENDWHILE
     FCRefStop;
@@ -148,10 +166,10 @@ constexpr const char* kForceControl = R"(  ! The load of the gripper with the he
     RETURN hit;
   ENDFUNC
 
-  PROC vrGuardedFC(num step, pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold, pose back, num retries)
+  PROC vrGuardedFC(num step, pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold, bool unload, pose back, num retries)
     VAR num attempt := 0;
     WHILE attempt <= retries DO
-      IF vrSearchFC(rel, dist, vmax, timeout, alpha, lever, threshold) RETURN;
+      IF vrSearchFC(rel, dist, vmax, timeout, alpha, lever, threshold, unload) RETURN;
       MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), back), [vmax * 1000, 30, 5000, 1000], fine, tVrGripper \WObj:=wobjVrScene;
       attempt := attempt + 1;
     ENDWHILE
@@ -168,14 +186,19 @@ std::string Call(const Step& s, bool fc) {
   const geometry::Pose rel = SearchRelative(s);
   geometry::Pose back = geometry::Pose::Identity();
   back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
+  geometry::Pose clear = geometry::Pose::Identity();
+  clear.translation() = rel.translation().normalized() * kReleaseClearance;
   const std::string common = Alpha(s.detect) + ", " + Fixed(s.detect.lever_length, 4) + ", " +
-                             Fixed(s.detect.threshold, 3) + ", " + RapidPose(back) + ", " +
+                             Fixed(s.detect.threshold, 3) + ", " + (s.detect.rule == "unload" ? "TRUE" : "FALSE") +
+                             ", " + (fc ? "" : RapidPose(clear) + ", ") + RapidPose(back) + ", " +
                              std::to_string(s.on_fail.retries) + ";\n";
   if (fc) {
-    return "    vrGuardedFC " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Fixed(s.max_travel, 6) + ", " +
+    return "    vrGuardedFC " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Fixed(rel.translation().norm(), 6) + ", " +
            Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " + common;
   }
-  return "    vrGuarded " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Speed(s.speed) + ", " + common;
+  const bool more = TurnTravel(s) < s.max_travel;
+  return "    vrGuarded " + std::to_string(s.index) + ", " + RapidPose(TurnRelative(s)) + ", " + (more ? "TRUE" : "FALSE") +
+         ", " + RapidPose(rel) + ", " + Speed(s.speed) + ", " + common;
 }
 
 std::string Header(const std::vector<std::string>& header, bool fc) {

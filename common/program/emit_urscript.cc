@@ -80,23 +80,36 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
     vr_watching = False
     join th
   end
-  # One search relative to the tool: 1 when S rose above f_th, 0 at the end of the travel or
-  # the timeout. speedl is re-issued every cycle (its short time is the loop's clock).
-  def vr_search(rel, dist, v, omega_T, timeout, alpha, lever, f_th):
+  # One search relative to the tool: 1 when S (tared at the start) rose above what the rule
+  # needs, 0 at the end of the travel or the timeout. "rise" (unload False): f_th; "unload": the
+  # load along alpha at the start (untared, payload-compensated) is 80 % gone, and at least
+  # f_th. speedl is re-issued every cycle (its short time is the loop's clock).
+  def vr_search(rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload):
     local p0 = get_actual_tcp_pose()
+    local need = f_th
+    if unload:
+      local load = -0.8 * vr_signal(alpha, lever, [0, 0, 0, 0, 0, 0])
+      if load > need:
+        need = load
+      end
+    end
     local w0 = get_tcp_force()
     local d = vr_rot(p0, [rel[0] / dist, rel[1] / dist, rel[2] / dist])
     local w = vr_rot(p0, omega_T)
     local xd = [v * d[0], v * d[1], v * d[2], w[0], w[1], w[2]]
     local t = 0.0
     while True:
-      if vr_signal(alpha, lever, w0) > f_th:
+      if vr_signal(alpha, lever, w0) > need:
         stopl(2.0)
         return 1
       end
-      if point_dist(get_actual_tcp_pose(), p0) >= dist or t > timeout:
+      local done = point_dist(get_actual_tcp_pose(), p0)
+      if done >= dist or t > timeout:
         stopl(2.0)
         return 0
+      end
+      if done >= over:
+        xd = [xd[0], xd[1], xd[2], 0.0, 0.0, 0.0]  # the turn is complete
       end
       speedl(xd, 0.5, 0.008)
       t = t + get_steptime()
@@ -104,10 +117,15 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
     return 0
   end
   # A guarded move with its failure routine: retract along -M and retry, then abort.
-  def vr_guarded(name, rel, dist, v, omega_T, timeout, alpha, lever, f_th, back, retries):
+  def vr_guarded(name, rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload, back, retries):
     local attempt = 0
     while attempt <= retries:
-      if vr_search(rel, dist, v, omega_T, timeout, alpha, lever, f_th) == 1:
+      if vr_search(rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload) == 1:
+        # After an unload: clear of the surface it left, not just touching it.
+        if unload:
+          local c = 0.002 / dist
+          movel(pose_trans(get_actual_tcp_pose(), p[c * rel[0], c * rel[1], c * rel[2], 0, 0, 0]), a=0.5, v=v)
+        end
         return True
       end
       textmsg(str_cat(name, ": transition not detected, retracting"))
@@ -128,13 +146,15 @@ std::string Call(const Step& s) {
   }
   const geometry::Pose rel = SearchRelative(s);
   const Eigen::AngleAxisd turn(rel.linear());
-  // The turn is spread over the travel: omega = angle * v / max_travel (tool axes).
-  const Eigen::Vector3d omega_T = turn.axis() * (turn.angle() * s.speed / s.max_travel);
+  const double dist = rel.translation().norm(), over = TurnTravel(s);
+  // The turn is made over the first `over` of the travel: omega = angle * v / over (tool axes).
+  const Eigen::Vector3d omega_T = turn.axis() * (turn.angle() * s.speed / over);
   geometry::Pose back = geometry::Pose::Identity();
   back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
-  return "  vr_guarded(" + name + ", " + UrPose(rel) + ", " + Fixed(s.max_travel, 6) + ", " + Fixed(s.speed, 4) +
+  return "  vr_guarded(" + name + ", " + UrPose(rel) + ", " + Fixed(dist, 6) + ", " + Fixed(over, 6) + ", " + Fixed(s.speed, 4) +
          ", [" + Vec(omega_T, 6) + "], " + Fixed(s.timeout, 3) + ", " + Alpha(s.detect) + ", " +
-         Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " + UrPose(back) + ", " +
+         Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " +
+         (s.detect.rule == "unload" ? "True" : "False") + ", " + UrPose(back) + ", " +
          std::to_string(s.on_fail.retries) + ")\n";
 }
 

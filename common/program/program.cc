@@ -26,6 +26,12 @@ Status ValidateProgram(const Program& program) {
         !s.X_WF.matrix().allFinite()) {
       return Status::InvalidArgument(where + ": a pose is not finite");
     }
+    for (const auto& w : s.waypoints) {
+      if (!w.matrix().allFinite()) return Status::InvalidArgument(where + ".waypoints: a pose is not finite");
+    }
+    if (s.waypoints.size() > kMaxWaypoints) {
+      return Status::InvalidArgument(where + ".waypoints: more than " + std::to_string(kMaxWaypoints));
+    }
     if (s.has_direction && std::abs(s.direction_W.norm() - 1.0) > 1e-6) {
       return Status::InvalidArgument(where + ".direction is not a unit vector");
     }
@@ -35,6 +41,9 @@ Status ValidateProgram(const Program& program) {
     if (!(s.speed > 0) || !(s.max_travel > 0) || !std::isfinite(s.speed) ||
         !std::isfinite(s.max_travel)) {
       return Status::InvalidArgument(where + ": speed and max_travel must be > 0");
+    }
+    if (!(s.rotation_travel >= 0) || s.rotation_travel > s.max_travel) {
+      return Status::InvalidArgument(where + ".rotation.travel must be in [0, max_travel]");
     }
     if (!(s.timeout >= 0) || !std::isfinite(s.timeout)) {
       return Status::InvalidArgument(where + ".timeout must be >= 0 s");

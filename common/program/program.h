@@ -38,9 +38,23 @@ struct DetectSpec {
   std::array<double, 6> alpha{0, 0, 1, 0, 0, 0};
   double lever_length{0.2};     ///< ell (m).
   std::string shape{"kink"};    ///< "kink" (slope change), "step" (level change), "none" (a free move).
-  double threshold{2.0};        ///< |c| (N) for steps, |b - a| (N/m) scale for kinks.
+  double threshold{2.0};        ///< N: "rise": S above it; "unload": the least change that counts.
+  /// How the transition shows in S with the sensor tared at the start of the move: "rise" (a
+  /// contact comes: S > threshold), "unload" (a contact goes: the untared, payload-compensated
+  /// load along alpha has dropped by kUnloadFraction and by at least threshold), "none" (a
+  /// transfer; an unexpected contact stops it).
+  std::string rule{"rise"};
   std::string source{"geometric"};  ///< What alpha was derived from.
 };
+
+/// Waypoints per TransferTo at most (a controller's program size is limited).
+inline constexpr size_t kMaxWaypoints = 200;
+
+/// "unload": the share of the load along alpha at the start of the move that must be gone.
+inline constexpr double kUnloadFraction = 0.8;
+/// m: after an unload is detected the move goes on this far along M, so the DLO is clear of
+/// the surface it left (twice the contact-release distance delta_off), not just touching it.
+inline constexpr double kReleaseClearance = 0.002;
 
 /// What to do when a skill does not reach its expected state.
 struct FailureRoutine {
@@ -63,12 +77,17 @@ struct Step {
   geometry::Pose goal{geometry::Pose::Identity()};      ///< TransferTo: goal; else the
                                                         ///< demonstrated pose at the transition.
   geometry::Pose approach{geometry::Pose::Identity()};  ///< Pose to start the skill from.
+  /// TransferTo: the demonstrated free-space path before the goal, simplified (the poses a
+  /// transfer passes through, in order; a straight line may cut through an obstacle).
+  std::vector<geometry::Pose> waypoints;
   bool has_direction{false};
   Eigen::Vector3d direction_W{Eigen::Vector3d::Zero()};  ///< Motion direction M (world).
   Eigen::Vector3d direction_F{Eigen::Vector3d::Zero()};  ///< M in the feature frame.
   bool has_rotation{false};
   Eigen::Vector3d rotation_axis_W{Eigen::Vector3d::UnitZ()};  ///< For LayDown/LiftUp (unit).
   double rotation_angle{0.0};                                 ///< rad
+  /// m of travel along M over which the turn is made (as demonstrated); 0: over max_travel.
+  double rotation_travel{0.0};
   std::optional<FeatureRef> frame_feature;       ///< Feature that defines frame F.
   geometry::Pose X_WF{geometry::Pose::Identity()};  ///< Feature frame (at the contact point).
   std::array<double, 4> orientation_F{1, 0, 0, 0};  ///< Gripper orientation in F, [w,x,y,z].

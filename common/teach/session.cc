@@ -83,7 +83,9 @@ std::map<std::string, double> ParameterMap(const PipelineParams& p) {
           {"approach_distance", p.skill.approach_distance},
           {"transfer_distance", p.skill.transfer_distance},
           {"force_threshold", p.skill.force_threshold},
-          {"settle_time", p.skill.settle_time}};
+          {"release_threshold", p.skill.release_threshold},
+          {"settle_time", p.skill.settle_time},
+          {"transfer_tolerance", p.skill.transfer_tolerance}};
 }
 
 Result<std::unique_ptr<TeachingSession>> TeachingSession::Create(const world::Scene& scene,

@@ -146,6 +146,7 @@ void SetMotion(const DemoTrace& trace, const Transition& t, long run_start, cons
   const double along = (trace.position(ti) - trace.position(run_start)).dot(s->direction_W);
   s->max_travel = t.from.empty() ? 2.0 * params.approach_distance
                                  : std::max(2.0 * params.approach_distance, 1.5 * along);
+  s->rotation_travel = std::clamp(along, 1e-3, s->max_travel);  // A turn is made as demonstrated.
   s->approach = trace.X_WG(ti);
   s->approach.translation() -= params.approach_distance * s->direction_W;
 }
@@ -153,9 +154,12 @@ void SetMotion(const DemoTrace& trace, const Transition& t, long run_start, cons
 // Stage 3: LayDown / LiftUp are rotations: their axis and angle over the from run.
 void SetRotation(const DemoTrace& trace, long ti, long run_start, program::Step* s) {
   constexpr double kMinAngle = 1.0 * M_PI / 180.0;
+  const double travel = s->rotation_travel;
+  s->rotation_travel = 0;
   if (s->skill != "LayDown" && s->skill != "LiftUp") return;
   const Eigen::AngleAxisd rot(trace.X_WG(ti).linear() * trace.X_WG(run_start).linear().transpose());
   if (std::abs(rot.angle()) <= kMinAngle) return;
+  s->rotation_travel = travel;
   s->has_rotation = true;
   s->rotation_axis_W = rot.axis().normalized();
   s->rotation_angle = rot.angle();
@@ -194,15 +198,55 @@ void SetFeaturesAndDetection(const world::Scene& scene, const DemoTrace& trace, 
     for (int i = 0; i < 6; ++i) s->detect.alpha[i] = delta[i];
   }
   s->detect.lever_length = ell;
-  s->detect.threshold = params.force_threshold;
+  const bool unload = s->skill == "ReleaseContact" || s->skill == "PullOffEdge";
+  s->detect.rule = unload ? "unload" : "rise";
+  s->detect.threshold = unload ? params.release_threshold : params.force_threshold;
   s->detect.shape = (t.via && !last_change.after) ? "step" : "kink";
   s->detect.source = "geometric: unit contact-wrench change (the rigid RLO computes no forces)";
   s->on_fail.retract_distance = params.approach_distance;
 }
 
-// A free motion from sample `first` to `goal` under position control; an unexpected contact
-// stops it.
-program::Step TransferTo(const DemoTrace& trace, long first, const geometry::Pose& goal,
+// Douglas-Peucker on the gripper positions of samples [a, b]: the indices strictly between
+// them that keep the path within `tol`.
+void Simplify(const DemoTrace& trace, long a, long b, double tol, std::vector<long>* keep) {
+  if (b - a < 2) return;
+  const Vector3d pa = trace.position(a), d = trace.position(b) - pa;
+  const double len2 = d.squaredNorm();
+  long worst = -1;
+  double worst_dist = tol;
+  for (long i = a + 1; i < b; ++i) {
+    const Vector3d v = trace.position(i) - pa;
+    const double u = len2 > 0 ? std::clamp(v.dot(d) / len2, 0.0, 1.0) : 0.0;
+    const double dist = (v - u * d).norm();
+    if (dist > worst_dist) {
+      worst_dist = dist;
+      worst = i;
+    }
+  }
+  if (worst < 0) return;
+  Simplify(trace, a, worst, tol, keep);
+  keep->push_back(worst);
+  Simplify(trace, worst, b, tol, keep);
+}
+
+// The demonstrated path of a transfer from sample `first` up to where the gripper was last
+// farther than the approach distance from sample `until` (the goal is the approach pose
+// there), simplified to waypoints.
+std::vector<geometry::Pose> TransferPath(const DemoTrace& trace, long first, long until, const SkillParams& params) {
+  long end = until;
+  while (end > first && (trace.position(end) - trace.position(until)).norm() < params.approach_distance) --end;
+  std::vector<long> keep;
+  Simplify(trace, first, end, params.transfer_tolerance, &keep);
+  if (end > first && end < until) keep.push_back(end);
+  if (keep.size() > program::kMaxWaypoints) keep.resize(program::kMaxWaypoints);
+  std::vector<geometry::Pose> out;
+  for (long i : keep) out.push_back(trace.X_WG(i));
+  return out;
+}
+
+// A free motion from sample `first` to `goal` under position control through the
+// demonstrated path up to sample `until`; an unexpected contact stops it.
+program::Step TransferTo(const DemoTrace& trace, long first, long until, const geometry::Pose& goal,
                          const SkillParams& params) {
   program::Step tr;
   tr.skill = "TransferTo";
@@ -211,14 +255,23 @@ program::Step TransferTo(const DemoTrace& trace, long first, const geometry::Pos
   tr.demo_time = trace.t(first);
   tr.goal = goal;
   tr.approach = trace.X_WG(first);
+  tr.waypoints = TransferPath(trace, first, until, params);
   const Vector3d d = tr.goal.translation() - tr.approach.translation();
   if (d.norm() > 1e-6) {
     tr.has_direction = true;
     tr.direction_W = d.normalized();
   }
   tr.speed = params.max_speed * 4.0;  // Free motion: position control.
-  tr.max_travel = std::max(d.norm(), 1e-3);
+  double path = 0;  // Along the waypoints to the goal.
+  Vector3d at = tr.approach.translation();
+  for (const auto& w : tr.waypoints) {
+    path += (w.translation() - at).norm();
+    at = w.translation();
+  }
+  path += (tr.goal.translation() - at).norm();
+  tr.max_travel = std::max(path, 1e-3);
   tr.detect.shape = "none";
+  tr.detect.rule = "none";
   tr.detect.threshold = params.force_threshold;
   tr.detect.alpha = {0, 0, 0, 0, 0, 0};
   tr.detect.source = "unexpected contact stops a transfer";
@@ -246,14 +299,16 @@ std::vector<program::Step> WithTransfers(const DemoTrace& trace, const std::vect
     const Run& from = runs[t.from_run];
     if (from.state.empty() && t.from_run != last_from_run &&
         PathLength(trace, from.first, t.first) > params.transfer_distance) {
-      out.push_back(TransferTo(trace, from.first, steps[i].approach, params));
+      out.push_back(TransferTo(trace, from.first, t.first, steps[i].approach, params));
     }
     last_from_run = t.from_run;
     out.push_back(std::move(steps[i]));
   }
   if (!runs.empty() && runs.back().state.empty() &&
       PathLength(trace, runs.back().first, runs.back().last) > params.transfer_distance) {
-    out.push_back(TransferTo(trace, runs.back().first, trace.X_WG(runs.back().last), params));
+    SkillParams last = params;
+    last.approach_distance = 0;  // The goal is the demonstration's last pose itself.
+    out.push_back(TransferTo(trace, runs.back().first, runs.back().last, trace.X_WG(runs.back().last), last));
   }
   for (size_t i = 0; i < out.size(); ++i) out[i].index = static_cast<int>(i);
   return out;

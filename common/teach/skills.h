@@ -20,10 +20,16 @@ struct SkillParams {
   double motion_window{0.008};     ///< Path length (m) before a transition that defines M.
   double approach_distance{0.02};  ///< d_app (m): skills start this far before the contact.
   double transfer_distance{0.01};  ///< N runs moving farther than this get a TransferTo (m).
-  double force_threshold{2.0};     ///< F/T detection threshold (N).
+  double force_threshold{2.0};     ///< F/T detection threshold of a coming contact (N).
+  /// Least load change (N) that counts as a contact going (about 5 sigma of an 8 ms average of
+  /// a 0.01 N sensor noise).
+  double release_threshold{0.02};
   double min_speed{0.005};         ///< Guarded-move speed clamp (m/s).
   double max_speed{0.05};
   double settle_time{1.0};         ///< s added to every skill's timeout.
+  /// m: a transfer follows the demonstrated free-space path within this distance (the path is
+  /// simplified to waypoints).
+  double transfer_tolerance{0.005};
 };
 
 /// The skill of a transition (`contact-states.md` §4): TransferTo, EstablishContact,

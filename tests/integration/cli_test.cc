@@ -383,6 +383,42 @@ GTEST_TEST(CliProgramTest, ExportRecordsLineageAndRefusesBadPrograms) {
   EXPECT_NE(cut.out.find("cut.json"), std::string::npos) << cut.out;
 }
 
+// `virep execute`: the paper program in simulation, the scene-hash guard, the robustness
+// study (deterministic per seed range, both rates reported) and bad options.
+GTEST_TEST(CliExecuteTest, ExecutesStudiesAndRefusesMismatchedScenes) {
+  const std::string ir = ::testing::TempDir() + "/execute-ir.json";
+  ASSERT_EQ(RunCli("analyze --scene " + kScene + " --demo " + kDemo + " --program " + ir).code, 0);
+  const Output run = RunCli("execute --scene " + kScene + " --program " + ir + " --json");
+  ASSERT_EQ(run.code, 0) << run.out.substr(0, 400);
+  const auto j = nlohmann::json::parse(run.out);
+  EXPECT_EQ(j["format"], "virep-execution/1");
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_EQ(j["skills"].size(), 11u);
+  EXPECT_EQ(j["skills"][3]["skill"], "LayDown");
+  EXPECT_EQ(j["skills"][3]["outcome"], "ok");
+  const std::string elastic = virep::testing::SourcePath("deploy/scenes/paper-fig4-elastic.json");
+  const Output mismatch = RunCli("execute --scene " + elastic + " --program " + ir);
+  EXPECT_EQ(mismatch.code, 2);
+  EXPECT_NE(mismatch.out.find("--allow-scene-mismatch"), std::string::npos) << mismatch.out;
+  const std::string study = "execute --scene " + kScene + " --program " + ir + " --demo " + kDemo + " --study 3 --json";
+  const Output a = RunCli(study), b = RunCli(study);
+  ASSERT_EQ(a.code, 0) << a.out.substr(0, 400);
+  auto sa = nlohmann::json::parse(a.out), sb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(sa["format"], "virep-study/1");
+  EXPECT_EQ(sa["trials"], 3);
+  EXPECT_EQ(sa["per_trial"], sb["per_trial"]);  // The same seeds give the same outcomes.
+  EXPECT_EQ(sa["program"]["successes"], sb["program"]["successes"]);
+  EXPECT_TRUE(sa["replay"].contains("rate"));
+  EXPECT_EQ(RunCli("execute --scene " + kScene + " --program " + ir + " --study 3").code, 2);  // No --demo.
+  EXPECT_EQ(RunCli("execute --scene " + kScene + " --program " + ir + " --perturb 1,5").code, 2);
+  EXPECT_EQ(RunCli("execute --scene " + kScene + " --program " + ir + " --perturb 1,500,3").code, 2);
+  auto edited = nlohmann::json::parse(std::ifstream(ir));
+  edited["steps"][4]["detect"]["rule"] = "sometimes";
+  const Output bad = RunCli("execute --scene " + kScene + " --program " + Write("bad-rule.json", edited.dump()));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("steps[4].detect.rule"), std::string::npos) << bad.out;
+}
+
 GTEST_TEST(CliArchiveTest, BadIdsAndBadDatabasesExitTwo) {
   const std::string db = ::testing::TempDir() + "/cli-empty-" + std::to_string(::getpid()) + ".db";
   EXPECT_EQ(RunCli("archive --db " + db + " show 42").code, 2);

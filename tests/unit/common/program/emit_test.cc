@@ -4,6 +4,12 @@
 // one call per step, a complete header in every file).
 #include "common/program/emit.h"
 
+// GCC 12 reports maybe-uninitialized inside <regex> (a std::function in its NFA) when built
+// with the sanitizers, a false positive in the library; silenced for this file only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -56,6 +62,8 @@ Program EverySkill() {
     s.speed = 0.01 + 0.001 * s.index;
     s.max_travel = 0.03 + 0.002 * s.index;
     s.timeout = 2 * s.max_travel / s.speed + 1;
+    s.rotation_travel = s.has_rotation ? (skill == "LayDown" ? 0.5 * s.max_travel : 0.0) : 0.0;
+    s.detect.rule = skill == "ReleaseContact" || skill == "PullOffEdge" ? "unload" : "rise";
     s.detect.threshold = 1.5;
     p.steps.push_back(s);
   }
@@ -172,23 +180,28 @@ void CheckUrscript(const Program& p, const std::string& text) {
         EXPECT_NEAR((Eigen::Vector3d(n[1], n[2], n[3]) - s.goal.translation()).norm(), 0, 2e-6) << l;
         continue;
       }
-      ASSERT_EQ(n.size(), 1u + 6 + 1 + 1 + 3 + 1 + 6 + 1 + 1 + 6 + 1) << l;
+      ASSERT_EQ(n.size(), 1u + 6 + 1 + 1 + 1 + 3 + 1 + 6 + 1 + 1 + 6 + 1) << l;
       const Eigen::Vector3d rel(n[1], n[2], n[3]);
       EXPECT_NEAR(rel.norm(), s.max_travel, 2e-6) << l;
       EXPECT_NEAR(((s.approach.linear() * rel).normalized() - s.direction_W).norm(), 0, 1e-4) << l;
       EXPECT_NEAR(n[7], s.max_travel, 1e-6);
-      EXPECT_NEAR(n[8], s.speed, 1e-4);
-      EXPECT_NEAR(n[12], s.timeout, 1e-3);
-      EXPECT_GT(n[12], s.max_travel / s.speed);  // The timeout never cuts the travel short.
-      for (int i = 0; i < 6; ++i) EXPECT_NEAR(n[13 + i], s.detect.alpha[i], 1e-6);
-      EXPECT_NEAR(n[19], s.detect.lever_length, 1e-4);
-      EXPECT_NEAR(n[20], s.detect.threshold, 1e-3);
-      EXPECT_GT(n[20], 0);
-      EXPECT_NEAR(Eigen::Vector3d(n[21], n[22], n[23]).norm(), s.on_fail.retract_distance, 2e-6);
-      EXPECT_LT(Eigen::Vector3d(n[21], n[22], n[23]).dot(rel), 0);  // Retract along -M.
-      EXPECT_EQ(n[27], s.on_fail.retries);
+      EXPECT_NEAR(n[8], internal::TurnTravel(s), 1e-6);
+      EXPECT_LE(n[8], n[7]);
+      EXPECT_NEAR(n[9], s.speed, 1e-4);
+      EXPECT_NEAR(n[13], s.timeout, 1e-3);
+      EXPECT_GT(n[13], s.max_travel / s.speed);  // The timeout never cuts the travel short.
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(n[14 + i], s.detect.alpha[i], 1e-6);
+      EXPECT_NEAR(n[20], s.detect.lever_length, 1e-4);
+      EXPECT_NEAR(n[21], s.detect.threshold, 1e-3);
+      EXPECT_GT(n[21], 0);
+      EXPECT_NEAR(Eigen::Vector3d(n[22], n[23], n[24]).norm(), s.on_fail.retract_distance, 2e-6);
+      EXPECT_LT(Eigen::Vector3d(n[22], n[23], n[24]).dot(rel), 0);  // Retract along -M.
+      EXPECT_EQ(n[28], s.on_fail.retries);
+      EXPECT_NE(l.find(s.detect.rule == "unload" ? ", True, p[" : ", False, p["), std::string::npos) << l;
+      // The whole turn, made at omega over the turn travel.
       const double turn = Eigen::Vector3d(n[4], n[5], n[6]).norm();
       EXPECT_NEAR(turn, s.has_rotation ? std::abs(s.rotation_angle) : 0.0, 2e-6) << l;
+      EXPECT_NEAR(Eigen::Vector3d(n[10], n[11], n[12]).norm() * n[8] / n[9], turn, 1e-5) << l;
     }
   }
   EXPECT_EQ(depth, 0);
@@ -244,7 +257,12 @@ void CheckRapid(const Program& p, const Artifact& a, bool fc) {
         const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
         EXPECT_EQ(n[0], calls++) << l;
         if (internal::Guarded(s)) {
-          EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * s.max_travel, 0.02) << l;
+          // vrGuarded step, turn, more, rel, ...; vrGuardedFC step, rel, ...
+          const int r = fc ? 1 : 8;
+          EXPECT_NEAR(Eigen::Vector3d(n[r], n[r + 1], n[r + 2]).norm(), 1000 * s.max_travel, 0.02) << l;
+          if (!fc) {
+            EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * internal::TurnTravel(s), 0.02) << l;
+          }
         }
       }
     }
@@ -326,9 +344,13 @@ void CheckKrl(const Program& p, const Artifact& a) {
         const std::vector<double> n = Numbers(l);
         const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
         EXPECT_EQ(n[0], calls++) << l;
-        if (internal::Guarded(s)) {
-          EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * s.max_travel, 0.02) << l;
-          EXPECT_NEAR(n[8], s.timeout, 1e-3) << l;
+        if (internal::Guarded(s)) {  // vr_guarded(step, turn, more, rel, v, timeout, clear, back, retries)
+          EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * internal::TurnTravel(s), 0.02) << l;
+          EXPECT_NEAR(Eigen::Vector3d(n[7], n[8], n[9]).norm(), 1000 * s.max_travel, 0.02) << l;
+          EXPECT_NEAR(n[13], s.speed, 1e-4) << l;
+          EXPECT_NEAR(n[14], s.timeout, 1e-3) << l;
+          EXPECT_NEAR(Eigen::Vector3d(n[15], n[16], n[17]).norm(), s.detect.rule == "unload" ? 1000 * kReleaseClearance : 0.0,
+                      0.02) << l;
         }
       }
     }

@@ -1,0 +1,363 @@
+#include "common/exec/executor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "common/program/emit.h"
+
+namespace virep::exec {
+
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using geometry::Pose;
+
+constexpr double kTick = 1e-3;  // s: the robot's interpolation cycle and the simulation step.
+
+// The robot, its gripper with the DLO (the teaching session's physics) and the wrist sensor.
+class Cell {
+ public:
+  Cell(std::unique_ptr<teach::TeachingSession> session, const ExecOptions& options)
+      : session_(std::move(session)), o_(options), rng_(options.seed), window_(std::max(1, options.sensor.average)) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < 3; ++i) bias_[i] = o_.sensor.force_bias * u(rng_);
+    for (int i = 3; i < 6; ++i) bias_[i] = o_.sensor.torque_bias * u(rng_);
+    X_ = session_->scene().dlo().initial_gripper;
+    const auto& m = session_->model();
+    com_T_ = Eigen::Vector3d(0.5 * m.length() - m.grasp(), 0, 0);
+    mass_ = m.mass();
+  }
+
+  // One robot cycle at the commanded tool pose X.
+  void Tick(const Pose& X) {
+    t_ += kTick;
+    X_ = X;
+    const teach::TeachOutput out = session_->Step({t_, X, true});
+    state_ = out.state;
+    if (out.dlo.recovered) ++undone_;
+    const Vec6 r = Read(out.dlo.device);
+    sum_ += r - (filled_ == window_.size() ? window_[next_] : Vec6::Zero());
+    window_[next_] = r;
+    next_ = (next_ + 1) % window_.size();
+    filled_ = std::min(filled_ + 1, window_.size());
+  }
+  void Hold(double seconds) {
+    for (double end = t_ + seconds; t_ < end - 0.5 * kTick;) Tick(X_);
+  }
+  // The moving average of the sensor (tool frame: F, M).
+  Vec6 Average() const { return filled_ ? Vec6(sum_ / static_cast<double>(filled_)) : Vec6::Zero(); }
+  std::string State() const { return state_ ? state_->ToString() : "N"; }
+  const Pose& pose() const { return X_; }
+  double time() const { return t_; }
+  long undone() const { return undone_; }
+  bool over_time() const { return t_ > o_.max_time; }
+  const ExecOptions& options() const { return o_; }
+
+ private:
+  // What the sensor reads: the wrench on the flange, payload-compensated (the DLO taken as
+  // straight, as a payload is identified), in the tool frame, plus bias and noise.
+  Vec6 Read(const dlo::Wrench& device) {
+    const Eigen::Matrix3d R = X_.linear();
+    const Eigen::Vector3d Fp = mass_ * session_->scene().gravity();
+    const Eigen::Vector3d Mp = (R * com_T_).cross(Fp);
+    std::normal_distribution<double> nf(0.0, o_.sensor.force_noise), nm(0.0, o_.sensor.torque_noise);
+    Vec6 r;
+    r.head<3>() = R.transpose() * (device.force - Fp);
+    r.tail<3>() = R.transpose() * (device.torque - Mp);
+    for (int i = 0; i < 3; ++i) r[i] += bias_[i] + nf(rng_);
+    for (int i = 3; i < 6; ++i) r[i] += bias_[i] + nm(rng_);
+    return r;
+  }
+
+  std::unique_ptr<teach::TeachingSession> session_;
+  ExecOptions o_;
+  std::mt19937_64 rng_;
+  Vec6 bias_{Vec6::Zero()};
+  std::vector<Vec6> window_;
+  Vec6 sum_{Vec6::Zero()};
+  size_t next_{0}, filled_{0};
+  Pose X_{Pose::Identity()};
+  const contact::ContactState* state_{nullptr};
+  Eigen::Vector3d com_T_{Eigen::Vector3d::Zero()};
+  double mass_{0.0};
+  double t_{0.0};
+  long undone_{0};
+};
+
+// S = alpha . (F, M / lever) (tool frame).
+double Signal(const program::DetectSpec& d, const Vec6& w) {
+  double s = 0;
+  for (int i = 0; i < 3; ++i) s += d.alpha[i] * w[i];
+  for (int i = 3; i < 6; ++i) s += d.alpha[i] * w[i] / d.lever_length;
+  return s;
+}
+
+// Position at fraction u of the path, orientation at fraction u_turn of the turn.
+Pose Interpolate(const Pose& a, const Pose& b, double u, double u_turn) {
+  Pose X = Pose::Identity();
+  X.translation() = a.translation() + u * (b.translation() - a.translation());
+  X.linear() = Eigen::Quaterniond(a.linear()).slerp(u_turn, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  return X;
+}
+
+struct MoveResult {
+  double travel{0.0};
+  bool stopped{false};    // `stop` said so.
+  bool timed_out{false};
+};
+
+// A linear move from the current pose to `end` (path length `length`, m) at speed v,
+// accelerating at the robot's acceleration; with `arrive` it slows down to arrive at rest.
+// The orientation turns over the first `turn_length` of the path. When `stop` returns true
+// the robot decelerates at stop_deceleration (and may overshoot).
+MoveResult Move(Cell& cell, const Pose& end, double length, double turn_length, double v, double timeout, bool arrive,
+                const std::function<bool()>& stop) {
+  const Pose start = cell.pose();
+  const ExecOptions& o = cell.options();
+  MoveResult r;
+  double speed = 0, s = 0;
+  const double t0 = cell.time();
+  bool braking = false;
+  while (s < length && !cell.over_time()) {
+    if (braking) {
+      speed -= o.stop_deceleration * kTick;
+      if (speed <= 0) break;
+    } else {
+      const double to_go = length - s;
+      const double limit = arrive ? std::sqrt(2.0 * o.acceleration * to_go) : v;
+      speed = std::min({v, speed + o.acceleration * kTick, std::max(limit, o.acceleration * kTick)});
+    }
+    s = std::min(length, s + speed * kTick);
+    cell.Tick(Interpolate(start, end, s / length, std::min(1.0, s / turn_length)));
+    if (!braking && stop && stop()) {
+      r.stopped = braking = true;
+    } else if (!braking && cell.time() - t0 > timeout) {
+      r.timed_out = braking = true;
+    }
+  }
+  r.travel = s;
+  return r;
+}
+
+SkillReport Guarded(Cell& cell, const program::Step& step) {
+  SkillReport rep;
+  const double t0 = cell.time();
+  const Pose rel = program::internal::SearchRelative(step);
+  const double length = std::max(rel.translation().norm(), 1e-6);
+  rep.signal = -std::numeric_limits<double>::infinity();
+  for (int attempt = 0; attempt <= step.on_fail.retries && !cell.over_time(); ++attempt) {
+    rep.attempts = attempt + 1;
+    cell.Hold(cell.options().settle);
+    const Vec6 tare = cell.Average();
+    rep.needed = step.detect.threshold;
+    if (step.detect.rule == "unload") {
+      rep.needed = std::max(rep.needed, -program::kUnloadFraction * Signal(step.detect, tare));
+    }
+    const MoveResult m = Move(cell, cell.pose() * rel, length, program::internal::TurnTravel(step), step.speed,
+                              step.timeout, false, [&] {
+      const Vec6 w = cell.Average() - tare;
+      rep.peak_force = std::max(rep.peak_force, w.head<3>().norm());
+      const double s = Signal(step.detect, w);
+      rep.signal = std::max(rep.signal, s);
+      return s > rep.needed;
+    });
+    rep.travel = m.travel;
+    if (m.stopped) {
+      rep.detected = true;
+      if (step.detect.rule == "unload") {
+        Pose clear = Pose::Identity();
+        clear.translation() = rel.translation().normalized() * program::kReleaseClearance;
+        Move(cell, cell.pose() * clear, program::kReleaseClearance, program::kReleaseClearance, step.speed, 1e9, true, {});
+      }
+      break;
+    }
+    // Failure routine: back along -M, then search again.
+    Pose back = Pose::Identity();
+    back.translation() = -rel.translation().normalized() * step.on_fail.retract_distance;
+    Move(cell, cell.pose() * back, step.on_fail.retract_distance, step.on_fail.retract_distance, step.speed, 1e9, true, {});
+  }
+  cell.Hold(cell.options().settle);
+  rep.reached = cell.State();
+  rep.outcome = !rep.detected ? Outcome::kNotDetected
+                              : (rep.reached == step.to_state ? Outcome::kOk : Outcome::kWrongState);
+  rep.time = cell.time() - t0;
+  return rep;
+}
+
+// One segment of a transfer; true when it arrived without an unexpected contact.
+bool Segment(Cell& cell, const Pose& goal, const program::Step& step, const Vec6& tare, SkillReport* rep) {
+  const Pose start = cell.pose();
+  const double angle = Eigen::AngleAxisd(start.linear().transpose() * goal.linear()).angle();
+  // The DLO's far end moves no faster than the tool: 0.2 m of path per radian of turn.
+  const double length = std::max({(goal.translation() - start.translation()).norm(), 0.2 * angle, 1e-6});
+  const MoveResult m = Move(cell, goal, length, length, step.speed, 1e9, true, [&] {
+    const double f = (cell.Average() - tare).head<3>().norm();
+    rep->peak_force = std::max(rep->peak_force, f);
+    rep->signal = std::max(rep->signal, f);
+    return f > rep->needed;
+  });
+  rep->travel += m.travel;
+  return !m.stopped && m.travel >= length;
+}
+
+// Through the waypoints to the goal, watched for an unexpected contact (|F| change above the
+// threshold, the sensor tared at the start).
+SkillReport Transfer(Cell& cell, const program::Step& step) {
+  SkillReport rep;
+  const double t0 = cell.time();
+  const Vec6 tare = cell.Average();
+  rep.needed = step.detect.threshold;
+  rep.attempts = 1;
+  rep.detected = true;
+  for (size_t i = 0; i <= step.waypoints.size() && rep.detected && !cell.over_time(); ++i) {
+    rep.detected = Segment(cell, i < step.waypoints.size() ? step.waypoints[i] : step.goal, step, tare, &rep);
+  }
+  cell.Hold(cell.options().settle);
+  rep.reached = cell.State();
+  rep.outcome = !rep.detected ? Outcome::kUnexpectedContact
+                              : (rep.reached == step.to_state ? Outcome::kOk : Outcome::kWrongState);
+  rep.time = cell.time() - t0;
+  return rep;
+}
+
+Result<std::unique_ptr<Cell>> MakeCell(const world::Scene& scene, const ExecOptions& options) {
+  if (!(options.max_time > 0) || !std::isfinite(options.max_time) || options.max_time > 3600) {
+    return Status::InvalidArgument("max_time must be in (0, 3600] s");
+  }
+  teach::SessionOptions so = options.session;
+  so.per_sample_output = false;
+  so.limits.max_samples = static_cast<long>(options.max_time / kTick) + 10;
+  auto session = teach::TeachingSession::Create(scene, "", so);
+  if (!session.ok()) return session.status();
+  return std::make_unique<Cell>(*std::move(session), options);
+}
+
+}  // namespace
+
+teach::SessionOptions RobotSessionOptions() {
+  teach::SessionOptions o;
+  dlo::ElasticOptions& d = o.params.dlo;
+  d.coupling_stiffness = 2.0e4;   // N/m
+  d.coupling_damping = 2.0 * std::sqrt(d.coupling_stiffness * d.gripper_mass);  // critical
+  d.coupling_rot_stiffness = 500.0;  // N m/rad
+  d.coupling_rot_damping = 2.0;
+  d.max_force = 200.0;
+  return o;
+}
+
+const char* ToString(Outcome outcome) {
+  switch (outcome) {
+    case Outcome::kOk: return "ok";
+    case Outcome::kNotDetected: return "not_detected";
+    case Outcome::kWrongState: return "wrong_state";
+    case Outcome::kUnexpectedContact: return "unexpected_contact";
+    case Outcome::kTimeLimit: return "time_limit";
+    case Outcome::kSkipped: return "skipped";
+  }
+  return "?";
+}
+
+Result<ExecResult> Execute(const world::Scene& scene, const program::Program& program, const ExecOptions& options) {
+  VIREP_RETURN_IF_ERROR(program::ValidateProgram(program));
+  if (program.steps.empty()) return Status::InvalidArgument("the program has no steps");
+  auto cell = MakeCell(scene, options);
+  if (!cell.ok()) return cell.status();
+  Cell& c = **cell;
+  c.Hold(options.settle);  // The DLO comes to rest in the gripper at the scene's initial pose.
+  ExecResult r;
+  r.expected_final = program.steps.back().to_state;
+  for (const program::Step& step : program.steps) {
+    SkillReport rep = program::internal::Guarded(step) ? Guarded(c, step) : Transfer(c, step);
+    rep.step = step.index;
+    rep.skill = step.skill;
+    rep.expected = step.to_state;
+    if (c.over_time()) rep.outcome = Outcome::kTimeLimit;
+    const bool ok = rep.outcome == Outcome::kOk;
+    if (!ok && r.failure.empty()) {
+      r.failure = "step " + std::to_string(step.index) + " (" + step.skill + "): " + ToString(rep.outcome) +
+                  ", expected " + step.to_state + ", reached " + rep.reached;
+    }
+    r.skills.push_back(std::move(rep));
+    if (!ok) break;  // on_unexpected_state / then: stop and report, abort.
+  }
+  for (size_t i = r.skills.size(); i < program.steps.size(); ++i) {
+    SkillReport skipped;
+    skipped.step = program.steps[i].index;
+    skipped.skill = program.steps[i].skill;
+    skipped.expected = program.steps[i].to_state;
+    r.skills.push_back(std::move(skipped));
+  }
+  r.final_state = c.State();
+  r.success = r.failure.empty() && r.final_state == r.expected_final;
+  if (r.failure.empty() && !r.success) r.failure = "final state " + r.final_state + ", expected " + r.expected_final;
+  r.time = c.time();
+  r.undone = c.undone();
+  return r;
+}
+
+Result<ExecResult> ReplayPoses(const world::Scene& scene, const teach::Demonstration& demo,
+                               const std::string& expected_final, const ExecOptions& options) {
+  if (demo.samples.empty()) return Status::InvalidArgument("the demonstration has no samples");
+  teach::SessionOptions so = options.session;
+  so.per_sample_output = false;
+  so.limits.max_samples = static_cast<long>(demo.samples.size()) + 10;
+  auto session = teach::TeachingSession::Create(scene, "", so);
+  if (!session.ok()) return session.status();
+  ExecResult r;
+  r.expected_final = expected_final;
+  std::string state = "N";
+  for (const teach::DemoSample& s : demo.samples) {
+    const teach::TeachOutput out = (*session)->Step({s.t, s.X_WD, s.grip});
+    if (out.dlo.recovered) ++r.undone;
+    if (&s == &demo.samples.back()) state = out.state ? out.state->ToString() : "N";
+  }
+  r.final_state = state;
+  r.success = state == expected_final;
+  if (!r.success) r.failure = "final state " + state + ", expected " + expected_final;
+  r.time = demo.samples.back().t - demo.samples.front().t;
+  return r;
+}
+
+Result<world::Scene> Perturb(const world::Scene& scene, const Perturbation& p) {
+  if (!(p.shift >= 0) || p.shift > 1.0 || !(p.turn >= 0) || p.turn > M_PI) {
+    return Status::InvalidArgument("perturbation: shift in [0, 1] m and turn in [0, 180] degrees");
+  }
+  const Eigen::Vector3d up = scene.gravity().norm() > 0 ? Eigen::Vector3d(-scene.gravity().normalized())
+                                                        : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d ex = up.unitOrthogonal(), ey = up.cross(ex);
+  std::mt19937_64 rng(p.seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // One rigid motion per composed object (its parts stay together), in order of appearance.
+  std::map<std::string, Pose> moves;
+  std::vector<world::SceneObject> objects = scene.objects();
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const std::string key = objects[i].group.empty() ? "#" + std::to_string(objects[i].id) : objects[i].group;
+    if (!moves.count(key)) {
+      geometry::Aabb box = objects[i].shape.aabb();
+      for (const auto& o : objects) {
+        if (!objects[i].group.empty() && o.group == objects[i].group) {
+          box.lo = box.lo.cwiseMin(o.shape.aabb().lo);
+          box.hi = box.hi.cwiseMax(o.shape.aabb().hi);
+        }
+      }
+      const Eigen::Vector3d c = 0.5 * (box.lo + box.hi);
+      const double dx = p.shift * u(rng), dy = p.shift * u(rng), th = p.turn * u(rng);
+      Pose X = Pose::Identity();
+      X.linear() = Eigen::AngleAxisd(th, up).toRotationMatrix();
+      X.translation() = c - X.linear() * c + dx * ex + dy * ey;
+      moves[key] = X;
+    }
+    objects[i].shape = objects[i].shape.Transformed(moves[key]);
+  }
+  return world::Scene::Make(scene.name(), scene.gravity(), std::move(objects), scene.dlo(),
+                            scene.explicit_workspace() ? std::optional<geometry::Aabb>(scene.workspace()) : std::nullopt);
+}
+
+}  // namespace virep::exec

@@ -1,0 +1,140 @@
+// The simulated on-line phase: the paper program reaches every demonstrated state on the
+// rigid RLO; with the object of a transition removed the failure routine runs and the report
+// says so; executions and perturbations are deterministic per seed; a perturbation moves
+// composed objects as one.
+#include "common/exec/executor.h"
+
+#include <gtest/gtest.h>
+
+#include "common/io/demo_csv.h"
+#include "common/program/emit.h"
+#include "common/io/scene_io.h"
+#include "common/teach/pipeline.h"
+#include "tests/utilities/paper_demo.h"
+
+namespace virep::exec {
+namespace {
+
+struct Paper {
+  io::LoadedScene scene;
+  teach::Demonstration demo;
+  program::Program program;
+};
+
+const Paper& PaperRigid() {
+  static const Paper p = [] {
+    Paper out{io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value(),
+              io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value(),
+              {}};
+    out.program = teach::Analyze(out.scene.scene, out.scene.sha256, out.demo, {}).value().program;
+    return out;
+  }();
+  return p;
+}
+
+GTEST_TEST(ExecuteTest, PaperProgramReachesEveryDemonstratedState) {
+  const Paper& p = PaperRigid();
+  const ExecResult r = Execute(p.scene.scene, p.program, {}).value();
+  ASSERT_EQ(r.skills.size(), p.program.steps.size());
+  for (size_t i = 0; i < r.skills.size(); ++i) {
+    const SkillReport& s = r.skills[i];
+    EXPECT_EQ(s.outcome, Outcome::kOk) << i << " " << s.skill << ": reached " << s.reached;
+    EXPECT_EQ(s.reached, p.program.steps[i].to_state) << i;
+    EXPECT_TRUE(s.detected) << i;
+    if (program::internal::Guarded(p.program.steps[i])) {
+      EXPECT_GT(s.signal, s.needed) << i;          // Detected by the rule, from the sensor.
+      EXPECT_LE(s.travel, p.program.steps[i].max_travel + 1e-9) << i;  // Never beyond the bound.
+    }
+  }
+  EXPECT_TRUE(r.success) << r.failure;
+  EXPECT_EQ(r.final_state, "V/F,1 & E/F,2 & E/F,5");
+  EXPECT_TRUE(r.failure.empty());
+  // A transfer in free space reads the payload-compensated sensor: no contact, nothing but noise.
+  EXPECT_LT(r.skills[1].peak_force, 0.5);
+}
+
+// The front post (object 4) removed: the EstablishContact towards it finds nothing within its
+// travel, retracts and retries, then aborts; the rest is skipped and the report says why.
+GTEST_TEST(ExecuteTest, BlockedTransitionRunsTheFailureRoutineAndSaysSo) {
+  const Paper& p = PaperRigid();
+  std::vector<world::SceneObject> objects;
+  for (const auto& o : p.scene.scene.objects()) {
+    if (o.id != 4) objects.push_back(o);
+  }
+  const world::Scene s = world::Scene::Make("no front post", p.scene.scene.gravity(), objects, p.scene.scene.dlo()).value();
+  const ExecResult r = Execute(s, p.program, {}).value();
+  EXPECT_FALSE(r.success);
+  ASSERT_GE(r.skills.size(), 3u);
+  EXPECT_EQ(r.skills[2].outcome, Outcome::kNotDetected);
+  EXPECT_EQ(r.skills[2].attempts, p.program.steps[2].on_fail.retries + 1);
+  EXPECT_FALSE(r.skills[2].detected);
+  for (size_t i = 3; i < r.skills.size(); ++i) EXPECT_EQ(r.skills[i].outcome, Outcome::kSkipped) << i;
+  EXPECT_NE(r.failure.find("step 2 (EstablishContact): not_detected"), std::string::npos) << r.failure;
+}
+
+GTEST_TEST(ExecuteTest, RunsAndPerturbationsAreDeterministicPerSeed) {
+  const Paper& p = PaperRigid();
+  const world::Scene a = Perturb(p.scene.scene, {7, 0.005, 0.05}).value();
+  const world::Scene b = Perturb(p.scene.scene, {7, 0.005, 0.05}).value();
+  const world::Scene c = Perturb(p.scene.scene, {8, 0.005, 0.05}).value();
+  ExecOptions o;
+  o.seed = 7;
+  const ExecResult ra = Execute(a, p.program, o).value(), rb = Execute(b, p.program, o).value();
+  EXPECT_EQ(ra.success, rb.success);
+  EXPECT_EQ(ra.time, rb.time);
+  ASSERT_EQ(ra.skills.size(), rb.skills.size());
+  for (size_t i = 0; i < ra.skills.size(); ++i) {
+    EXPECT_EQ(ra.skills[i].travel, rb.skills[i].travel) << i;
+    EXPECT_EQ(ra.skills[i].reached, rb.skills[i].reached) << i;
+  }
+  EXPECT_NE(a.objects()[6].shape.vertices()[0], c.objects()[6].shape.vertices()[0]);
+}
+
+// Each composed object moves as one rigid body, horizontally, within the bounds.
+GTEST_TEST(ExecuteTest, PerturbationMovesComposedObjectsTogetherWithinBounds) {
+  const world::Scene& s = PaperRigid().scene.scene;
+  const double shift = 0.005, turn = 3 * M_PI / 180;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const world::Scene q = Perturb(s, {seed, shift, turn}).value();
+    ASSERT_EQ(q.objects().size(), s.objects().size());
+    for (size_t i = 0; i < s.objects().size(); ++i) {
+      const auto& v0 = s.objects()[i].shape.vertices();
+      const auto& v1 = q.objects()[i].shape.vertices();
+      for (size_t k = 0; k < v0.size(); ++k) {
+        EXPECT_NEAR(v1[k].z(), v0[k].z(), 1e-12);  // Horizontal only: nothing sinks or floats.
+        // Shift and turn about the group's centre (parts of the hole plate: within 0.16 m).
+        EXPECT_LE((v1[k] - v0[k]).norm(), std::sqrt(2.0) * shift + 0.2 * turn) << seed;
+      }
+    }
+    // The four parts of the hole plate keep their relative placement.
+    const Eigen::Vector3d d0 = s.objects()[2].shape.vertices()[0] - s.objects()[5].shape.vertices()[0];
+    const Eigen::Vector3d d1 = q.objects()[2].shape.vertices()[0] - q.objects()[5].shape.vertices()[0];
+    EXPECT_NEAR(d0.norm(), d1.norm(), 1e-12);
+  }
+  EXPECT_FALSE(Perturb(s, {1, -0.001, 0.0}).ok());
+  EXPECT_FALSE(Perturb(s, {1, 0.001, 4.0}).ok());
+}
+
+GTEST_TEST(ExecuteTest, ReplayOfTheDemonstrationReachesItsFinalState) {
+  const Paper& p = PaperRigid();
+  const ExecResult r = ReplayPoses(p.scene.scene, p.demo, "V/F,1 & E/F,2 & E/F,5", {}).value();
+  EXPECT_TRUE(r.success) << r.failure;
+  const ExecResult wrong = ReplayPoses(p.scene.scene, p.demo, "N", {}).value();
+  EXPECT_FALSE(wrong.success);
+  EXPECT_NE(wrong.failure.find("expected N"), std::string::npos);
+}
+
+GTEST_TEST(ExecuteTest, BadProgramsAndOptionsAreRefused) {
+  const Paper& p = PaperRigid();
+  program::Program bad = p.program;
+  bad.steps[1].speed = 0;
+  EXPECT_EQ(Execute(p.scene.scene, bad, {}).status().code(), StatusCode::kInvalidArgument);
+  bad.steps.clear();
+  EXPECT_EQ(Execute(p.scene.scene, bad, {}).status().code(), StatusCode::kInvalidArgument);
+  ExecOptions o;
+  o.max_time = -1;
+  EXPECT_FALSE(Execute(p.scene.scene, p.program, o).ok());
+}
+
+}  // namespace
+}  // namespace virep::exec
