@@ -3,15 +3,15 @@
 
 # The archive commands, local or through a server (virep-server runs them for remote calls).
 if(VIREP_HAVE_DDS)
-  add_library(virep_archive_cli cli/archive_cmd.cc cli/cli_common.cc cli/remote_archive.cc)
-  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen PRIVATE virep::proto virep::warnings)
+  add_library(virep_archive_cli cli/archive_cmd.cc cli/execute_cmd.cc cli/cli_common.cc cli/remote_archive.cc)
+  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen virep::exec PRIVATE virep::proto virep::warnings)
 else()
-  add_library(virep_archive_cli cli/archive_cmd.cc cli/cli_common.cc cli/remote_archive_stub.cc)
-  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen PRIVATE virep::warnings)
+  add_library(virep_archive_cli cli/archive_cmd.cc cli/execute_cmd.cc cli/cli_common.cc cli/remote_archive_stub.cc)
+  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen virep::exec PRIVATE virep::warnings)
 endif()
 target_include_directories(virep_archive_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 
-add_executable(virep cli/virep_main.cc cli/execute_cmd.cc)
+add_executable(virep cli/virep_main.cc)
 target_include_directories(virep PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(virep PRIVATE virep_archive_cli virep::io virep::teach virep::exec virep::archive nlohmann_json::nlohmann_json virep::warnings)
 

@@ -30,7 +30,7 @@ virep_core_library(teach
 virep_core_library(program SRCS program/program.cc PUBLIC_DEPS virep::world)
 # Robot code from the IR (URScript, RAPID, KRL).
 virep_core_library(codegen
-  SRCS program/emit.cc program/emit_urscript.cc program/emit_rapid.cc program/emit_krl.cc
+  SRCS program/emit.cc program/emit_urscript.cc program/emit_rapid.cc program/emit_krl.cc program/validate.cc
   PUBLIC_DEPS virep::program)
 # The on-line phase in simulation (robot, DLO, wrist F/T sensor).
 virep_core_library(exec SRCS exec/executor.cc PUBLIC_DEPS virep::teach virep::codegen)
@@ -38,7 +38,8 @@ virep_core_library(exec SRCS exec/executor.cc PUBLIC_DEPS virep::teach virep::co
 virep_core_library(io_demo SRCS io/file.cc io/demo_csv.cc PUBLIC_DEPS virep::geometry)
 virep_core_library(io
   SRCS io/internal/json_util.cc io/scene_io.cc io/analysis_json.cc io/analysis_text.cc io/program_json.cc
-  PUBLIC_DEPS virep::teach virep::io_demo
+       io/cell_json.cc
+  PUBLIC_DEPS virep::teach virep::io_demo virep::codegen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The haptic-rate kernels (rod solver, narrow phase) run 1000 times a second per session:

@@ -72,7 +72,8 @@ std::string ProgramListToJson(const std::vector<ProgramRecord>& programs) {
 }
 
 std::string ProgramShowToJson(const ProgramRecord& program, const std::vector<StatusChange>& history,
-                              const std::vector<ArtifactRecord>& artifacts) {
+                              const std::vector<ArtifactRecord>& artifacts,
+                              const std::vector<SimulationRecord>& simulations) {
   Json j = ProgramMeta(program);
   j["ir"] = NestedOrText(program.ir_json);
   Json h = Json::array();
@@ -87,6 +88,13 @@ std::string ProgramShowToJson(const ProgramRecord& program, const std::vector<St
                        {"bytes", a.code.size()}, {"at", a.created}, {"actor", a.actor}});
   }
   j["exports"] = std::move(exports);
+  Json sims = Json::array();
+  for (const SimulationRecord& r : simulations) {
+    sims.push_back({{"id", r.id}, {"scene_sha256", r.scene_sha256}, {"perturbation", r.perturbation},
+                    {"success", r.success}, {"final_state", r.final_state}, {"failure", r.failure},
+                    {"at", r.created}, {"actor", r.actor}});
+  }
+  j["simulations"] = std::move(sims);
   return Dump(j);
 }
 

@@ -84,6 +84,20 @@ struct ArtifactRecord {
   std::string actor;    ///< Who exported it.
 };
 
+/// A simulated execution of a program version (`virep program execute`): lineage.
+struct SimulationRecord {
+  std::int64_t id{0};
+  std::int64_t program_id{0};
+  std::string scene_sha256;  ///< The scene it ran on (perturbed: the stored one's).
+  std::string perturbation;  ///< "" or "SEED,MM,DEG".
+  bool success{false};
+  std::string final_state;
+  std::string failure;
+  std::string report;  ///< The execution report (virep-execution/1 JSON).
+  double created{0.0};  ///< 0 on AddSimulation: now.
+  std::string actor;
+};
+
 struct NewDemonstration {
   std::int64_t scene_id{0};
   std::string operator_name;
@@ -192,6 +206,9 @@ class Store {
   /// Stores generated code for a program version (sha256 computed here).
   virtual Result<std::int64_t> AddArtifact(const ArtifactRecord& artifact) = 0;
   virtual Result<std::vector<ArtifactRecord>> ListArtifacts(std::int64_t program_id) = 0;
+  /// Records a simulated execution of a program version; NotFound for an unknown program.
+  virtual Result<std::int64_t> AddSimulation(const SimulationRecord& sim) = 0;
+  virtual Result<std::vector<SimulationRecord>> ListSimulations(std::int64_t program_id) = 0;
 
   /// Marks demonstrations left `recording` by a process that is gone as `interrupted`; returns
   /// how many.

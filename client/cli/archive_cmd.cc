@@ -1,6 +1,7 @@
 #include "client/cli/archive_cmd.h"
 
 #include "client/cli/cli_common.h"
+#include "client/cli/execute_cmd.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -17,10 +18,12 @@
 #include <optional>
 
 #include "common/io/analysis_json.h"
+#include "common/io/cell_json.h"
 #include "common/io/demo_csv.h"
 #include "common/io/file.h"
 #include "common/io/program_json.h"
 #include "common/program/emit.h"
+#include "common/program/validate.h"
 #include "common/io/scene_io.h"
 #include "storage/archive.h"
 #include "storage/archive_json.h"
@@ -40,7 +43,8 @@ struct Args {
   bool progress{false}, json{false}, yes{false};
   std::int64_t id{0}, demo_filter{0};
   std::string file, format{"csv"}, out, scene, operator_name, notes, status, since, until, program_status;
-  std::string target, program_file, controller;
+  std::string target, program_file, controller, cell, perturb;
+  std::uint64_t seed{1};
   std::vector<std::string> tags;
   std::optional<double> delta_on, delta_off, theta_n_deg, flicker_window;
 };
@@ -337,7 +341,9 @@ int ProgramShow(Store& store, const Args& a) {
   if (!history.ok()) return Fail(history.status());
   auto exports = store.ListArtifacts(a.id);
   if (!exports.ok()) return Fail(exports.status());
-  Out(storage::ProgramShowToJson(*p, *history, *exports) + "\n");
+  auto sims = store.ListSimulations(a.id);
+  if (!sims.ok()) return Fail(sims.status());
+  Out(storage::ProgramShowToJson(*p, *history, *exports, *sims) + "\n");
   return kOk;
 }
 
@@ -400,6 +406,94 @@ int ProgramExport(Store& store, const Args& a) {
       " code for " + art->controller_version + " recorded as export " + std::to_string(*id) + "\n");
   return kOk;
 }
+
+// The cell a stored program is checked against: --cell FILE, or its scene's workspace.
+Result<program::CellLimits> CellFor(Store& store, const storage::ProgramRecord& p, const Args& a) {
+  if (!a.cell.empty()) {
+    auto text = io::ReadFile(a.cell, 1 << 20);
+    if (!text.ok()) return text.status();
+    return io::CellFromJson(*text, a.cell);
+  }
+  auto demo = store.GetDemonstration(p.demonstration_id);
+  if (!demo.ok()) return demo.status();
+  auto scene = store.GetScene(demo->scene_id);
+  if (!scene.ok()) return scene.status();
+  auto parsed = io::ParseScene(scene->json, "scene " + std::to_string(scene->id));
+  if (!parsed.ok()) return parsed.status();
+  program::CellLimits c = program::CellOfWorkspace(parsed->scene.workspace());
+  c.name = "the workspace of scene \"" + scene->name + "\"";
+  return c;
+}
+
+// Checks a stored version against the cell; on success moves it to `next` (when `next` is
+// the following status) and says so; violations are listed, exit 2.
+int CheckAndMove(Store& store, const Args& a, storage::ProgramStatus next) {
+  auto p = store.GetProgram(a.id);
+  if (!p.ok()) return Fail(p.status());
+  auto prog = io::ProgramFromJson(p->ir_json, "program " + std::to_string(a.id));
+  if (!prog.ok()) return Fail(prog.status());
+  auto cell = CellFor(store, *p, a);
+  if (!cell.ok()) return Fail(cell.status());
+  const std::vector<std::string> violations = program::CheckForRelease(*prog, *cell);
+  if (!violations.empty()) {
+    Err("virep: program " + std::to_string(a.id) + " fails validation against " + cell->name + " (" +
+        std::to_string(violations.size()) + " violation" + (violations.size() == 1 ? "" : "s") + "):\n");
+    for (const std::string& v : violations) Err("  - " + Printable(v, 400) + "\n");
+    return kUsage;
+  }
+  if (next == storage::ProgramStatus::kValidated && p->status != storage::ProgramStatus::kDraft) {
+    std::fprintf(g_out, "program %lld: passes validation against %s (status stays %s)\n", static_cast<long long>(a.id),
+                 Text(cell->name).c_str(), storage::ToString(p->status));
+    return kOk;
+  }
+  if (Status s = store.SetProgramStatus(a.id, next, ActorName()); !s.ok()) return Fail(s);
+  std::fprintf(g_out, "program %lld: %s (checked against %s)\n", static_cast<long long>(a.id), storage::ToString(next),
+               Text(cell->name).c_str());
+  return kOk;
+}
+
+// `program execute ID`: the stored version on its stored scene (perturbed on request), in
+// simulation; the report is recorded against the version (lineage).
+int ProgramExecute(Store& store, const Args& a) {
+  auto p = store.GetProgram(a.id);
+  if (!p.ok()) return Fail(p.status());
+  auto prog = io::ProgramFromJson(p->ir_json, "program " + std::to_string(a.id));
+  if (!prog.ok()) return Fail(prog.status());
+  auto demo = store.GetDemonstration(p->demonstration_id);
+  if (!demo.ok()) return Fail(demo.status());
+  auto scene_row = store.GetScene(demo->scene_id);
+  if (!scene_row.ok()) return Fail(scene_row.status());
+  auto scene = io::ParseScene(scene_row->json, "scene " + std::to_string(scene_row->id));
+  if (!scene.ok()) return Fail(scene.status());
+  auto perturb = ParsePerturbation(a.perturb);
+  if (!perturb.ok()) return Fail(perturb.status());
+  std::optional<world::Scene> moved;
+  if (*perturb) {
+    auto m = exec::Perturb(scene->scene, **perturb);
+    if (!m.ok()) return Fail(m.status());
+    moved = *std::move(m);
+  }
+  exec::ExecOptions options;
+  options.seed = a.seed;
+  auto r = exec::Execute(moved ? *moved : scene->scene, *prog, options);
+  if (!r.ok()) return Fail(r.status());
+  const std::string report = ExecutionReportJson(*r, *perturb, {});
+  storage::SimulationRecord rec{0,       a.id, scene_row->sha256, a.perturb, r->success, r->final_state, r->failure,
+                                report,  0.0,  ActorName()};
+  auto id = store.AddSimulation(rec);
+  if (!id.ok()) return Fail(id.status());
+  if (a.json) {
+    Out(report);
+  } else {
+    PrintExecutionTable(*r);
+  }
+  Err("program " + std::to_string(a.id) + " version " + std::to_string(p->version) + ": simulated execution recorded as " +
+      std::to_string(*id) + "\n");
+  return r->success ? kOk : kRuntime;
+}
+
+int ProgramValidate(Store& store, const Args& a) { return CheckAndMove(store, a, storage::ProgramStatus::kValidated); }
+int ProgramRelease(Store& store, const Args& a) { return CheckAndMove(store, a, storage::ProgramStatus::kReleased); }
 
 // The command line of `virep archive`, typed. Returns the chosen command's runner.
 using Command = int (*)(Store&, const Args&);
@@ -491,6 +585,23 @@ std::vector<Choice> BuildArchiveApp(CLI::App* app, Args* a) {
   pexp->add_option("--controller", a->controller, "target controller version written into the header");
   pexp->add_option("--out", a->out, "file (one-file targets) or directory (default: standard output)");
   out.push_back({pexp, ProgramExport, true});
+  CLI::App* pex = prog->add_subcommand(
+      "execute", "run a stored version in simulation on its scene (robot, DLO, F/T sensor); recorded in its lineage");
+  pex->add_option("ID", a->id, "program id")->required()->check(kId);
+  pex->add_option("--perturb", a->perturb, "SEED,MM,DEG: move the scene's objects up to MM mm and DEG degrees");
+  pex->add_option("--seed", a->seed, "sensor noise seed (default 1)");
+  pex->add_flag("--json", a->json, "the report (virep-execution/1)");
+  out.push_back({pex, ProgramExecute, true});
+  CLI::App* pval = prog->add_subcommand(
+      "validate", "check a version against the robot cell (workspace, reach, speed caps, thresholds, travel, timeouts); "
+                  "a draft that passes becomes validated");
+  pval->add_option("ID", a->id, "program id")->required()->check(kId);
+  pval->add_option("--cell", a->cell, "cell description (virep-cell/1; default: the scene's workspace)");
+  out.push_back({pval, ProgramValidate, true});
+  CLI::App* prel = prog->add_subcommand("release", "validate again and move an approved version to released");
+  prel->add_option("ID", a->id, "program id")->required()->check(kId);
+  prel->add_option("--cell", a->cell, "cell description (virep-cell/1; default: the scene's workspace)");
+  out.push_back({prel, ProgramRelease, true});
   return out;
 }
 

@@ -61,7 +61,9 @@ Json ResultJson(const exec::ExecResult& r) {
           {"skills", skills}};
 }
 
-void PrintTable(const exec::ExecResult& r) {
+}  // namespace
+
+void PrintExecutionTable(const exec::ExecResult& r) {
   std::printf("%4s  %-17s %-8s %-8s %5s %9s %7s  %s\n", "step", "skill", "detected", "outcome", "tries", "travel/mm",
               "time/s", "expected -> reached");
   for (const auto& s : r.skills) {
@@ -73,6 +75,24 @@ void PrintTable(const exec::ExecResult& r) {
               r.final_state.c_str(), r.expected_final.c_str(), r.time, r.failure.empty() ? "" : (" - " + r.failure).c_str());
   if (r.undone > 0) std::printf("warning: the DLO solver undid %ld frames; the result is built on them\n", r.undone);
 }
+
+Result<std::optional<exec::Perturbation>> ParsePerturbation(const std::string& text) {
+  if (text.empty()) return std::optional<exec::Perturbation>();
+  auto p = ParsePerturb(text, 0);
+  if (!p.ok()) return p.status();
+  return std::optional<exec::Perturbation>(*p);
+}
+
+std::string ExecutionReportJson(const exec::ExecResult& r, const std::optional<exec::Perturbation>& p,
+                                const std::vector<std::string>& warnings) {
+  Json j = ResultJson(r);
+  j["format"] = "virep-execution/1";
+  j["perturbation"] = p ? Json{{"seed", p->seed}, {"shift", p->shift}, {"turn", p->turn}} : Json(nullptr);
+  j["warnings"] = warnings;
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
+}
+
+namespace {
 
 struct Loaded {
   io::LoadedScene scene;
@@ -114,14 +134,11 @@ int RunOnce(const ExecuteArgs& a, const Loaded& l) {
   auto r = exec::Execute(perturbed ? *perturbed : l.scene.scene, l.program, options);
   if (!r.ok()) return Fail(r.status());
   if (a.json) {
-    Json j = ResultJson(*r);
-    j["format"] = "virep-execution/1";
-    j["perturbation"] = a.perturb.empty() ? Json(nullptr)
-                                          : Json{{"seed", p->seed}, {"shift", p->shift}, {"turn", p->turn}};
-    j["warnings"] = l.warnings;
-    std::fputs((j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n").c_str(), stdout);
+    std::fputs(ExecutionReportJson(*r, a.perturb.empty() ? std::nullopt : std::optional<exec::Perturbation>(*p), l.warnings)
+                   .c_str(),
+               stdout);
   } else {
-    PrintTable(*r);
+    PrintExecutionTable(*r);
   }
   for (const auto& w : l.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   return r->success ? kOk : kRuntime;

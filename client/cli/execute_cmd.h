@@ -4,7 +4,11 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
+
+#include "common/exec/executor.h"
 
 namespace virep::cli {
 
@@ -21,5 +25,14 @@ CLI::App* AddExecuteCommand(CLI::App* app, ExecuteArgs* args);
 /// Exit codes: 0 the program reached its final state (a study: it ran), 1 it did not (the
 /// report says where), 2 bad input.
 int Execute(const ExecuteArgs& args);
+
+/// SEED,MM,DEG (shift up to MM millimetres, turn up to DEG degrees); empty: nullopt.
+Result<std::optional<exec::Perturbation>> ParsePerturbation(const std::string& text);
+
+/// The report of one execution (virep-execution/1 JSON, indented).
+std::string ExecutionReportJson(const exec::ExecResult& r, const std::optional<exec::Perturbation>& p,
+                                const std::vector<std::string>& warnings);
+/// The report as a table (stdout).
+void PrintExecutionTable(const exec::ExecResult& r);
 
 }  // namespace virep::cli

@@ -129,10 +129,17 @@ CREATE INDEX program_status_log_by_program ON program_status_log(program_id);
 ALTER TABLE runs ADD COLUMN undone INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE runs ADD COLUMN rejected INTEGER NOT NULL DEFAULT 0;
 )sql",
-    // 3 -> 4: who exported which code when (program lineage).
+    // 3 -> 4: who exported which code when, and the simulated executions (program lineage).
     R"sql(
 ALTER TABLE artifacts ADD COLUMN created REAL NOT NULL DEFAULT 0;
 ALTER TABLE artifacts ADD COLUMN actor TEXT NOT NULL DEFAULT '';
+CREATE TABLE simulations (
+  id INTEGER PRIMARY KEY,
+  program_id INTEGER NOT NULL REFERENCES programs(id) ON DELETE CASCADE,
+  scene_sha256 TEXT NOT NULL, perturbation TEXT NOT NULL, success INTEGER NOT NULL,
+  final_state TEXT NOT NULL, failure TEXT NOT NULL, report TEXT NOT NULL,
+  created REAL NOT NULL, actor TEXT NOT NULL);
+CREATE INDEX simulations_by_program ON simulations(program_id);
 )sql",
 };
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
@@ -220,6 +227,8 @@ class SqliteStore final : public Store {
   Result<std::vector<DloFrameRow>> GetDloFrames(std::int64_t demo) override;
   Result<std::int64_t> AddArtifact(const ArtifactRecord& artifact) override;
   Result<std::vector<ArtifactRecord>> ListArtifacts(std::int64_t program_id) override;
+  Result<std::int64_t> AddSimulation(const SimulationRecord& sim) override;
+  Result<std::vector<SimulationRecord>> ListSimulations(std::int64_t program_id) override;
   Result<int> RecoverInterrupted() override;
   Status InTransaction(const std::function<Status()>& body) override;
   Status CheckIntegrity() override;
@@ -854,6 +863,34 @@ Result<std::vector<ArtifactRecord>> SqliteStore::ListArtifacts(std::int64_t prog
                                  s.Real(7), s.Text(8)});
   }
   if (rc != SQLITE_DONE) return Error("list artifacts", rc);
+  return out;
+}
+
+Result<std::int64_t> SqliteStore::AddSimulation(const SimulationRecord& r) {
+  Stmt s(db_,
+         "INSERT INTO simulations(program_id, scene_sha256, perturbation, success, final_state, failure, report, created, "
+         "actor) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  s.Bind(1, r.program_id).Bind(2, r.scene_sha256).Bind(3, r.perturbation).Bind(4, std::int64_t{r.success ? 1 : 0});
+  s.Bind(5, r.final_state).Bind(6, r.failure).Bind(7, r.report).Bind(8, r.created > 0 ? r.created : Now()).Bind(9, r.actor);
+  if (Status st = Done(s, "add simulation"); !st.ok()) {
+    if (st.code() == StatusCode::kInvalidArgument) return Status::NotFound("no program " + std::to_string(r.program_id));
+    return st;
+  }
+  return static_cast<std::int64_t>(sqlite3_last_insert_rowid(db_));
+}
+
+Result<std::vector<SimulationRecord>> SqliteStore::ListSimulations(std::int64_t program_id) {
+  Stmt s(db_,
+         "SELECT id, program_id, scene_sha256, perturbation, success, final_state, failure, report, created, actor "
+         "FROM simulations WHERE program_id = ? ORDER BY id");
+  s.Bind(1, program_id);
+  std::vector<SimulationRecord> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    out.push_back(SimulationRecord{s.Int(0), s.Int(1), s.Text(2), s.Text(3), s.Int(4) != 0, s.Text(5), s.Text(6),
+                                   s.Text(7), s.Real(8), s.Text(9)});
+  }
+  if (rc != SQLITE_DONE) return Error("list simulations", rc);
   return out;
 }
 

@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(virep-bench virep_bench.cc)
-target_link_libraries(virep-bench PRIVATE virep::io virep::teach virep::archive SQLite::SQLite3 virep_test_utilities
+target_link_libraries(virep-bench PRIVATE virep::io virep::teach virep::exec virep::archive SQLite::SQLite3 virep_test_utilities
                       benchmark::benchmark virep::warnings)
 target_compile_definitions(virep-bench PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # A smoke run keeps the benchmark building and running; figures come from manual runs.

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/contact/selection.h"
+#include "common/exec/executor.h"
 #include "common/dlo/dlo.h"
 #include "common/geometry/segment_distance.h"
 #include "common/io/demo_csv.h"
@@ -74,6 +75,36 @@ void BM_AnalyzePaperDemo(benchmark::State& st) {
       static_cast<double>(st.iterations() * p.demo.samples.size()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_AnalyzePaperDemo)->Unit(benchmark::kMillisecond);
+
+// The on-line phase in simulation: the paper program executed on the rigid paper scene
+// (robot, DLO, F/T sensor, detection); items = skills, and simulated seconds per wall
+// second. Its peer: BM_ReplayDemoPoses, the same physics driven by the demonstration's poses.
+void BM_ExecuteSkill(benchmark::State& st) {
+  const Paper& p = GetPaper();
+  const program::Program prog = teach::Analyze(p.scene.scene, p.scene.sha256, p.demo, {}).value().program;
+  double simulated = 0;
+  for (auto _ : st) {
+    auto r = exec::Execute(p.scene.scene, prog, {});
+    if (!r.ok() || !r->success) st.SkipWithError("the paper program failed in simulation");
+    simulated += r.ok() ? r->time : 0;
+    benchmark::DoNotOptimize(r);
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(prog.steps.size()));
+  st.counters["sim_s/s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ExecuteSkill)->Unit(benchmark::kMillisecond);
+
+void BM_ReplayDemoPoses(benchmark::State& st) {
+  const Paper& p = GetPaper();
+  double simulated = 0;
+  for (auto _ : st) {
+    auto r = exec::ReplayPoses(p.scene.scene, p.demo, "V/F,1 & E/F,2 & E/F,5", {});
+    simulated += r.ok() ? r->time : 0;
+    benchmark::DoNotOptimize(r);
+  }
+  st.counters["sim_s/s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ReplayDemoPoses)->Unit(benchmark::kMillisecond);
 
 // The same analysis with N extra 10 cm boxes far from the cable (tests/utilities/scenes.h):
 // what a large cell costs per sample. Compare N = 100 with N = 100,000 (same demonstration,

@@ -21,6 +21,10 @@ namespace {
 using Output = virep::testing::CommandOutput;
 
 Output RunCli(const std::string& args) { return virep::testing::RunCommand(std::string(VIREP_CLI) + " " + args); }
+// Standard output only (the notes on standard error dropped).
+Output RunCliStdout(const std::string& args) {
+  return virep::testing::RunCommand("(" + std::string(VIREP_CLI) + " " + args + " 2>/dev/null)");
+}
 
 std::string Write(const std::string& name, const std::string& content) {
   const std::string path = ::testing::TempDir() + "/" + name;
@@ -336,7 +340,7 @@ GTEST_TEST(CliProgramTest, ExportRecordsLineageAndRefusesBadPrograms) {
   const std::string script = ::testing::TempDir() + "/export-" + std::to_string(::getpid()) + ".script";
   const Output ur = RunCli(P + "export " + pid + " --target urscript --out " + script);
   ASSERT_EQ(ur.code, 0) << ur.out;
-  const Output ur_text = RunCli(P + "export " + pid + " --target urscript 2>/dev/null");
+  const Output ur_text = RunCliStdout(P + "export " + pid + " --target urscript");
   EXPECT_NE(ur_text.out.find("def virep_" + pid + "_v1():"), std::string::npos);
   EXPECT_NE(ur_text.out.find("program: " + pid + " version 1"), std::string::npos);
   const std::string dir = ::testing::TempDir() + "/krl-" + std::to_string(::getpid());
@@ -364,6 +368,32 @@ GTEST_TEST(CliProgramTest, ExportRecordsLineageAndRefusesBadPrograms) {
   EXPECT_EQ(RunCli(P + "export " + pid + " --target fanuc").code, 2);
   EXPECT_EQ(RunCli(P + "export " + pid).code, 2);  // --target is required.
   EXPECT_EQ(RunCli(P + "export 999 --target krl").code, 2);
+
+  // A simulated execution of the stored version, recorded in its lineage.
+  const Output sim = RunCliStdout(P + "execute " + pid + " --json");
+  ASSERT_EQ(sim.code, 0) << sim.out.substr(0, 300);
+  EXPECT_TRUE(nlohmann::json::parse(sim.out)["success"].get<bool>());
+  EXPECT_EQ(RunCli(P + "execute " + pid + " --perturb 3,5").code, 2);
+  const auto sims = nlohmann::json::parse(RunCli(P + "show " + pid).out)["simulations"];
+  ASSERT_EQ(sims.size(), 1u);
+  EXPECT_TRUE(sims[0]["success"].get<bool>());
+  EXPECT_EQ(sims[0]["final_state"], "V/F,1 & E/F,2 & E/F,5");
+
+  // Validation against the cell, then release: a violation lists step, field and limit.
+  const std::string small = Write("small-cell.json", R"({"format":"virep-cell/1","workspace":{"min":[0,-0.1,0],"max":[0.3,0.1,0.1]}})");
+  const Output violated = RunCli(P + "validate " + pid + " --cell " + small);
+  EXPECT_EQ(violated.code, 2);
+  EXPECT_NE(violated.out.find("step 0 (ReleaseContact): its goal at [520.0, 0.0,"), std::string::npos) << violated.out;
+  EXPECT_NE(RunCli(P + "show " + pid).out.find("\"status\": \"draft\""), std::string::npos);  // Unchanged.
+  const Output validated = RunCli(P + "validate " + pid);
+  ASSERT_EQ(validated.code, 0) << validated.out;
+  EXPECT_NE(validated.out.find("validated (checked against the workspace of scene \"paper-fig4\")"), std::string::npos);
+  EXPECT_EQ(RunCli(P + "release " + pid).code, 2);  // Not approved yet.
+  ASSERT_EQ(RunCli(P + "status " + pid + " approved").code, 0);
+  const std::string cell = virep::testing::SourcePath("deploy/cells/paper-cell.json");
+  const Output released = RunCli(P + "release " + pid + " --cell " + cell);
+  ASSERT_EQ(released.code, 0) << released.out;
+  EXPECT_NE(released.out.find("released (checked against cell \"paper cell\")"), std::string::npos) << released.out;
 
   // An IR file: no archive needed; hand-edited or truncated files are refused with the path.
   const std::string ir = ::testing::TempDir() + "/export-ir.json";

@@ -19,7 +19,7 @@ virep_add_test(teach_tests
        common/teach/session_test.cc common/teach/plausibility_test.cc
   DEPS virep::teach virep::io)
 virep_add_test(program_tests SRCS common/program/program_test.cc DEPS virep::program)
-virep_add_test(codegen_tests SRCS common/program/emit_test.cc DEPS virep::codegen virep::io)
+virep_add_test(codegen_tests SRCS common/program/emit_test.cc common/program/validate_test.cc DEPS virep::codegen virep::io)
 virep_add_test(exec_tests SRCS common/exec/executor_test.cc DEPS virep::exec virep::io)
 virep_add_test(io_tests
   SRCS common/io/scene_io_test.cc common/io/demo_csv_test.cc common/io/analysis_json_test.cc

@@ -99,8 +99,25 @@ GTEST_TEST(SqliteStoreTest, DloFramesAndArtifactsRoundTrip) {
   ASSERT_EQ(arts.size(), 1u);
   EXPECT_EQ(arts[0].code, a.code);
   EXPECT_EQ(arts[0].sha256.size(), 64u);
+  EXPECT_GT(arts[0].created, 0);  // Stamped when stored.
   a.program_id = 999;
   EXPECT_EQ(s->AddArtifact(a).status().code(), StatusCode::kNotFound);
+  SimulationRecord sim;
+  sim.program_id = prog;
+  sim.perturbation = "3,5,3";
+  sim.success = true;
+  sim.final_state = "E/F,5";
+  sim.report = "{}";
+  sim.actor = "ci";
+  ASSERT_TRUE(s->AddSimulation(sim).ok());
+  const auto sims = s->ListSimulations(prog).value();
+  ASSERT_EQ(sims.size(), 1u);
+  EXPECT_TRUE(sims[0].success);
+  EXPECT_EQ(sims[0].perturbation, "3,5,3");
+  EXPECT_EQ(sims[0].actor, "ci");
+  EXPECT_GT(sims[0].created, 0);
+  sim.program_id = 999;
+  EXPECT_EQ(s->AddSimulation(sim).status().code(), StatusCode::kNotFound);
 }
 
 GTEST_TEST(SqliteStoreTest, FiltersAndUnknownIds) {
