@@ -99,12 +99,27 @@ double Signal(const program::DetectSpec& d, const Vec6& w) {
   return s;
 }
 
-// Position at fraction u of the path, orientation at fraction u_turn of the turn.
-Pose Interpolate(const Pose& a, const Pose& b, double u, double u_turn) {
-  Pose X = Pose::Identity();
-  X.translation() = a.translation() + u * (b.translation() - a.translation());
-  X.linear() = Eigen::Quaterniond(a.linear()).slerp(u_turn, Eigen::Quaterniond(b.linear())).toRotationMatrix();
-  return X;
+// A tool path, u in [0, 1].
+using Path = std::function<Pose(double)>;
+
+// Straight: position and orientation interpolated together.
+Path Line(const Pose& a, const Pose& b) {
+  return [a, b](double u) {
+    Pose X = Pose::Identity();
+    X.translation() = a.translation() + u * (b.translation() - a.translation());
+    X.linear() = Eigen::Quaterniond(a.linear()).slerp(u, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+    return X;
+  };
+}
+
+// A turn about the pivot p (tool frame of `start`): start * T(p) R(u turn) T(-p).
+Path Arc(const Pose& start, const Eigen::AngleAxisd& turn, const Eigen::Vector3d& p) {
+  return [start, turn, p](double u) {
+    Pose rel = Pose::Identity();
+    rel.linear() = Eigen::AngleAxisd(u * turn.angle(), turn.axis()).toRotationMatrix();
+    rel.translation() = p - rel.linear() * p;
+    return Pose(start * rel);
+  };
 }
 
 struct MoveResult {
@@ -113,13 +128,11 @@ struct MoveResult {
   bool timed_out{false};
 };
 
-// A linear move from the current pose to `end` (path length `length`, m) at speed v,
-// accelerating at the robot's acceleration; with `arrive` it slows down to arrive at rest.
-// The orientation turns over the first `turn_length` of the path. When `stop` returns true
-// the robot decelerates at stop_deceleration (and may overshoot).
-MoveResult Move(Cell& cell, const Pose& end, double length, double turn_length, double v, double timeout, bool arrive,
+// Along `path` (length m) at speed v, accelerating at the robot's acceleration; with `arrive`
+// it slows down to arrive at rest. When `stop` returns true the robot decelerates at
+// stop_deceleration (and may overshoot).
+MoveResult Move(Cell& cell, const Path& path, double length, double v, double timeout, bool arrive,
                 const std::function<bool()>& stop) {
-  const Pose start = cell.pose();
   const ExecOptions& o = cell.options();
   MoveResult r;
   double speed = 0, s = 0;
@@ -135,7 +148,7 @@ MoveResult Move(Cell& cell, const Pose& end, double length, double turn_length, 
       speed = std::min({v, speed + o.acceleration * kTick, std::max(limit, o.acceleration * kTick)});
     }
     s = std::min(length, s + speed * kTick);
-    cell.Tick(Interpolate(start, end, s / length, std::min(1.0, s / turn_length)));
+    cell.Tick(path(s / length));
     if (!braking && stop && stop()) {
       r.stopped = braking = true;
     } else if (!braking && cell.time() - t0 > timeout) {
@@ -146,12 +159,37 @@ MoveResult Move(Cell& cell, const Pose& end, double length, double turn_length, 
   return r;
 }
 
+// A straight move by `rel` (tool frame), arriving at rest.
+void MoveBy(Cell& cell, const Pose& rel, double v) {
+  const double length = std::max(rel.translation().norm(), 1e-6);
+  Move(cell, Line(cell.pose(), cell.pose() * rel), length, v, 1e9, true, {});
+}
+
+// The demonstrated end of a turn, adapted to the face as the sensor sees it: while the DLO
+// touches by its end, the contact force points along the face's normal (object to DLO), so the
+// turn that brought the DLO to its demonstrated angle against the demonstrated face brings it
+// to the same angle against the face that is there (a cell set up again, a turned part).
+Eigen::Matrix3d AdaptedTurnEnd(const Cell& cell, const program::Step& step) {
+  const Eigen::Matrix3d R_end = step.approach.linear();  // The demonstrated orientation at the transition.
+  const Eigen::Vector3d f_W = cell.pose().linear() * cell.Average().head<3>();
+  const Eigen::Vector3d n_demo = step.X_WF.linear().col(2);
+  if (f_W.norm() < 0.5 * step.detect.threshold) return R_end;  // Too little load to tell the normal.
+  const Eigen::Vector3d n = f_W.normalized();
+  if (n.dot(n_demo) < std::cos(20.0 * M_PI / 180.0)) return R_end;  // Not that face (friction, another contact).
+  return Eigen::Quaterniond::FromTwoVectors(n_demo, n).toRotationMatrix() * R_end;
+}
+
 SkillReport Guarded(Cell& cell, const program::Step& step) {
   SkillReport rep;
   const double t0 = cell.time();
   const Pose rel = program::internal::SearchRelative(step);
-  const double length = std::max(rel.translation().norm(), 1e-6);
+  const Eigen::AngleAxisd turn(rel.linear());
+  const Eigen::Vector3d& pivot = step.rotation_pivot_T;
+  const Eigen::Vector3d arm = pivot - pivot.dot(turn.axis()) * turn.axis();
+  // The tool's path length: along M, or around the pivot (the arc, not its chord).
+  const double length = std::max(step.has_rotation ? std::abs(turn.angle()) * arm.norm() : rel.translation().norm(), 1e-6);
   rep.signal = -std::numeric_limits<double>::infinity();
+  const bool turn_rule = step.detect.rule == "turn";
   for (int attempt = 0; attempt <= step.on_fail.retries && !cell.over_time(); ++attempt) {
     rep.attempts = attempt + 1;
     cell.Hold(cell.options().settle);
@@ -160,28 +198,40 @@ SkillReport Guarded(Cell& cell, const program::Step& step) {
     if (step.detect.rule == "unload") {
       rep.needed = std::max(rep.needed, -program::kUnloadFraction * Signal(step.detect, tare));
     }
-    const MoveResult m = Move(cell, cell.pose() * rel, length, program::internal::TurnTravel(step), step.speed,
-                              step.timeout, false, [&] {
+    Path path = step.has_rotation ? Arc(cell.pose(), turn, pivot) : Line(cell.pose(), cell.pose() * rel);
+    double path_length = length;
+    if (turn_rule) {
+      rep.needed = program::kSupervisionFactor * step.detect.threshold;
+      Eigen::AngleAxisd adapted(cell.pose().linear().transpose() * AdaptedTurnEnd(cell, step));
+      adapted.angle() += program::kTurnMargin;  // As TurnRelative: well inside the new state.
+      path = Arc(cell.pose(), adapted, pivot);
+      path_length = std::max(std::abs(adapted.angle()) * (pivot - pivot.dot(adapted.axis()) * adapted.axis()).norm(), 1e-6);
+    }
+    const MoveResult m = Move(cell, path, path_length, step.speed, step.timeout, turn_rule, [&] {
       const Vec6 w = cell.Average() - tare;
       rep.peak_force = std::max(rep.peak_force, w.head<3>().norm());
-      const double s = Signal(step.detect, w);
+      const double s = turn_rule ? w.head<3>().norm() : Signal(step.detect, w);
       rep.signal = std::max(rep.signal, s);
       return s > rep.needed;
     });
     rep.travel = m.travel;
-    if (m.stopped) {
+    if (turn_rule && !m.stopped && !m.timed_out) {  // The turn is complete: the skill is done.
+      rep.detected = true;
+      break;
+    }
+    if (m.stopped && !turn_rule) {
       rep.detected = true;
       if (step.detect.rule == "unload") {
         Pose clear = Pose::Identity();
         clear.translation() = rel.translation().normalized() * program::kReleaseClearance;
-        Move(cell, cell.pose() * clear, program::kReleaseClearance, program::kReleaseClearance, step.speed, 1e9, true, {});
+        MoveBy(cell, clear, step.speed);
       }
       break;
     }
     // Failure routine: back along -M, then search again.
     Pose back = Pose::Identity();
     back.translation() = -rel.translation().normalized() * step.on_fail.retract_distance;
-    Move(cell, cell.pose() * back, step.on_fail.retract_distance, step.on_fail.retract_distance, step.speed, 1e9, true, {});
+    MoveBy(cell, back, step.speed);
   }
   cell.Hold(cell.options().settle);
   rep.reached = cell.State();
@@ -197,7 +247,7 @@ bool Segment(Cell& cell, const Pose& goal, const program::Step& step, const Vec6
   const double angle = Eigen::AngleAxisd(start.linear().transpose() * goal.linear()).angle();
   // The DLO's far end moves no faster than the tool: 0.2 m of path per radian of turn.
   const double length = std::max({(goal.translation() - start.translation()).norm(), 0.2 * angle, 1e-6});
-  const MoveResult m = Move(cell, goal, length, length, step.speed, 1e9, true, [&] {
+  const MoveResult m = Move(cell, Line(start, goal), length, step.speed, 1e9, true, [&] {
     const double f = (cell.Average() - tare).head<3>().norm();
     rep->peak_force = std::max(rep->peak_force, f);
     rep->signal = std::max(rep->signal, f);

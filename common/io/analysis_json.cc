@@ -35,7 +35,8 @@ Json StepToJson(const program::Step& s) {
                        : Json(nullptr);
   j["rotation"] = s.has_rotation ? Json{{"axis_world", Vector3ToJson(s.rotation_axis_W)},
                                         {"angle", s.rotation_angle},
-                                        {"travel", s.rotation_travel}}
+                                        {"travel", s.rotation_travel},
+                                        {"pivot_tool", Vector3ToJson(s.rotation_pivot_T)}}
                                  : Json(nullptr);
   if (s.frame_feature) {
     j["feature_frame"] = {{"feature", FeatureToJson(*s.frame_feature)},

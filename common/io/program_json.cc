@@ -78,7 +78,8 @@ Status Direction(const Json& j, const std::string& path, program::Step* s) {
 
 Status Rotation(const Json& j, const std::string& path, program::Step* s) {
   if (j.is_null()) return Status::Ok();
-  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"axis_world", "angle", "travel"}));
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"axis_world", "angle", "travel", "pivot_tool"}));
+  if (j.contains("pivot_tool")) VIREP_RETURN_IF_ERROR(Vector(j, path, "pivot_tool", &s->rotation_pivot_T));
   s->has_rotation = true;
   VIREP_RETURN_IF_ERROR(Vector(j, path, "axis_world", &s->rotation_axis_W));
   if (j.contains("travel")) VIREP_RETURN_IF_ERROR(Number(j, path, "travel", &s->rotation_travel));
@@ -122,8 +123,8 @@ Status Detect(const Json& j, const std::string& path, program::DetectSpec* d) {
   VIREP_RETURN_IF_ERROR(Number(j, path, "threshold", &d->threshold));
   if (j.contains("rule")) {
     VIREP_RETURN_IF_ERROR(String(j, path, "rule", &d->rule));
-    if (d->rule != "rise" && d->rule != "unload" && d->rule != "none") {
-      return PathError(path + ".rule", "expected rise, unload or none");
+    if (d->rule != "rise" && d->rule != "unload" && d->rule != "turn" && d->rule != "none") {
+      return PathError(path + ".rule", "expected rise, unload, turn or none");
     }
   } else {
     // Programs written before rules existed: what the generator of that time meant.

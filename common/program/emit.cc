@@ -86,16 +86,6 @@ std::string Artifact::Joined() const {
 
 Result<Artifact> Emit(const Program& program, Target target, const ExportInfo& info, const std::string& ir_json) {
   VIREP_RETURN_IF_ERROR(CheckExportable(program));
-  if (target == Target::kRapidFc) {
-    for (const Step& s : program.steps) {
-      // Only tested templates (§4): this library has no force-controlled search that turns.
-      if (internal::Guarded(s) && s.has_rotation && s.rotation_angle != 0) {
-        return Status::InvalidArgument("steps[" + std::to_string(s.index) + "] (" + s.skill +
-                                          ") turns the tool while searching; the rapid-fc library has no turning "
-                                          "force-controlled search: export --target rapid");
-      }
-    }
-  }
   Artifact a;
   a.target = target;
   a.controller_version = info.controller_version.empty() ? DefaultControllerVersion(target) : info.controller_version;
@@ -167,24 +157,22 @@ std::string Identifier(const ExportInfo& info) {
   return id.substr(0, 24);  // KRL names: at most 24 characters.
 }
 
-double TurnTravel(const Step& step) {
-  return step.has_rotation && step.rotation_travel > 0 ? step.rotation_travel : step.max_travel;
-}
+double TurnTravel(const Step& step) { return SearchRelative(step).translation().norm(); }
 
-geometry::Pose TurnRelative(const Step& step) {
-  geometry::Pose rel = SearchRelative(step);
-  rel.translation() *= TurnTravel(step) / step.max_travel;
+geometry::Pose TurnRelative(const Step& step, double fraction) {
+  const Eigen::Matrix3d R_WT = step.approach.linear();
+  const double angle = step.rotation_angle + std::copysign(kTurnMargin, step.rotation_angle);
+  const Eigen::Vector3d& p = step.rotation_pivot_T;
+  geometry::Pose rel = geometry::Pose::Identity();
+  rel.linear() = Eigen::AngleAxisd(fraction * angle, R_WT.transpose() * step.rotation_axis_W).toRotationMatrix();
+  rel.translation() = p - rel.linear() * p;
   return rel;
 }
 
 geometry::Pose SearchRelative(const Step& step) {
-  const Eigen::Matrix3d R_WT = step.approach.linear();
+  if (step.has_rotation) return TurnRelative(step, 1.0);
   geometry::Pose rel = geometry::Pose::Identity();
-  rel.translation() = R_WT.transpose() * (step.max_travel * step.direction_W);
-  if (step.has_rotation) {
-    const Eigen::Matrix3d R_W(Eigen::AngleAxisd(step.rotation_angle, step.rotation_axis_W));
-    rel.linear() = R_WT.transpose() * R_W * R_WT;
-  }
+  rel.translation() = step.approach.linear().transpose() * (step.max_travel * step.direction_W);
   return rel;
 }
 

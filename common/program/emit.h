@@ -82,16 +82,19 @@ std::vector<CodeFile> EmitRapid(const Program& program, const std::vector<std::s
                                 const std::string& name, bool force_control);
 std::vector<CodeFile> EmitKrl(const Program& program, const std::vector<std::string>& header, const std::string& name);
 /// The search motion of a guarded step as a pose relative to the tool frame (end = start *
-/// relative): max_travel along M and, for LayDown/LiftUp, the demonstrated turn about the axis
-/// through the TCP, both expressed in the tool frame of the step's approach pose. The turn is
-/// made over the first TurnTravel of the path (as demonstrated), the rest of the search goes on
-/// turned: TurnRelative is where the turn is complete. Every target moves relative to the tool
-/// this way (straight lines, the orientation interpolated).
+/// relative), in the tool frame of the step's approach pose: max_travel along M; for a turning
+/// skill (rule "turn"), TurnRelative(step, 1): the demonstrated turn and kTurnMargin about the
+/// axis through its pivot (where the DLO touched; the touching end stays put while the body
+/// turns).
+/// Every target moves relative to the tool this way: a straight line between start and end,
+/// the orientation interpolated along it.
 geometry::Pose SearchRelative(const Step& step);
-/// m along M over which the turn is made: rotation_travel, or max_travel without one.
+/// m of tool path over which the turn is made: all of the search (a turn about a pivot moves
+/// the tool along the chord of its arc).
 double TurnTravel(const Step& step);
-/// The pose (relative to the start) where the turn is complete.
-geometry::Pose TurnRelative(const Step& step);
+/// A "turn" step's motion as a fraction of it: about the pivot, by `fraction` of the
+/// demonstrated angle plus kTurnMargin (tool frame of the approach pose).
+geometry::Pose TurnRelative(const Step& step, double fraction);
 /// True for steps that are guarded moves (everything but TransferTo).
 inline bool Guarded(const Step& s) { return s.skill != "TransferTo"; }
 }  // namespace internal

@@ -67,18 +67,32 @@ GLOBAL DEF vr_transfer(step:IN, goal:IN, v:IN)
   LIN goal
 END
 
+; A turn (LayDown/LiftUp) about where the DLO touches: CIRC through start : mid to
+; start : rel (the demonstrated turn and a margin; this library does not adapt it to the
+; measured face).
+GLOBAL DEF vr_turn(step:IN, mid:IN, rel:IN, v:IN)
+  DECL INT step
+  DECL FRAME mid, rel
+  DECL REAL v
+  DECL E6POS start, aux, target
+  start = $POS_ACT
+  aux = start : mid
+  target = start : rel
+  $VEL.CP = v
+  $ORI_TYPE = #VAR
+  CIRC aux, target
+END
+
 ; A guarded move with its failure routine: retract along -M and retry, then stop with
 ; vr_failed_step set.
-; The turn of a LayDown/LiftUp ends at start : turn (more: the search goes on to start : rel);
-; after an unload the robot moves on by clear.
-GLOBAL DEF vr_guarded(step:IN, turn:IN, more:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
+; After an unload the robot moves on by clear.
+GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
   DECL INT step, retries, attempt
-  DECL FRAME turn, rel, clear, back
-  DECL BOOL more
+  DECL FRAME rel, clear, back
   DECL REAL v, timeout
   attempt = 0
   WHILE attempt <= retries
-    vr_search(turn, more, rel, v, timeout)
+    vr_search(rel, v, timeout)
     IF vr_hit THEN
       $VEL.CP = v
       LIN_REL clear #TOOL
@@ -94,18 +108,16 @@ END
 
 ; One search: the interrupts live at this level, the motion one level below (RESUME returns
 ; after the call of vr_search_move).
-DEF vr_search(turn:IN, more:IN, rel:IN, v:IN, timeout:IN)
-  DECL FRAME turn, rel
-  DECL BOOL more
+DEF vr_search(rel:IN, v:IN, timeout:IN)
+  DECL FRAME rel
   DECL REAL v, timeout
-  DECL E6POS start, target1, target
+  DECL E6POS start, target
   INTERRUPT DECL 21 WHEN VR_CONTACT == TRUE DO vr_on_contact( )
   INTERRUPT DECL 22 WHEN $TIMER_FLAG[1] == TRUE DO vr_on_timeout( )
   $ADVANCE = 0
   vr_hit = FALSE
   vr_timed_out = FALSE
   start = $POS_ACT
-  target1 = start : turn
   target = start : rel
   $VEL.CP = v
   $TIMER_STOP[1] = TRUE
@@ -113,19 +125,15 @@ DEF vr_search(turn:IN, more:IN, rel:IN, v:IN, timeout:IN)
   $TIMER_STOP[1] = FALSE
   INTERRUPT ON 21
   INTERRUPT ON 22
-  vr_search_move(target1, more, target)
+  vr_search_move(target)
   INTERRUPT OFF 21
   INTERRUPT OFF 22
   $TIMER_STOP[1] = TRUE
 END
 
-DEF vr_search_move(target1:IN, more:IN, target:IN)
-  DECL E6POS target1, target
-  DECL BOOL more
-  LIN target1
-  IF more THEN
-    LIN target
-  ENDIF
+DEF vr_search_move(target:IN)
+  DECL E6POS target
+  LIN target
 END
 
 DEF vr_on_contact( )
@@ -155,6 +163,10 @@ std::string Attributes(bool main) {
 std::string Call(const Step& s) {
   const std::string step = std::to_string(s.index);
   if (!Guarded(s)) return "  vr_transfer(" + step + ", " + Frame(s.goal) + ", " + Fixed(s.speed, 4) + ")\n";
+  if (s.detect.rule == "turn") {
+    return "  vr_turn(" + step + ", " + Frame(TurnRelative(s, 0.5)) + ", " + Frame(TurnRelative(s, 1.0)) + ", " +
+           Fixed(s.speed, 4) + ")\n";
+  }
   const geometry::Pose rel = SearchRelative(s);
   geometry::Pose back = geometry::Pose::Identity();
   back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
@@ -164,10 +176,8 @@ std::string Call(const Step& s) {
          (s.detect.rule == "unload" ? "2" : "1") + ")\n";
   geometry::Pose clear = geometry::Pose::Identity();
   if (s.detect.rule == "unload") clear.translation() = rel.translation().normalized() * kReleaseClearance;
-  const bool more = TurnTravel(s) < s.max_travel;
-  return arm + "  vr_guarded(" + step + ", " + Frame(TurnRelative(s)) + ", " + (more ? "TRUE" : "FALSE") + ", " +
-         Frame(rel) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " + Frame(clear) + ", " + Frame(back) +
-         ", " + std::to_string(s.on_fail.retries) + ")\n";
+  return arm + "  vr_guarded(" + step + ", " + Frame(rel) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " +
+         Frame(clear) + ", " + Frame(back) + ", " + std::to_string(s.on_fail.retries) + ")\n";
 }
 
 }  // namespace

@@ -60,6 +60,15 @@ constexpr const char* kCommon = R"(  ! PLACEHOLDERS, set at commissioning: the g
     MoveL goal, v, fine, tVrGripper \WObj:=wobjVrScene;
   ENDPROC
 
+  ! A turn (LayDown/LiftUp) about where the DLO touches: a circular move through start * mid
+  ! to start * rel (the demonstrated turn and a margin; this library does not adapt it to the
+  ! measured face). Supervised by the controller's collision detection.
+  PROC vrTurn(num step, pose mid, pose rel, speeddata v)
+    VAR robtarget pStart;
+    pStart := CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene);
+    MoveC vrRelative(pStart, mid), vrRelative(pStart, rel), v, fine, tVrGripper \WObj:=wobjVrScene;
+  ENDPROC
+
   ! The end of a search relative to the tool: start * rel.
   FUNC robtarget vrRelative(robtarget start, pose rel)
     VAR pose p;
@@ -87,9 +96,8 @@ constexpr const char* kSearch = R"(  ! The contact input: high when S = alpha . 
   ! A guarded move with its failure routine: retract along -M and retry, then abort. The
   ! search ends at start * rel (SearchL's ToPoint), so it is bounded by max travel and lasts
   ! at most dist / v, below the step's timeout.
-  ! The turn of a LayDown/LiftUp ends at start * turn (more TRUE: the search goes on to
-  ! start * rel); after an unload the robot moves on by `clear`.
-  PROC vrGuarded(num step, pose turn, bool more, pose rel, speeddata v, num alpha{*}, num lever, num threshold, bool unload, pose clear, pose back, num retries)
+  ! After an unload the robot moves on by `clear`.
+  PROC vrGuarded(num step, pose rel, speeddata v, num alpha{*}, num lever, num threshold, bool unload, pose clear, pose back, num retries)
     VAR robtarget pStart;
     VAR robtarget pHit;
     VAR num attempt := 0;
@@ -98,11 +106,7 @@ constexpr const char* kSearch = R"(  ! The contact input: high when S = alpha . 
       pStart := CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene);
       vrArmContact alpha, lever, threshold, unload;
       hit := TRUE;
-      SearchL \SStop, diVrContact, pHit, vrRelative(pStart, turn), v, tVrGripper \WObj:=wobjVrScene;
-      IF NOT hit AND more THEN
-        hit := TRUE;
-        SearchL \SStop, diVrContact, pHit, vrRelative(pStart, rel), v, tVrGripper \WObj:=wobjVrScene;
-      ENDIF
+      SearchL \SStop, diVrContact, pHit, vrRelative(pStart, rel), v, tVrGripper \WObj:=wobjVrScene;
       IF hit THEN
         IF unload MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), clear), v, fine, tVrGripper \WObj:=wobjVrScene;
         RETURN;
@@ -183,6 +187,10 @@ std::string Call(const Step& s, bool fc) {
   if (!Guarded(s)) {
     return "    vrTransfer " + std::to_string(s.index) + ", " + RobTarget(s.goal) + ", " + Speed(s.speed) + ";\n";
   }
+  if (s.detect.rule == "turn") {
+    return "    vrTurn " + std::to_string(s.index) + ", " + RapidPose(TurnRelative(s, 0.5)) + ", " +
+           RapidPose(TurnRelative(s, 1.0)) + ", " + Speed(s.speed) + ";\n";
+  }
   const geometry::Pose rel = SearchRelative(s);
   geometry::Pose back = geometry::Pose::Identity();
   back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
@@ -196,9 +204,7 @@ std::string Call(const Step& s, bool fc) {
     return "    vrGuardedFC " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Fixed(rel.translation().norm(), 6) + ", " +
            Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " + common;
   }
-  const bool more = TurnTravel(s) < s.max_travel;
-  return "    vrGuarded " + std::to_string(s.index) + ", " + RapidPose(TurnRelative(s)) + ", " + (more ? "TRUE" : "FALSE") +
-         ", " + RapidPose(rel) + ", " + Speed(s.speed) + ", " + common;
+  return "    vrGuarded " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Speed(s.speed) + ", " + common;
 }
 
 std::string Header(const std::vector<std::string>& header, bool fc) {

@@ -135,6 +135,56 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
     vr_abort(name, ": the expected transition was not detected")
     return False
   end
+  # A turn (LayDown/LiftUp) about where the DLO touches (pivot, tool frame) to the
+  # demonstrated end orientation end_W (scene frame) and `margin` on, adapted to the face the
+  # sensor sees: the contact force points along the face normal, n_W when demonstrated. A force
+  # change above f_sup stops it and aborts the program.
+  def vr_turn(name, pivot, end_W, n_W, margin, v, timeout, f_th, f_sup):
+    local p0 = get_actual_tcp_pose()
+    local w0 = get_tcp_force()
+    local r_end = pose_trans(vr_W, end_W)
+    local n_d = vr_rot(vr_W, n_W)
+    local fn = norm([w0[0], w0[1], w0[2]])
+    if fn > 0.5 * f_th:
+      local n = [w0[0] / fn, w0[1] / fn, w0[2] / fn]
+      local c = n_d[0] * n[0] + n_d[1] * n[1] + n_d[2] * n[2]
+      local ax = [n_d[1] * n[2] - n_d[2] * n[1], n_d[2] * n[0] - n_d[0] * n[2], n_d[0] * n[1] - n_d[1] * n[0]]
+      local s = norm(ax)
+      if c > cos(d2r(20)) and s > 1e-9:
+        local a = atan2(s, c) / s
+        r_end = pose_trans(p[0, 0, 0, a * ax[0], a * ax[1], a * ax[2]], p[0, 0, 0, r_end[3], r_end[4], r_end[5]])
+      end
+    end
+    local rel = pose_trans(pose_inv(p[0, 0, 0, p0[3], p0[4], p0[5]]), p[0, 0, 0, r_end[3], r_end[4], r_end[5]])
+    local ang = norm([rel[3], rel[4], rel[5]])
+    if ang < 1e-9:
+      return True
+    end
+    local ax_T = [rel[3] / ang, rel[4] / ang, rel[5] / ang]
+    ang = ang + margin
+    local along = pivot[0] * ax_T[0] + pivot[1] * ax_T[1] + pivot[2] * ax_T[2]
+    local arm = norm([pivot[0] - along * ax_T[0], pivot[1] - along * ax_T[1], pivot[2] - along * ax_T[2]])
+    local omega = v / arm
+    local ax = vr_rot(p0, ax_T)
+    local piv = pose_trans(p0, p[pivot[0], pivot[1], pivot[2], 0, 0, 0])
+    local t = 0.0
+    while omega * t < ang:
+      local w = get_tcp_force()
+      if norm([w[0] - w0[0], w[1] - w0[1], w[2] - w0[2]]) > f_sup:
+        vr_abort(name, ": force beyond the supervision while turning")
+      end
+      if t > timeout:
+        vr_abort(name, ": the turn timed out")
+      end
+      local tcp = get_actual_tcp_pose()
+      local r = [tcp[0] - piv[0], tcp[1] - piv[1], tcp[2] - piv[2]]
+      local wv = [omega * ax[0], omega * ax[1], omega * ax[2]]
+      speedl([wv[1] * r[2] - wv[2] * r[1], wv[2] * r[0] - wv[0] * r[2], wv[0] * r[1] - wv[1] * r[0], wv[0], wv[1], wv[2]], 0.5, 0.008)
+      t = t + get_steptime()
+    end
+    stopl(2.0)
+    return True
+  end
   # ---- end of the skill library ----
 )";
 
@@ -144,10 +194,18 @@ std::string Call(const Step& s) {
     return "  vr_transfer(" + name + ", " + UrPose(s.goal) + ", " + Fixed(s.speed, 4) + ", " +
            Fixed(s.detect.threshold, 3) + ")\n";
   }
+  if (s.detect.rule == "turn") {
+    geometry::Pose end = geometry::Pose::Identity();
+    end.linear() = s.approach.linear();  // The demonstrated orientation at the transition.
+    return "  vr_turn(" + name + ", [" + Vec(s.rotation_pivot_T, 6) + "], " + UrPose(end) + ", [" +
+           Vec(s.X_WF.linear().col(2), 6) + "], " + Fixed(kTurnMargin, 6) + ", " + Fixed(s.speed, 4) + ", " +
+           Fixed(s.timeout, 3) + ", " + Fixed(s.detect.threshold, 3) + ", " +
+           Fixed(kSupervisionFactor * s.detect.threshold, 3) + ")\n";
+  }
   const geometry::Pose rel = SearchRelative(s);
   const Eigen::AngleAxisd turn(rel.linear());
   const double dist = rel.translation().norm(), over = TurnTravel(s);
-  // The turn is made over the first `over` of the travel: omega = angle * v / over (tool axes).
+  // The turn is made over `over` of the travel (all of it): omega = angle * v / over (tool axes).
   const Eigen::Vector3d omega_T = turn.axis() * (turn.angle() * s.speed / over);
   geometry::Pose back = geometry::Pose::Identity();
   back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;

@@ -45,6 +45,12 @@ Status ValidateProgram(const Program& program) {
     if (!(s.rotation_travel >= 0) || s.rotation_travel > s.max_travel) {
       return Status::InvalidArgument(where + ".rotation.travel must be in [0, max_travel]");
     }
+    if (!s.rotation_pivot_T.allFinite() || s.rotation_pivot_T.norm() > 100.0) {
+      return Status::InvalidArgument(where + ".rotation.pivot_tool must be finite, within 100 m");
+    }
+    if (s.detect.rule == "turn" && !s.has_rotation) {
+      return Status::InvalidArgument(where + ".detect.rule \"turn\" needs a rotation");
+    }
     if (!(s.timeout >= 0) || !std::isfinite(s.timeout)) {
       return Status::InvalidArgument(where + ".timeout must be >= 0 s");
     }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -41,14 +42,25 @@ struct DetectSpec {
   double threshold{2.0};        ///< N: "rise": S above it; "unload": the least change that counts.
   /// How the transition shows in S with the sensor tared at the start of the move: "rise" (a
   /// contact comes: S > threshold), "unload" (a contact goes: the untared, payload-compensated
-  /// load along alpha has dropped by kUnloadFraction and by at least threshold), "none" (a
-  /// transfer; an unexpected contact stops it).
+  /// load along alpha has dropped by kUnloadFraction and by at least threshold), "turn" (a
+  /// LayDown/LiftUp: the DLO turns about where it touches, which changes the contact's class,
+  /// not its force; done when the demonstrated turn is complete, stopped as a failure when the
+  /// force change exceeds kSupervisionFactor x threshold), "none" (a transfer; an unexpected
+  /// contact stops it).
   std::string rule{"rise"};
   std::string source{"geometric"};  ///< What alpha was derived from.
 };
 
 /// Waypoints per TransferTo at most (a controller's program size is limited).
 inline constexpr size_t kMaxWaypoints = 200;
+
+/// "turn": the force change that stops a turn, as a multiple of its threshold.
+inline constexpr double kSupervisionFactor = 5.0;
+/// "turn": rad turned beyond the demonstrated end, which lies just inside the new state (a
+/// contact's class changes at an angle, theta_n): twice the label hysteresis mu. Measured:
+/// without it the demonstrated end (8 degrees off the face, theta_n 10) is left on V/F by a
+/// face turned 3 degrees the other way.
+inline constexpr double kTurnMargin = 4.0 * M_PI / 180.0;
 
 /// "unload": the share of the load along alpha at the start of the move that must be gone.
 inline constexpr double kUnloadFraction = 0.8;
@@ -86,8 +98,11 @@ struct Step {
   bool has_rotation{false};
   Eigen::Vector3d rotation_axis_W{Eigen::Vector3d::UnitZ()};  ///< For LayDown/LiftUp (unit).
   double rotation_angle{0.0};                                 ///< rad
-  /// m of travel along M over which the turn is made (as demonstrated); 0: over max_travel.
+  /// m of travel along M over which the turn was made (as demonstrated; informative).
   double rotation_travel{0.0};
+  /// The point the turn is about, in the tool frame: where the DLO touched when the turn began
+  /// (a LayDown turns a DLO about its touching end). Zero: the TCP.
+  Eigen::Vector3d rotation_pivot_T{Eigen::Vector3d::Zero()};
   std::optional<FeatureRef> frame_feature;       ///< Feature that defines frame F.
   geometry::Pose X_WF{geometry::Pose::Identity()};  ///< Feature frame (at the contact point).
   std::array<double, 4> orientation_F{1, 0, 0, 0};  ///< Gripper orientation in F, [w,x,y,z].

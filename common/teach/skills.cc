@@ -190,16 +190,20 @@ void SetFeaturesAndDetection(const world::Scene& scene, const DemoTrace& trace, 
     program::FeatureRef ref{c->object_id, KindName(c->kind), c->feature};
     if (std::find(s->features.begin(), s->features.end(), ref) == s->features.end()) s->features.push_back(ref);
   }
+  // A turn lays the DLO down about where it touched: that point (tool frame) is the pivot, and
+  // what comes is the new contact's wrench (the touching end, turned about, carries none).
+  const bool turning = s->has_rotation && before && after;
+  if (turning) s->rotation_pivot_T = trace.X_WG(ti - 1).inverse() * before->p_WX;
   Eigen::Matrix<double, 6, 1> delta = Eigen::Matrix<double, 6, 1>::Zero();
   if (after) delta += UnitWrench(*after, trace.X_WG(t.to_first), ell);
-  if (before) delta -= UnitWrench(*before, trace.X_WG(ti - 1), ell);
+  if (before && !turning) delta -= UnitWrench(*before, trace.X_WG(ti - 1), ell);
   if (delta.norm() > 1e-9) {
     delta.normalize();
     for (int i = 0; i < 6; ++i) s->detect.alpha[i] = delta[i];
   }
   s->detect.lever_length = ell;
   const bool unload = s->skill == "ReleaseContact" || s->skill == "PullOffEdge";
-  s->detect.rule = unload ? "unload" : "rise";
+  s->detect.rule = turning ? "turn" : (unload ? "unload" : "rise");
   s->detect.threshold = unload ? params.release_threshold : params.force_threshold;
   s->detect.shape = (t.via && !last_change.after) ? "step" : "kink";
   s->detect.source = "geometric: unit contact-wrench change (the rigid RLO computes no forces)";

@@ -361,10 +361,12 @@ GTEST_TEST(CliProgramTest, ExportRecordsLineageAndRefusesBadPrograms) {
   EXPECT_EQ(exports[2]["sha256"].get<std::string>().size(), 64u);
   EXPECT_FALSE(exports[2]["actor"].get<std::string>().empty());
 
-  const Output fc = RunCli(P + "export " + pid + " --target rapid-fc");
-  EXPECT_EQ(fc.code, 2);
-  EXPECT_NE(fc.out.find("LayDown) turns the tool"), std::string::npos) << fc.out;
-  EXPECT_EQ(nlohmann::json::parse(RunCli(P + "show " + pid).out)["exports"].size(), 3u);  // A refusal records nothing.
+  const Output fc = RunCliStdout(P + "export " + pid + " --target rapid-fc");
+  EXPECT_EQ(fc.code, 0);
+  EXPECT_NE(fc.out.find("FCAct"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(RunCli(P + "show " + pid).out)["exports"].size(), 4u);
+  EXPECT_EQ(RunCli(P + "export " + pid + " --target fanuc").code, 2);
+  EXPECT_EQ(nlohmann::json::parse(RunCli(P + "show " + pid).out)["exports"].size(), 4u);  // A refusal records nothing.
   EXPECT_EQ(RunCli(P + "export " + pid + " --target fanuc").code, 2);
   EXPECT_EQ(RunCli(P + "export " + pid).code, 2);  // --target is required.
   EXPECT_EQ(RunCli(P + "export 999 --target krl").code, 2);

@@ -25,34 +25,32 @@ DEF virep_17_v3( )
   vr_transfer(0, {X 232.87, Y 97.94, Z 69.86, A 70.0018, B -0.3108, C 0.0000}, 0.0100)
   ; step 1: EstablishContact  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 1)
-  vr_guarded(1, {X 23.58, Y -2.73, Z -21.46, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 23.58, Y -2.73, Z -21.46, A 0.0000, B 0.0000, C 0.0000}, 0.0110, 6.818, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(1, {X 23.58, Y -2.73, Z -21.46, A 0.0000, B 0.0000, C 0.0000}, 0.0110, 6.818, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 2: ReleaseContact  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 2)
-  vr_guarded(2, {X 25.05, Y -2.90, Z -22.80, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 25.05, Y -2.90, Z -22.80, A 0.0000, B 0.0000, C 0.0000}, 0.0120, 6.667, {X 1.47, Y -0.17, Z -1.34, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(2, {X 25.05, Y -2.90, Z -22.80, A 0.0000, B 0.0000, C 0.0000}, 0.0120, 6.667, {X 1.47, Y -0.17, Z -1.34, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 3: LayDown  N -> V/F,4  (demonstrated at t = 4.075 s)
-  vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 1)
-  vr_guarded(3, {X 13.26, Y -1.53, Z -12.07, A 17.1885, B -0.0139, C 0.0918}, TRUE, {X 26.53, Y -3.07, Z -24.14, A 17.1885, B -0.0139, C 0.0918}, 0.0130, 6.538, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_turn(3, {X -3.23, Y 36.79, Z 0.02, A 10.5942, B -0.0053, C 0.0571}, {X -13.16, Y 72.35, Z 0.07, A 21.1884, B -0.0210, C 0.1123}, 0.0130)
   ; step 4: LiftUp  N -> V/F,4  (demonstrated at t = 4.075 s)
-  vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 1)
-  vr_guarded(4, {X 28.00, Y -3.24, Z -25.49, A -11.4590, B -0.0062, C -0.0617}, FALSE, {X 28.00, Y -3.24, Z -25.49, A -11.4590, B -0.0062, C -0.0617}, 0.0140, 6.429, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_turn(4, {X -1.95, Y -26.89, Z 0.01, A -7.7295, B -0.0028, C -0.0418}, {X -7.50, Y -53.27, Z 0.04, A -15.4589, B -0.0112, C -0.0828}, 0.0140)
   ; step 5: MoveToEdge  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 1)
-  vr_guarded(5, {X 29.47, Y -3.41, Z -26.83, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 29.47, Y -3.41, Z -26.83, A 0.0000, B 0.0000, C 0.0000}, 0.0150, 6.333, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(5, {X 29.47, Y -3.41, Z -26.83, A 0.0000, B 0.0000, C 0.0000}, 0.0150, 6.333, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 6: DrawOverEdge  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 1)
-  vr_guarded(6, {X 30.95, Y -3.58, Z -28.17, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 30.95, Y -3.58, Z -28.17, A 0.0000, B 0.0000, C 0.0000}, 0.0160, 6.250, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(6, {X 30.95, Y -3.58, Z -28.17, A 0.0000, B 0.0000, C 0.0000}, 0.0160, 6.250, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 7: MoveAroundEdge  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 1)
-  vr_guarded(7, {X 32.42, Y -3.75, Z -29.51, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 32.42, Y -3.75, Z -29.51, A 0.0000, B 0.0000, C 0.0000}, 0.0170, 6.176, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(7, {X 32.42, Y -3.75, Z -29.51, A 0.0000, B 0.0000, C 0.0000}, 0.0170, 6.176, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 8: PullOffEdge  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 2)
-  vr_guarded(8, {X 33.89, Y -3.92, Z -30.85, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 33.89, Y -3.92, Z -30.85, A 0.0000, B 0.0000, C 0.0000}, 0.0180, 6.111, {X 1.47, Y -0.17, Z -1.34, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(8, {X 33.89, Y -3.92, Z -30.85, A 0.0000, B 0.0000, C 0.0000}, 0.0180, 6.111, {X 1.47, Y -0.17, Z -1.34, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 9: SlideAlongEdge  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 1)
-  vr_guarded(9, {X 35.37, Y -4.09, Z -32.19, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 35.37, Y -4.09, Z -32.19, A 0.0000, B 0.0000, C 0.0000}, 0.0190, 6.053, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(9, {X 35.37, Y -4.09, Z -32.19, A 0.0000, B 0.0000, C 0.0000}, 0.0190, 6.053, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 10: ChangeContact  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 1.500, 1)
-  vr_guarded(10, {X 36.84, Y -4.26, Z -33.53, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 36.84, Y -4.26, Z -33.53, A 0.0000, B 0.0000, C 0.0000}, 0.0200, 6.000, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(10, {X 36.84, Y -4.26, Z -33.53, A 0.0000, B 0.0000, C 0.0000}, 0.0200, 6.000, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
 END
 ; ==== file: virep_17_v3.dat ====
 &ACCESS RVP
@@ -112,18 +110,32 @@ GLOBAL DEF vr_transfer(step:IN, goal:IN, v:IN)
   LIN goal
 END
 
+; A turn (LayDown/LiftUp) about where the DLO touches: CIRC through start : mid to
+; start : rel (the demonstrated turn and a margin; this library does not adapt it to the
+; measured face).
+GLOBAL DEF vr_turn(step:IN, mid:IN, rel:IN, v:IN)
+  DECL INT step
+  DECL FRAME mid, rel
+  DECL REAL v
+  DECL E6POS start, aux, target
+  start = $POS_ACT
+  aux = start : mid
+  target = start : rel
+  $VEL.CP = v
+  $ORI_TYPE = #VAR
+  CIRC aux, target
+END
+
 ; A guarded move with its failure routine: retract along -M and retry, then stop with
 ; vr_failed_step set.
-; The turn of a LayDown/LiftUp ends at start : turn (more: the search goes on to start : rel);
-; after an unload the robot moves on by clear.
-GLOBAL DEF vr_guarded(step:IN, turn:IN, more:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
+; After an unload the robot moves on by clear.
+GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
   DECL INT step, retries, attempt
-  DECL FRAME turn, rel, clear, back
-  DECL BOOL more
+  DECL FRAME rel, clear, back
   DECL REAL v, timeout
   attempt = 0
   WHILE attempt <= retries
-    vr_search(turn, more, rel, v, timeout)
+    vr_search(rel, v, timeout)
     IF vr_hit THEN
       $VEL.CP = v
       LIN_REL clear #TOOL
@@ -139,18 +151,16 @@ END
 
 ; One search: the interrupts live at this level, the motion one level below (RESUME returns
 ; after the call of vr_search_move).
-DEF vr_search(turn:IN, more:IN, rel:IN, v:IN, timeout:IN)
-  DECL FRAME turn, rel
-  DECL BOOL more
+DEF vr_search(rel:IN, v:IN, timeout:IN)
+  DECL FRAME rel
   DECL REAL v, timeout
-  DECL E6POS start, target1, target
+  DECL E6POS start, target
   INTERRUPT DECL 21 WHEN VR_CONTACT == TRUE DO vr_on_contact( )
   INTERRUPT DECL 22 WHEN $TIMER_FLAG[1] == TRUE DO vr_on_timeout( )
   $ADVANCE = 0
   vr_hit = FALSE
   vr_timed_out = FALSE
   start = $POS_ACT
-  target1 = start : turn
   target = start : rel
   $VEL.CP = v
   $TIMER_STOP[1] = TRUE
@@ -158,19 +168,15 @@ DEF vr_search(turn:IN, more:IN, rel:IN, v:IN, timeout:IN)
   $TIMER_STOP[1] = FALSE
   INTERRUPT ON 21
   INTERRUPT ON 22
-  vr_search_move(target1, more, target)
+  vr_search_move(target)
   INTERRUPT OFF 21
   INTERRUPT OFF 22
   $TIMER_STOP[1] = TRUE
 END
 
-DEF vr_search_move(target1:IN, more:IN, target:IN)
-  DECL E6POS target1, target
-  DECL BOOL more
-  LIN target1
-  IF more THEN
-    LIN target
-  ENDIF
+DEF vr_search_move(target:IN)
+  DECL E6POS target
+  LIN target
 END
 
 DEF vr_on_contact( )

@@ -23,35 +23,34 @@ DEF virep_17_v3( )
   PTP $AXIS_ACT
   ; step 0: ReleaseContact  E/F,7 -> N  (demonstrated at t = 0.555 s)
   vr_arm(-0.004653, 0.000000, -0.707099, 0.000000, -0.707099, 0.000000, 0.2000, 0.020, 2)
-  vr_guarded(0, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0422, 2.897, {X 0.01, Y 0.00, Z 2.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.13, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(0, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0422, 2.897, {X 0.01, Y 0.00, Z 2.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.13, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 1: TransferTo  N -> N  (demonstrated at t = 0.555 s)
   vr_transfer(1, {X 252.87, Y 97.94, Z 69.86, A 70.0018, B -0.3108, C 0.0000}, 0.2000)
   ; step 2: EstablishContact  N -> V/F,4  (demonstrated at t = 4.075 s)
   vr_arm(0.249217, -0.684795, -0.001352, 0.000000, -0.001352, 0.684795, 0.2000, 2.000, 1)
-  vr_guarded(2, {X -13.68, Y 37.59, Z 0.07, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X -13.68, Y 37.59, Z 0.07, A 0.0000, B 0.0000, C 0.0000}, 0.0302, 3.645, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 6.84, Y -18.79, Z -0.04, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(2, {X -13.68, Y 37.59, Z 0.07, A 0.0000, B 0.0000, C 0.0000}, 0.0302, 3.645, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 6.84, Y -18.79, Z -0.04, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 3: LayDown  V/F,4 -> E/F,4  (demonstrated at t = 4.977 s)
-  vr_arm(-0.980725, -0.138062, 0.005321, 0.000000, 0.005321, 0.138062, 0.2000, 2.000, 1)
-  vr_guarded(3, {X 0.90, Y 42.11, Z 0.00, A 11.9974, B -0.0068, C 0.0644}, TRUE, {X 1.36, Y 63.17, Z -0.01, A 11.9974, B -0.0068, C 0.0644}, 0.0500, 3.527, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.43, Y -20.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_turn(3, {X -1.95, Y 27.83, Z 0.01, A 7.9987, B -0.0031, C 0.0431}, {X -7.75, Y 55.12, Z 0.04, A 15.9974, B -0.0121, C 0.0854}, 0.0500)
   ; step 4: ReleaseContact  E/F,4 -> N  (demonstrated at t = 5.452 s)
   vr_arm(-0.061938, 0.705749, 0.000336, 0.000000, 0.000336, -0.705749, 0.2000, 0.020, 2)
-  vr_guarded(4, {X 3.52, Y -39.85, Z -0.02, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 3.52, Y -39.85, Z -0.02, A 0.0000, B 0.0000, C 0.0000}, 0.0256, 4.125, {X 0.18, Y -1.99, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -1.76, Y 19.92, Z 0.01, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(4, {X 3.52, Y -39.85, Z -0.02, A 0.0000, B 0.0000, C 0.0000}, 0.0256, 4.125, {X 0.18, Y -1.99, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -1.76, Y 19.92, Z 0.01, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 5: TransferTo  N -> N  (demonstrated at t = 5.452 s)
   vr_transfer(5, {X 230.00, Y 5.53, Z 69.86, A 0.0021, B -0.3108, C 0.0000}, 0.2000)
   ; step 6: EstablishContact  N -> E/F,5  (demonstrated at t = 10.077 s)
   vr_arm(0.000000, -0.943857, 0.000000, 0.000000, 0.000000, 0.330354, 0.2000, 2.000, 1)
-  vr_guarded(6, {X 0.00, Y 40.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 0.00, Y 40.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 0.0329, 3.433, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y -20.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(6, {X 0.00, Y 40.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 0.0329, 3.433, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y -20.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 7: EstablishContact  E/F,5 -> E/F,5 & E/F,6  (demonstrated at t = 11.196 s)
   vr_arm(0.000000, -0.000009, -0.943899, 0.000006, -0.330235, 0.000003, 0.2000, 2.000, 1)
-  vr_guarded(7, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0329, 3.433, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.13, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(7, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0329, 3.433, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.13, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 8: EstablishContact  E/F,5 & E/F,6 -> V/F,1 & E/F,5 & E/F,6  (demonstrated at t = 12.073 s)
   vr_arm(0.999962, -0.002998, -0.005431, 0.000000, -0.005431, 0.002998, 0.2000, 2.000, 1)
-  vr_guarded(8, {X -40.00, Y 0.02, Z 0.22, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X -40.00, Y 0.02, Z 0.22, A 0.0000, B 0.0000, C 0.0000}, 0.0271, 3.948, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 20.00, Y -0.01, Z -0.11, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(8, {X -40.00, Y 0.02, Z 0.22, A 0.0000, B 0.0000, C 0.0000}, 0.0271, 3.948, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 20.00, Y -0.01, Z -0.11, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 9: ReleaseContact  V/F,1 & E/F,5 & E/F,6 -> V/F,1 & E/F,5  (demonstrated at t = 12.435 s)
   vr_arm(0.000000, 0.000001, 0.965158, -0.000006, 0.261667, 0.000000, 0.2000, 0.020, 2)
-  vr_guarded(9, {X -8.09, Y 0.01, Z -39.17, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X -8.09, Y 0.01, Z -39.17, A 0.0000, B 0.0000, C 0.0000}, 0.0217, 4.693, {X -0.40, Y 0.00, Z -1.96, A 0.0000, B 0.0000, C 0.0000}, {X 4.04, Y 0.00, Z 19.59, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(9, {X -8.09, Y 0.01, Z -39.17, A 0.0000, B 0.0000, C 0.0000}, 0.0217, 4.693, {X -0.40, Y 0.00, Z -1.96, A 0.0000, B 0.0000, C 0.0000}, {X 4.04, Y 0.00, Z 19.59, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 10: EstablishContact  V/F,1 & E/F,5 -> V/F,1 & E/F,2 & E/F,5  (demonstrated at t = 13.556 s)
   vr_arm(0.002529, -0.000003, 0.707105, 0.000000, 0.707105, 0.000003, 0.2000, 2.000, 1)
-  vr_guarded(10, {X -0.01, Y -0.01, Z -59.80, A 0.0000, B 0.0000, C 0.0000}, FALSE, {X -0.01, Y -0.01, Z -59.80, A 0.0000, B 0.0000, C 0.0000}, 0.0470, 3.546, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_guarded(10, {X -0.01, Y -0.01, Z -59.80, A 0.0000, B 0.0000, C 0.0000}, 0.0470, 3.546, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
 END
 ; ==== file: virep_17_v3.dat ====
 &ACCESS RVP
@@ -111,18 +110,32 @@ GLOBAL DEF vr_transfer(step:IN, goal:IN, v:IN)
   LIN goal
 END
 
+; A turn (LayDown/LiftUp) about where the DLO touches: CIRC through start : mid to
+; start : rel (the demonstrated turn and a margin; this library does not adapt it to the
+; measured face).
+GLOBAL DEF vr_turn(step:IN, mid:IN, rel:IN, v:IN)
+  DECL INT step
+  DECL FRAME mid, rel
+  DECL REAL v
+  DECL E6POS start, aux, target
+  start = $POS_ACT
+  aux = start : mid
+  target = start : rel
+  $VEL.CP = v
+  $ORI_TYPE = #VAR
+  CIRC aux, target
+END
+
 ; A guarded move with its failure routine: retract along -M and retry, then stop with
 ; vr_failed_step set.
-; The turn of a LayDown/LiftUp ends at start : turn (more: the search goes on to start : rel);
-; after an unload the robot moves on by clear.
-GLOBAL DEF vr_guarded(step:IN, turn:IN, more:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
+; After an unload the robot moves on by clear.
+GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
   DECL INT step, retries, attempt
-  DECL FRAME turn, rel, clear, back
-  DECL BOOL more
+  DECL FRAME rel, clear, back
   DECL REAL v, timeout
   attempt = 0
   WHILE attempt <= retries
-    vr_search(turn, more, rel, v, timeout)
+    vr_search(rel, v, timeout)
     IF vr_hit THEN
       $VEL.CP = v
       LIN_REL clear #TOOL
@@ -138,18 +151,16 @@ END
 
 ; One search: the interrupts live at this level, the motion one level below (RESUME returns
 ; after the call of vr_search_move).
-DEF vr_search(turn:IN, more:IN, rel:IN, v:IN, timeout:IN)
-  DECL FRAME turn, rel
-  DECL BOOL more
+DEF vr_search(rel:IN, v:IN, timeout:IN)
+  DECL FRAME rel
   DECL REAL v, timeout
-  DECL E6POS start, target1, target
+  DECL E6POS start, target
   INTERRUPT DECL 21 WHEN VR_CONTACT == TRUE DO vr_on_contact( )
   INTERRUPT DECL 22 WHEN $TIMER_FLAG[1] == TRUE DO vr_on_timeout( )
   $ADVANCE = 0
   vr_hit = FALSE
   vr_timed_out = FALSE
   start = $POS_ACT
-  target1 = start : turn
   target = start : rel
   $VEL.CP = v
   $TIMER_STOP[1] = TRUE
@@ -157,19 +168,15 @@ DEF vr_search(turn:IN, more:IN, rel:IN, v:IN, timeout:IN)
   $TIMER_STOP[1] = FALSE
   INTERRUPT ON 21
   INTERRUPT ON 22
-  vr_search_move(target1, more, target)
+  vr_search_move(target)
   INTERRUPT OFF 21
   INTERRUPT OFF 22
   $TIMER_STOP[1] = TRUE
 END
 
-DEF vr_search_move(target1:IN, more:IN, target:IN)
-  DECL E6POS target1, target
-  DECL BOOL more
-  LIN target1
-  IF more THEN
-    LIN target
-  ENDIF
+DEF vr_search_move(target:IN)
+  DECL E6POS target
+  LIN target
 END
 
 DEF vr_on_contact( )

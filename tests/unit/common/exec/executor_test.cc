@@ -4,6 +4,8 @@
 // composed objects as one.
 #include "common/exec/executor.h"
 
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "common/io/demo_csv.h"
@@ -41,9 +43,12 @@ GTEST_TEST(ExecuteTest, PaperProgramReachesEveryDemonstratedState) {
     EXPECT_EQ(s.outcome, Outcome::kOk) << i << " " << s.skill << ": reached " << s.reached;
     EXPECT_EQ(s.reached, p.program.steps[i].to_state) << i;
     EXPECT_TRUE(s.detected) << i;
-    if (program::internal::Guarded(p.program.steps[i])) {
-      EXPECT_GT(s.signal, s.needed) << i;          // Detected by the rule, from the sensor.
-      EXPECT_LE(s.travel, p.program.steps[i].max_travel + 1e-9) << i;  // Never beyond the bound.
+    const program::Step& step = p.program.steps[i];
+    if (step.detect.rule == "turn") {
+      EXPECT_LT(s.signal, s.needed) << i;  // A turn completes under its force supervision.
+    } else if (program::internal::Guarded(step)) {
+      EXPECT_GT(s.signal, s.needed) << i;  // Detected by the rule, from the sensor.
+      EXPECT_LE(s.travel, step.max_travel + 1e-9) << i;  // Never beyond the bound.
     }
   }
   EXPECT_TRUE(r.success) << r.failure;
@@ -122,6 +127,26 @@ GTEST_TEST(ExecuteTest, ReplayOfTheDemonstrationReachesItsFinalState) {
   const ExecResult wrong = ReplayPoses(p.scene.scene, p.demo, "N", {}).value();
   EXPECT_FALSE(wrong.success);
   EXPECT_NE(wrong.failure.find("expected N"), std::string::npos);
+}
+
+// The paper's claim, measured on 20 perturbed copies of its scene (objects up to 5 mm and 3
+// degrees): the sensor-based program reaches the demonstrated final state (>= 95 %), a replay
+// of the demonstrated device poses clearly less often.
+GTEST_TEST(ExecuteTest, SkillProgramIsRobustWhereAPoseReplayIsNot) {
+  const Paper& p = PaperRigid();
+  int program_ok = 0, replay_ok = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const world::Scene s = Perturb(p.scene.scene, {seed, 0.005, 3 * M_PI / 180}).value();
+    ExecOptions o;
+    o.seed = seed;
+    const ExecResult r = Execute(s, p.program, o).value();
+    program_ok += r.success;
+    EXPECT_TRUE(r.success) << "seed " << seed << ": " << r.failure;
+    replay_ok += ReplayPoses(s, p.demo, "V/F,1 & E/F,2 & E/F,5", o).value().success;
+  }
+  EXPECT_GE(program_ok, 19);
+  EXPECT_LE(replay_ok, 12);
+  std::printf("perturbed paper scene, seeds 1-20: skill program %d/20, pose replay %d/20\n", program_ok, replay_ok);
 }
 
 GTEST_TEST(ExecuteTest, BadProgramsAndOptionsAreRefused) {

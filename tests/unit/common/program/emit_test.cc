@@ -63,7 +63,8 @@ Program EverySkill() {
     s.max_travel = 0.03 + 0.002 * s.index;
     s.timeout = 2 * s.max_travel / s.speed + 1;
     s.rotation_travel = s.has_rotation ? (skill == "LayDown" ? 0.5 * s.max_travel : 0.0) : 0.0;
-    s.detect.rule = skill == "ReleaseContact" || skill == "PullOffEdge" ? "unload" : "rise";
+    s.detect.rule = skill == "ReleaseContact" || skill == "PullOffEdge" ? "unload" : (s.has_rotation ? "turn" : "rise");
+    s.rotation_pivot_T = s.has_rotation ? Eigen::Vector3d(-0.2, 0.001, 0) : Eigen::Vector3d::Zero();
     s.detect.threshold = 1.5;
     p.steps.push_back(s);
   }
@@ -108,7 +109,10 @@ GTEST_TEST(EmitTest, GoldenFilesOfThePaperProgramAndOfEverySkill) {
     ExpectGolden(Make(EverySkill(), t).Joined(), std::string("every-skill.") + TargetName(t));
   }
   Program no_turn = EverySkill();
-  for (Step& s : no_turn.steps) s.has_rotation = false;
+  for (Step& s : no_turn.steps) {
+    s.has_rotation = false;
+    if (s.detect.rule == "turn") s.detect.rule = "rise";
+  }
   ExpectGolden(Make(no_turn, Target::kRapidFc).Joined(), "every-skill-no-turn.rapid-fc");
 }
 
@@ -170,10 +174,26 @@ void CheckUrscript(const Program& p, const std::string& text) {
     if (l == "end") --depth;
     ASSERT_GE(depth, 0) << raw;
     EXPECT_EQ(l.find("nan"), std::string::npos) << raw;
+    if (l.rfind("vr_turn(\"step ", 0) == 0) {  // name, pivot[3], end pose[6], n_W[3], margin, v, timeout, f_th, f_sup
+      const std::vector<double> n = Numbers(l);
+      ASSERT_EQ(n.size(), 1u + 3 + 6 + 3 + 5) << l;
+      const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
+      EXPECT_EQ(n[0], calls++) << l;
+      EXPECT_EQ(s.detect.rule, "turn");
+      EXPECT_NEAR((Eigen::Vector3d(n[1], n[2], n[3]) - s.rotation_pivot_T).norm(), 0, 2e-6) << l;
+      EXPECT_NEAR(Eigen::Vector3d(n[10], n[11], n[12]).norm(), 1.0, 1e-5) << l;  // The face normal.
+      EXPECT_NEAR(n[13], kTurnMargin, 1e-6);
+      EXPECT_NEAR(n[14], s.speed, 1e-4);
+      EXPECT_NEAR(n[15], s.timeout, 1e-3);
+      EXPECT_NEAR(n[16], s.detect.threshold, 1e-3);
+      EXPECT_NEAR(n[17], kSupervisionFactor * s.detect.threshold, 1e-3);  // Supervised.
+      continue;
+    }
     if (l.rfind("vr_guarded(\"step ", 0) == 0 || l.rfind("vr_transfer(\"step ", 0) == 0) {
       const std::vector<double> n = Numbers(l);
       const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
       EXPECT_EQ(n[0], calls) << l;
+      EXPECT_NE(s.detect.rule, "turn") << l;
       ++calls;
       if (!internal::Guarded(s)) {
         EXPECT_NE(l.find("vr_transfer"), std::string::npos) << l;
@@ -252,17 +272,20 @@ void CheckRapid(const Program& p, const Artifact& a, bool fc) {
       if (std::regex_search(l, m, std::regex(R"(^(\w+)(?:\.\w+)? :=)"))) {
         EXPECT_TRUE(declared.count(m[1])) << f.name << ": " << m[1] << " assigned, never declared";
       }
+      if (l.rfind("vrTurn ", 0) == 0) {  // step, mid pose, end pose, speed: the end is the whole turn
+        const std::vector<double> n = Numbers(l);
+        const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
+        EXPECT_EQ(n[0], calls++) << l;
+        const geometry::Pose end = internal::TurnRelative(s, 1.0);
+        EXPECT_NEAR(Eigen::Vector3d(n[8], n[9], n[10]).norm(), 1000 * end.translation().norm(), 0.02) << l;
+      }
       if (l.rfind(fc ? "vrGuardedFC " : "vrGuarded ", 0) == 0 || l.rfind("vrTransfer ", 0) == 0) {
         const std::vector<double> n = Numbers(l);
         const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
         EXPECT_EQ(n[0], calls++) << l;
-        if (internal::Guarded(s)) {
-          // vrGuarded step, turn, more, rel, ...; vrGuardedFC step, rel, ...
-          const int r = fc ? 1 : 8;
-          EXPECT_NEAR(Eigen::Vector3d(n[r], n[r + 1], n[r + 2]).norm(), 1000 * s.max_travel, 0.02) << l;
-          if (!fc) {
-            EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * internal::TurnTravel(s), 0.02) << l;
-          }
+        if (internal::Guarded(s)) {  // vrGuarded(FC) step, rel, ...
+          EXPECT_NE(s.detect.rule, "turn") << l;
+          EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * s.max_travel, 0.02) << l;
         }
       }
     }
@@ -276,7 +299,10 @@ void CheckRapid(const Program& p, const Artifact& a, bool fc) {
 GTEST_TEST(EmitTest, RapidIsBalancedDeclaredAndBounded) {
   for (const Program& p : {PaperProgram(), EverySkill()}) CheckRapid(p, Make(p, Target::kRapid), false);
   Program no_turn = EverySkill();
-  for (Step& s : no_turn.steps) s.has_rotation = false;
+  for (Step& s : no_turn.steps) {
+    s.has_rotation = false;
+    if (s.detect.rule == "turn") s.detect.rule = "rise";
+  }
   const Artifact fc = Make(no_turn, Target::kRapidFc);
   CheckRapid(no_turn, fc, true);
   // Force control only with its supervision.
@@ -340,16 +366,24 @@ void CheckKrl(const Program& p, const Artifact& a) {
       if (std::regex_search(l, m, std::regex(R"(^(\w+) = )"))) {
         EXPECT_TRUE(local.count(m[1]) || globals.count(m[1])) << f.name << ": " << m[1] << " assigned, never declared";
       }
+      if (l.rfind("vr_turn(", 0) == 0) {  // step, mid frame, end frame, speed
+        const std::vector<double> n = Numbers(l);
+        const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
+        EXPECT_EQ(n[0], calls++) << l;
+        const geometry::Pose end = internal::TurnRelative(s, 1.0);
+        EXPECT_NEAR(Eigen::Vector3d(n[7], n[8], n[9]).norm(), 1000 * end.translation().norm(), 0.02) << l;
+        EXPECT_NEAR(n[13], s.speed, 1e-4) << l;
+      }
       if (l.rfind("vr_guarded(", 0) == 0 || l.rfind("vr_transfer(", 0) == 0) {
         const std::vector<double> n = Numbers(l);
         const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
         EXPECT_EQ(n[0], calls++) << l;
-        if (internal::Guarded(s)) {  // vr_guarded(step, turn, more, rel, v, timeout, clear, back, retries)
-          EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * internal::TurnTravel(s), 0.02) << l;
-          EXPECT_NEAR(Eigen::Vector3d(n[7], n[8], n[9]).norm(), 1000 * s.max_travel, 0.02) << l;
-          EXPECT_NEAR(n[13], s.speed, 1e-4) << l;
-          EXPECT_NEAR(n[14], s.timeout, 1e-3) << l;
-          EXPECT_NEAR(Eigen::Vector3d(n[15], n[16], n[17]).norm(), s.detect.rule == "unload" ? 1000 * kReleaseClearance : 0.0,
+        if (internal::Guarded(s)) {  // vr_guarded(step, rel, v, timeout, clear, back, retries)
+          EXPECT_NE(s.detect.rule, "turn") << l;
+          EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * s.max_travel, 0.02) << l;
+          EXPECT_NEAR(n[7], s.speed, 1e-4) << l;
+          EXPECT_NEAR(n[8], s.timeout, 1e-3) << l;
+          EXPECT_NEAR(Eigen::Vector3d(n[9], n[10], n[11]).norm(), s.detect.rule == "unload" ? 1000 * kReleaseClearance : 0.0,
                       0.02) << l;
         }
       }
@@ -398,7 +432,9 @@ GTEST_TEST(EmitTest, NoForceCodeWithoutSupervisionOrFromAnInvalidStep) {
   refused(p, "speed and max_travel must be > 0");
   p.steps.clear();
   refused(p, "no steps");
-  refused(PaperProgram(), "steps[3] (LayDown) turns the tool", Target::kRapidFc);
+  // A turn runs position-controlled (vrTurn) in both RAPID libraries.
+  const Artifact fc = Make(PaperProgram(), Target::kRapidFc);
+  EXPECT_NE(fc.files.at(0).text.find("    vrTurn 3, "), std::string::npos);
   EXPECT_FALSE(Emit(PaperProgram(), Target::kJson, kInfo, "").ok());  // JSON needs the IR text.
 }
 
