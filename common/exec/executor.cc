@@ -207,9 +207,15 @@ SkillReport Guarded(Cell& cell, const program::Step& step) {
       path = Arc(cell.pose(), adapted, pivot);
       path_length = std::max(std::abs(adapted.angle()) * (pivot - pivot.dot(adapted.axis()) * adapted.axis()).norm(), 1e-6);
     }
+    // While the robot accelerates, the sensor also reads the gripper's inertia (a 0.1 kg
+    // gripper at 0.5 m/s^2: 0.05 N, half a light cable's weight): a load change then is not a
+    // transition. The emitted code waits the same ramp (v / a).
+    const Eigen::Vector3d p0 = cell.pose().translation();
+    const double ramp = 0.5 * step.speed * step.speed / cell.options().acceleration;
     const MoveResult m = Move(cell, path, path_length, step.speed, step.timeout, turn_rule, [&] {
       const Vec6 w = cell.Average() - tare;
       rep.peak_force = std::max(rep.peak_force, w.head<3>().norm());
+      if (!turn_rule && (cell.pose().translation() - p0).norm() < ramp) return false;
       const double s = turn_rule ? w.head<3>().norm() : Signal(step.detect, w);
       rep.signal = std::max(rep.signal, s);
       return s > rep.needed;
@@ -320,7 +326,7 @@ Result<ExecResult> Execute(const world::Scene& scene, const program::Program& pr
   auto cell = MakeCell(scene, options);
   if (!cell.ok()) return cell.status();
   Cell& c = **cell;
-  c.Hold(options.settle);  // The DLO comes to rest in the gripper at the scene's initial pose.
+  c.Hold(options.initial_settle);  // The DLO comes to rest in the gripper at the scene's initial pose.
   ExecResult r;
   r.expected_final = program.steps.back().to_state;
   for (const program::Step& step : program.steps) {

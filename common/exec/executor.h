@@ -41,6 +41,9 @@ struct ExecOptions {
   double acceleration{0.5};       ///< m/s^2 (the emitted code's a = 0.5).
   double stop_deceleration{2.0};  ///< m/s^2 after a detection (stopl(2.0)).
   double settle{0.05};            ///< s at rest before a tare and before a state is judged.
+  /// s at rest after the scene opens: the DLO comes to rest in the gripper (an elastic cable
+  /// lying on a block still moves after 50 ms, which a tare would take for a transition).
+  double initial_settle{1.0};
   double max_time{600.0};         ///< s of simulated time for the whole program.
 };
 

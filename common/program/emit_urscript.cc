@@ -98,12 +98,14 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
     local w = vr_rot(p0, omega_T)
     local xd = [v * d[0], v * d[1], v * d[2], w[0], w[1], w[2]]
     local t = 0.0
+    # While accelerating (a = 0.5) the sensor reads the gripper's inertia too: no detection.
+    local ramp = v * v
     while True:
-      if vr_signal(alpha, lever, w0) > need:
+      local done = point_dist(get_actual_tcp_pose(), p0)
+      if done >= ramp and vr_signal(alpha, lever, w0) > need:
         stopl(2.0)
         return 1
       end
-      local done = point_dist(get_actual_tcp_pose(), p0)
       if done >= dist or t > timeout:
         stopl(2.0)
         return 0
