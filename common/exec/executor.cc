@@ -209,7 +209,7 @@ SkillReport Guarded(Cell& cell, const program::Step& step) {
     }
     // While the robot accelerates, the sensor also reads the gripper's inertia (a 0.1 kg
     // gripper at 0.5 m/s^2: 0.05 N, half a light cable's weight): a load change then is not a
-    // transition. The emitted code waits the same ramp (v / a).
+    // transition. The emitted code waits the same ramp (v^2 / 2a of travel).
     const Eigen::Vector3d p0 = cell.pose().translation();
     const double ramp = 0.5 * step.speed * step.speed / cell.options().acceleration;
     const MoveResult m = Move(cell, path, path_length, step.speed, step.timeout, turn_rule, [&] {
@@ -221,11 +221,11 @@ SkillReport Guarded(Cell& cell, const program::Step& step) {
       return s > rep.needed;
     });
     rep.travel = m.travel;
-    if (turn_rule && !m.stopped && !m.timed_out) {  // The turn is complete: the skill is done.
-      rep.detected = true;
+    if (turn_rule) {  // Complete: done; stopped by the supervision or the timeout: abort, as vr_turn does.
+      rep.detected = !m.stopped && !m.timed_out;
       break;
     }
-    if (m.stopped && !turn_rule) {
+    if (m.stopped) {
       rep.detected = true;
       if (step.detect.rule == "unload") {
         Pose clear = Pose::Identity();
