@@ -159,6 +159,12 @@ std::string Identifier(const ExportInfo& info) {
 
 double TurnTravel(const Step& step) { return SearchRelative(step).translation().norm(); }
 
+std::vector<geometry::Pose> WithGoal(const Step& step) {
+  std::vector<geometry::Pose> out = step.waypoints;
+  out.push_back(step.goal);
+  return out;
+}
+
 geometry::Pose TurnRelative(const Step& step, double fraction) {
   const Eigen::Matrix3d R_WT = step.approach.linear();
   const double angle = step.rotation_angle + std::copysign(kTurnMargin, step.rotation_angle);

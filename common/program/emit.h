@@ -95,6 +95,8 @@ double TurnTravel(const Step& step);
 /// A "turn" step's motion as a fraction of it: about the pivot, by `fraction` of the
 /// demonstrated angle plus kTurnMargin (tool frame of the approach pose).
 geometry::Pose TurnRelative(const Step& step, double fraction);
+/// A transfer's poses in order: its waypoints, then its goal.
+std::vector<geometry::Pose> WithGoal(const Step& step);
 /// True for steps that are guarded moves (everything but TransferTo).
 inline bool Guarded(const Step& s) { return s.skill != "TransferTo"; }
 }  // namespace internal

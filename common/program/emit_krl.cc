@@ -162,7 +162,11 @@ std::string Attributes(bool main) {
 
 std::string Call(const Step& s) {
   const std::string step = std::to_string(s.index);
-  if (!Guarded(s)) return "  vr_transfer(" + step + ", " + Frame(s.goal) + ", " + Fixed(s.speed, 4) + ")\n";
+  if (!Guarded(s)) {  // Through the demonstrated path: a straight line may cut through an obstacle.
+    std::string out;
+    for (const geometry::Pose& X : WithGoal(s)) out += "  vr_transfer(" + step + ", " + Frame(X) + ", " + Fixed(s.speed, 4) + ")\n";
+    return out;
+  }
   if (s.detect.rule == "turn") {
     return "  vr_turn(" + step + ", " + Frame(TurnRelative(s, 0.5)) + ", " + Frame(TurnRelative(s, 1.0)) + ", " +
            Fixed(s.speed, 4) + ")\n";

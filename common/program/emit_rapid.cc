@@ -184,8 +184,12 @@ constexpr const char* kForceControl = R"(  ! The load of the gripper with the he
 std::string Speed(double v) { return "[" + Fixed(1000 * v, 1) + ",30,5000,1000]"; }
 
 std::string Call(const Step& s, bool fc) {
-  if (!Guarded(s)) {
-    return "    vrTransfer " + std::to_string(s.index) + ", " + RobTarget(s.goal) + ", " + Speed(s.speed) + ";\n";
+  if (!Guarded(s)) {  // Through the demonstrated path: a straight line may cut through an obstacle.
+    std::string out;
+    for (const geometry::Pose& X : WithGoal(s)) {
+      out += "    vrTransfer " + std::to_string(s.index) + ", " + RobTarget(X) + ", " + Speed(s.speed) + ";\n";
+    }
+    return out;
   }
   if (s.detect.rule == "turn") {
     return "    vrTurn " + std::to_string(s.index) + ", " + RapidPose(TurnRelative(s, 0.5)) + ", " +

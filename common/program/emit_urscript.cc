@@ -192,9 +192,12 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
 
 std::string Call(const Step& s) {
   const std::string name = "\"step " + std::to_string(s.index) + " " + s.skill + "\"";
-  if (!Guarded(s)) {
-    return "  vr_transfer(" + name + ", " + UrPose(s.goal) + ", " + Fixed(s.speed, 4) + ", " +
-           Fixed(s.detect.threshold, 3) + ")\n";
+  if (!Guarded(s)) {  // Through the demonstrated path: a straight line may cut through an obstacle.
+    std::string out;
+    for (const geometry::Pose& X : WithGoal(s)) {
+      out += "  vr_transfer(" + name + ", " + UrPose(X) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.detect.threshold, 3) + ")\n";
+    }
+    return out;
   }
   if (s.detect.rule == "turn") {
     geometry::Pose end = geometry::Pose::Identity();

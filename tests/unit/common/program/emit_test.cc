@@ -167,6 +167,7 @@ std::vector<double> Numbers(const std::string& s) {
 // speed, timeout, alpha, threshold and retract distance.
 void CheckUrscript(const Program& p, const std::string& text) {
   int depth = 0, calls = 0;
+  size_t transfer_pose = 0;
   for (const std::string& raw : Lines(text)) {
     const std::string l = Trim(raw);
     if (l.empty() || l[0] == '#') continue;
@@ -189,17 +190,26 @@ void CheckUrscript(const Program& p, const std::string& text) {
       EXPECT_NEAR(n[17], kSupervisionFactor * s.detect.threshold, 1e-3);  // Supervised.
       continue;
     }
-    if (l.rfind("vr_guarded(\"step ", 0) == 0 || l.rfind("vr_transfer(\"step ", 0) == 0) {
+    if (l.rfind("vr_transfer(\"step ", 0) == 0) {  // One per waypoint, then the goal.
+      const std::vector<double> n = Numbers(l);
+      const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
+      ASSERT_FALSE(internal::Guarded(s)) << l;
+      if (n[0] != calls - 1) {
+        EXPECT_EQ(n[0], calls++) << l;
+        transfer_pose = 0;
+      }
+      const std::vector<geometry::Pose> poses = internal::WithGoal(s);
+      ASSERT_LT(transfer_pose, poses.size()) << l;
+      EXPECT_NEAR((Eigen::Vector3d(n[1], n[2], n[3]) - poses[transfer_pose++].translation()).norm(), 0, 2e-6) << l;
+      continue;
+    }
+    if (l.rfind("vr_guarded(\"step ", 0) == 0) {
       const std::vector<double> n = Numbers(l);
       const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
       EXPECT_EQ(n[0], calls) << l;
       EXPECT_NE(s.detect.rule, "turn") << l;
       ++calls;
-      if (!internal::Guarded(s)) {
-        EXPECT_NE(l.find("vr_transfer"), std::string::npos) << l;
-        EXPECT_NEAR((Eigen::Vector3d(n[1], n[2], n[3]) - s.goal.translation()).norm(), 0, 2e-6) << l;
-        continue;
-      }
+      ASSERT_TRUE(internal::Guarded(s)) << l;
       ASSERT_EQ(n.size(), 1u + 6 + 1 + 1 + 1 + 3 + 1 + 6 + 1 + 1 + 6 + 1) << l;
       const Eigen::Vector3d rel(n[1], n[2], n[3]);
       EXPECT_NEAR(rel.norm(), s.max_travel, 2e-6) << l;
@@ -282,7 +292,9 @@ void CheckRapid(const Program& p, const Artifact& a, bool fc) {
       if (l.rfind(fc ? "vrGuardedFC " : "vrGuarded ", 0) == 0 || l.rfind("vrTransfer ", 0) == 0) {
         const std::vector<double> n = Numbers(l);
         const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
-        EXPECT_EQ(n[0], calls++) << l;
+        if (internal::Guarded(s) || n[0] != calls - 1) {  // A transfer: a line per pose.
+          EXPECT_EQ(n[0], calls++) << l;
+        }
         if (internal::Guarded(s)) {  // vrGuarded(FC) step, rel, ...
           EXPECT_NE(s.detect.rule, "turn") << l;
           EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * s.max_travel, 0.02) << l;
@@ -377,7 +389,9 @@ void CheckKrl(const Program& p, const Artifact& a) {
       if (l.rfind("vr_guarded(", 0) == 0 || l.rfind("vr_transfer(", 0) == 0) {
         const std::vector<double> n = Numbers(l);
         const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
-        EXPECT_EQ(n[0], calls++) << l;
+        if (internal::Guarded(s) || n[0] != calls - 1) {  // A transfer: a line per pose.
+          EXPECT_EQ(n[0], calls++) << l;
+        }
         if (internal::Guarded(s)) {  // vr_guarded(step, rel, v, timeout, clear, back, retries)
           EXPECT_NE(s.detect.rule, "turn") << l;
           EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * s.max_travel, 0.02) << l;
