@@ -376,6 +376,34 @@ Result<program::Artifact> EmitFrom(const program::Program& prog, const Args& a, 
   return program::Emit(prog, *target, info, io::ProgramToJson(prog, 2));
 }
 
+// A stored program version with its IR read back (strictly).
+struct StoredProgram {
+  storage::ProgramRecord record;
+  program::Program program;
+};
+Result<StoredProgram> LoadProgram(Store& store, std::int64_t id) {
+  auto p = store.GetProgram(id);
+  if (!p.ok()) return p.status();
+  auto prog = io::ProgramFromJson(p->ir_json, "program " + std::to_string(id));
+  if (!prog.ok()) return prog.status();
+  return StoredProgram{*std::move(p), *std::move(prog)};
+}
+
+// The scene a stored version was generated on, as stored, and parsed.
+struct StoredScene {
+  storage::SceneRecord record;
+  io::LoadedScene loaded;
+};
+Result<StoredScene> SceneOf(Store& store, const storage::ProgramRecord& p) {
+  auto demo = store.GetDemonstration(p.demonstration_id);
+  if (!demo.ok()) return demo.status();
+  auto scene = store.GetScene(demo->scene_id);
+  if (!scene.ok()) return scene.status();
+  auto parsed = io::ParseScene(scene->json, "scene " + std::to_string(scene->id));
+  if (!parsed.ok()) return parsed.status();
+  return StoredScene{*std::move(scene), *std::move(parsed)};
+}
+
 // `program export --program FILE`: an IR file, no archive (no lineage recorded).
 int ProgramExportFile(const Args& a) {
   auto text = io::ReadFile(a.program_file, 64 << 20);
@@ -391,11 +419,11 @@ int ProgramExportFile(const Args& a) {
 
 // `program export ID`: the stored version's code, recorded against it (lineage).
 int ProgramExport(Store& store, const Args& a) {
-  auto p = store.GetProgram(a.id);
-  if (!p.ok()) return Fail(p.status());
-  auto prog = io::ProgramFromJson(p->ir_json, "program " + std::to_string(a.id));
-  if (!prog.ok()) return Fail(prog.status());
-  auto art = EmitFrom(*prog, a, {std::to_string(a.id), p->version, "demonstration " + std::to_string(p->demonstration_id), ""});
+  auto stored = LoadProgram(store, a.id);
+  if (!stored.ok()) return Fail(stored.status());
+  const storage::ProgramRecord* p = &stored->record;
+  auto art = EmitFrom(stored->program, a,
+                      {std::to_string(a.id), p->version, "demonstration " + std::to_string(p->demonstration_id), ""});
   if (!art.ok()) return Fail(art.status());
   storage::ArtifactRecord rec{0, a.id, program::TargetName(art->target), art->controller_version, art->skill_lib_version,
                               art->Joined(), "", 0.0, ActorName()};
@@ -414,27 +442,22 @@ Result<program::CellLimits> CellFor(Store& store, const storage::ProgramRecord& 
     if (!text.ok()) return text.status();
     return io::CellFromJson(*text, a.cell);
   }
-  auto demo = store.GetDemonstration(p.demonstration_id);
-  if (!demo.ok()) return demo.status();
-  auto scene = store.GetScene(demo->scene_id);
+  auto scene = SceneOf(store, p);
   if (!scene.ok()) return scene.status();
-  auto parsed = io::ParseScene(scene->json, "scene " + std::to_string(scene->id));
-  if (!parsed.ok()) return parsed.status();
-  program::CellLimits c = program::CellOfWorkspace(parsed->scene.workspace());
-  c.name = "the workspace of scene \"" + scene->name + "\"";
+  program::CellLimits c = program::CellOfWorkspace(scene->loaded.scene.workspace());
+  c.name = "the workspace of scene \"" + scene->record.name + "\"";
   return c;
 }
 
 // Checks a stored version against the cell; on success moves it to `next` (when `next` is
 // the following status) and says so; violations are listed, exit 2.
 int CheckAndMove(Store& store, const Args& a, storage::ProgramStatus next) {
-  auto p = store.GetProgram(a.id);
-  if (!p.ok()) return Fail(p.status());
-  auto prog = io::ProgramFromJson(p->ir_json, "program " + std::to_string(a.id));
-  if (!prog.ok()) return Fail(prog.status());
+  auto stored = LoadProgram(store, a.id);
+  if (!stored.ok()) return Fail(stored.status());
+  const storage::ProgramRecord* p = &stored->record;
   auto cell = CellFor(store, *p, a);
   if (!cell.ok()) return Fail(cell.status());
-  const std::vector<std::string> violations = program::CheckForRelease(*prog, *cell);
+  const std::vector<std::string> violations = program::CheckForRelease(stored->program, *cell);
   if (!violations.empty()) {
     Err("virep: program " + std::to_string(a.id) + " fails validation against " + cell->name + " (" +
         std::to_string(violations.size()) + " violation" + (violations.size() == 1 ? "" : "s") + "):\n");
@@ -455,16 +478,14 @@ int CheckAndMove(Store& store, const Args& a, storage::ProgramStatus next) {
 // `program execute ID`: the stored version on its stored scene (perturbed on request), in
 // simulation; the report is recorded against the version (lineage).
 int ProgramExecute(Store& store, const Args& a) {
-  auto p = store.GetProgram(a.id);
-  if (!p.ok()) return Fail(p.status());
-  auto prog = io::ProgramFromJson(p->ir_json, "program " + std::to_string(a.id));
-  if (!prog.ok()) return Fail(prog.status());
-  auto demo = store.GetDemonstration(p->demonstration_id);
-  if (!demo.ok()) return Fail(demo.status());
-  auto scene_row = store.GetScene(demo->scene_id);
-  if (!scene_row.ok()) return Fail(scene_row.status());
-  auto scene = io::ParseScene(scene_row->json, "scene " + std::to_string(scene_row->id));
-  if (!scene.ok()) return Fail(scene.status());
+  auto stored = LoadProgram(store, a.id);
+  if (!stored.ok()) return Fail(stored.status());
+  const storage::ProgramRecord* p = &stored->record;
+  const program::Program* prog = &stored->program;
+  auto stored_scene = SceneOf(store, *p);
+  if (!stored_scene.ok()) return Fail(stored_scene.status());
+  const storage::SceneRecord* scene_row = &stored_scene->record;
+  const io::LoadedScene* scene = &stored_scene->loaded;
   auto perturb = ParsePerturbation(a.perturb);
   if (!perturb.ok()) return Fail(perturb.status());
   std::optional<world::Scene> moved;
