@@ -41,6 +41,12 @@ struct ElasticOptions {
   bool coupling_rotation{true};            ///< Couple orientation too (else it follows the device).
   double coupling_rot_stiffness{2.0};      ///< N m/rad.
   double coupling_rot_damping{0.02};       ///< N m s/rad.
+  /// Contact stiffness per unit length of cable (N/m per m; 0: hard), elastic rod only. Hard
+  /// contacts make a stiff rod resting on many nodes a degenerate problem (the multipliers of a
+  /// stiff beam held at many points alternate in sign, no active set is consistent, issue 10);
+  /// 2e7 spreads the load as a jacket would and still leaves a 40 N push on one 5 mm node
+  /// 0.4 mm deep.
+  double contact_stiffness{2e7};
   double friction_static{0.6};
   double friction_dynamic{0.4};
   double max_force{40.0};     ///< N; the rendered force is clamped to this.
@@ -130,6 +136,7 @@ struct SimContact {
   Eigen::Vector3d p_WY{Eigen::Vector3d::Zero()};   ///< Witness point on the object.
   double lambda_n{0.0};
   Eigen::Vector3d x0{Eigen::Vector3d::Zero()};     ///< Contact point at substep start.
+  bool active{false};  ///< In the direct solver's active set (carried over substeps and frames).
 };
 
 /// Everything that changes while the DLO moves. Buffers are sized once (MakeInitialState), so
@@ -152,6 +159,7 @@ struct DloState {
   Eigen::Vector3d lambda_cb2{Eigen::Vector3d::Zero()};
   std::vector<SimContact> contacts;
   std::vector<int> near_objects;  ///< Scratch: objects near the rod this step (broad phase).
+  std::vector<int> warm_keys;     ///< Scratch: last frame's active contacts (warm start).
   Eigen::Quaterniond q_grip{Eigen::Quaterniond::Identity()};  ///< Gripper orientation (edge-frame convention).
   Eigen::Quaterniond q_grip_prev{Eigen::Quaterniond::Identity()};
   Eigen::Vector3d omega_grip{Eigen::Vector3d::Zero()};
@@ -161,6 +169,7 @@ struct DloState {
   // Snapshot for recovery after a diverging step.
   std::vector<Eigen::Vector3d> safe_x;
   std::vector<Eigen::Quaterniond> safe_q;
+  Wrench last_device, last_clamp;  ///< Last good frame's wrenches (rendered on an undone frame).
   internal::ScratchHolder scratch;
 };
 
@@ -179,7 +188,11 @@ struct StepOutput {
   Wrench clamp;    ///< What the DLO exerts on the gripper, frame-averaged, about the gripper point.
   int contacts{0};
   bool input_rejected{false};  ///< Non-finite device pose: the last good one was used.
-  bool recovered{false};       ///< The solver diverged: state restored, velocities zeroed.
+  /// The solver diverged: state restored, velocities zeroed, the last good wrenches rendered.
+  bool recovered{false};
+  /// The contact active set did not become consistent within the round budget in some substep
+  /// (pulling multipliers clamped): the frame is degraded, not undone.
+  bool contacts_unsettled{false};
   bool force_clamped{false};   ///< |device force| exceeded max_force and was clamped.
 };
 

@@ -109,6 +109,7 @@ void InitElastic(const DloModel& model, const geometry::Pose& X_WG, DloState* s)
   s->contacts.clear();
   s->contacts.reserve(8 * n + 16);
   s->near_objects.reserve(64);
+  s->warm_keys.reserve(8 * n + 16);
   s->pinned_at.assign(n + 1, Vector3d::Zero());
   s->node_normal.assign(n + 1, Vector3d::Zero());
   for (int p : model.options().pinned_nodes) s->pinned_at[p] = s->p_WN[p];
@@ -135,6 +136,15 @@ constexpr double kAbsurdSpeed = 100.0;
 // nothing to cross (a cable lying on a face), so that query is skipped.
 void GatherContacts(const DloModel& model, const world::Scene& scene, double dt, DloState* s) {
   const int n = model.num_segments();
+  // The active set of the last frame, by (object, node or crossing edge): the warm start.
+  const auto key = [n](int ob, int slot) { return ob * (2 * n + 2) + slot; };
+  s->warm_keys.clear();
+  for (const auto& ct : s->contacts) {
+    if (!ct.active) continue;
+    const bool node = ct.s == 0.0 || ct.s == 1.0;
+    s->warm_keys.push_back(key(ct.object_index, node ? ct.edge + (ct.s == 1.0) : n + 1 + ct.edge));
+  }
+  size_t warm = 0;
   s->contacts.clear();
   double vmax = 0;
   for (const auto& v : s->v) vmax = std::max(vmax, v.norm());
@@ -145,8 +155,12 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
   // Grows once per contact configuration (n + 1 node and n crossing candidates per near
   // object), then never.
   s->contacts.reserve((2 * n + 1) * s->near_objects.size());
-  auto add = [&](int ob, int edge, double t, const geometry::SegmentClosestPoints& cp) {
+  auto add = [&](int ob, int edge, double t, int slot, const geometry::SegmentClosestPoints& cp) {
     SimContact sc;
+    // Candidates come in ascending key order, as the last frame's active ones were stored.
+    const int k = key(ob, slot);
+    while (warm < s->warm_keys.size() && s->warm_keys[warm] < k) ++warm;
+    sc.active = warm < s->warm_keys.size() && s->warm_keys[warm] == k;
     sc.object_index = ob;
     sc.edge = edge;
     sc.s = t;
@@ -166,7 +180,7 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
       auto cp = geometry::SegmentToPolyhedron(s->p_WN[i], s->p_WN[i], objects[ob].shape, margin);
       s->node_normal[i].setZero();
       if (cp) {
-        add(o_i, i == n ? n - 1 : i, i == n ? 1.0 : 0.0, *cp);
+        add(o_i, i == n ? n - 1 : i, i == n ? 1.0 : 0.0, i, *cp);
         s->node_normal[i] = s->contacts.back().n_W;
       }
     }
@@ -175,7 +189,7 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
       const Vector3d& nb = s->node_normal[j + 1];
       if (na.squaredNorm() > 0 && nb.squaredNorm() > 0 && na.dot(nb) > 1 - 1e-9) continue;
       auto cp = geometry::SegmentToPolyhedron(s->p_WN[j], s->p_WN[j + 1], objects[ob].shape, margin);
-      if (cp && cp->t > 0.05 && cp->t < 0.95) add(o_i, j, cp->t, *cp);
+      if (cp && cp->t > 0.05 && cp->t < 0.95) add(o_i, j, cp->t, n + 1 + j, *cp);
     }
   }
 }
@@ -271,14 +285,18 @@ bool Diverged(const Constants& c, const DloState& s, const StepOutput& out, bool
          !out.device.force.allFinite() || !out.device.torque.allFinite();
 }
 
-// Undoes the frame: back to the snapshot, at rest. The flags of the input survive.
+// Undoes the frame: back to the snapshot, at rest, and the last good frame's wrenches rendered
+// (a zero force would be a jolt in the hand). The flags of the input survive.
 void Recover(DloState* s, StepOutput* out) {
   s->p_WN = s->safe_x;
   s->q = s->safe_q;
   for (auto& v : s->v) v.setZero();
   for (auto& w : s->omega) w.setZero();
+  for (auto& ct : s->contacts) ct.active = false;
   const bool rejected = out->input_rejected;
   *out = StepOutput{};
+  out->device = s->last_device;
+  out->clamp = s->last_clamp;
   out->input_rejected = rejected;
   out->recovered = true;
 }
@@ -334,6 +352,7 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     } else {
       f = ProjectGaussSeidel(ctx, s);
     }
+    out.contacts_unsettled = out.contacts_unsettled || !f.contacts_settled;
     VelocityPass(model, c.h, s);
     clamp_sum.force += f.clamp_force;
     clamp_sum.torque += f.clamp_torque;
@@ -350,7 +369,12 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
   }
   for (const auto& ct : s->contacts) out.contacts += ct.lambda_n > 0;
 
-  if (Diverged(c, *s, out, factor_failed)) Recover(s, &out);
+  if (Diverged(c, *s, out, factor_failed)) {
+    Recover(s, &out);
+  } else {
+    s->last_device = out.device;
+    s->last_clamp = out.clamp;
+  }
   if (out.device.force.norm() > o.max_force) {
     out.device.force *= o.max_force / out.device.force.norm();
     out.force_clamped = true;

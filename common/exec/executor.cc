@@ -300,7 +300,7 @@ Result<std::unique_ptr<Cell>> MakeCell(const world::Scene& scene, const ExecOpti
 teach::SessionOptions RobotSessionOptions() {
   teach::SessionOptions o;
   dlo::ElasticOptions& d = o.params.dlo;
-  d.coupling_stiffness = 2.0e4;   // N/m
+  d.coupling_stiffness = 5.0e3;   // N/m
   d.coupling_damping = 2.0 * std::sqrt(d.coupling_stiffness * d.gripper_mass);  // critical
   d.coupling_rot_stiffness = 500.0;  // N m/rad
   d.coupling_rot_damping = 2.0;

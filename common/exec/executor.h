@@ -30,8 +30,10 @@ struct SensorModel {
 };
 
 /// The teaching physics with a robot's wrist instead of a haptic coupling: a position-controlled
-/// arm with a gripper is stiff (the haptic coupling's 800 N/m and 2 N m/rad exist for the
-/// device's stability, and would let the held DLO turn away from every contact).
+/// arm with a gripper is stiff in rotation (the haptic coupling's 2 N m/rad would let the held
+/// DLO turn away from every contact) and, through the fingers holding the cable, 5 kN/m in
+/// translation. A 20 kN/m wrist overshoots a detected contact into a 7 N side load that jams
+/// the next search by friction (found when the contact solver became consistent, issue 10).
 teach::SessionOptions RobotSessionOptions();
 
 struct ExecOptions {

@@ -135,6 +135,7 @@ std::string AnalysisToJson(const teach::AnalysisResult& r, bool per_sample) {
             {"program", ProgramJson(r.program)},
             {"health", {{"steps", r.health.steps},
                         {"undone_frames", r.health.recovered},
+                        {"unsettled_frames", r.health.unsettled},
                         {"rejected_poses", r.health.input_rejected},
                         {"force_clamped", r.health.force_clamped}}},
             {"warnings", r.warnings}};
@@ -158,6 +159,7 @@ std::string SimulationToJson(const std::vector<teach::SimFrame>& frames) {
                {"wrench", {{"force", Vector3ToJson(f.wrench.force)}, {"torque", Vector3ToJson(f.wrench.torque)}}},
                {"contacts", f.contacts}};
     if (f.recovered) jf["recovered"] = true;
+    if (f.unsettled) jf["contacts_unsettled"] = true;
     out.push_back(jf);
   }
   return Json{{"format", "virep-simulation/1"}, {"frames", out}}.dump();

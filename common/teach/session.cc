@@ -147,6 +147,7 @@ TeachOutput TeachingSession::Step(const TeachInput& in) {
   ++health_.steps;
   health_.input_rejected += rejected;
   health_.recovered += out.dlo.recovered;
+  health_.unsettled += out.dlo.contacts_unsettled;
   health_.force_clamped += out.dlo.force_clamped;
   health_.overflowed += out.overflow;
   return out;
@@ -207,6 +208,10 @@ Result<AnalysisResult> TeachingSession::Finish(const std::string& demo_name,
                              std::to_string(run.last) + "): " + std::to_string(run.undone) + " of " +
                              std::to_string(run.length()) + " frames undone");
     }
+  }
+  if (health_.unsettled > 0) {
+    out.warnings.push_back("the contact solver left " + Plural(health_.unsettled, "frame") + " of " +
+                           std::to_string(health_.steps) + " unsettled (pulling contacts clamped)");
   }
   if (health_.input_rejected > 0) {
     out.warnings.push_back(Plural(health_.input_rejected, "device pose") +

@@ -78,6 +78,7 @@ struct SessionHealth {
   long steps{0};
   long input_rejected{0};  ///< Device poses not used (PoseGate): the last used one was held.
   long recovered{0};       ///< Frames the solver undid after diverging.
+  long unsettled{0};       ///< Frames whose contact set did not settle (degraded, not undone).
   long force_clamped{0};
   long overflowed{0};      ///< Samples not recorded (trace full).
 };

@@ -23,7 +23,8 @@ Result<std::vector<SimFrame>> Simulate(const world::Scene& scene, const Demonstr
     const bool report = every > 0 ? (i % every == 0 || i == n - 1) : i == n - 1;
     if (!report) continue;
     const dlo::DloState& st = (*session)->dlo_state();
-    frames.push_back(SimFrame{i, s.t, st.p_WN, st.X_WG, out.dlo.clamp, out.dlo.contacts, out.dlo.recovered});
+    frames.push_back(SimFrame{i, s.t, st.p_WN, st.X_WG, out.dlo.clamp, out.dlo.contacts, out.dlo.recovered,
+                               out.dlo.contacts_unsettled});
   }
   return frames;
 }

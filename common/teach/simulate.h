@@ -22,6 +22,7 @@ struct SimFrame {
   dlo::Wrench wrench;  ///< What the DLO exerts on the gripper (world, about the gripper point).
   int contacts{0};
   bool recovered{false};
+  bool unsettled{false};  ///< The contact set did not settle on this frame (degraded).
 };
 
 /// Steps the scene's DLO through every sample and returns every `every`-th frame (0: only the

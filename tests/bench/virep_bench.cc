@@ -301,6 +301,49 @@ BENCHMARK(BM_DloFrameFree)->Arg(20)->Arg(50)->Arg(100)->Unit(benchmark::kMicrose
 BENCHMARK(BM_DloFrameFreeGaussSeidel)
     ->Args({20, 20})->Args({20, 400})->Args({50, 20})->Args({50, 2500})->Unit(benchmark::kMicrosecond);
 
+// The contact-heavy frame: a stiff cable (0.5 m, r = 3 mm, E = 6 GPa, range(0) segments) lying
+// on a box, pressed with ten times its weight through the coupling and swayed +-1 cm along
+// itself (every node in contact, sticking and sliding). Settled for 1.5 s untimed, then timed
+// per frame; `undone` counts the frames the solver gave up on while timed (a time built on
+// them is not a peer's).
+void BM_DloFramePressed(benchmark::State& st) {
+  world::DloSpec spec;
+  spec.model = "elastic";
+  spec.length = 0.5;
+  spec.radius = 0.003;
+  spec.density = 1100;
+  spec.youngs_modulus = 6e9;
+  spec.segments = static_cast<int>(st.range(0));
+  spec.grasp = spec.length;
+  const world::Scene scene = world::Scene::Make("box", {0, 0, -9.81}, {testing::Box(7, {0.6, 0.3, 0.1}, {0, 0, 0})}, spec).value();
+  const dlo::DloModel model = dlo::DloModel::FromSpec(spec).value();
+  const double rest = 0.05 + spec.radius;
+  const double press = 10 * model.mass() * 9.81 / model.options().coupling_stiffness;
+  const auto at = [&](long i) {
+    const double t = i * 1e-3;
+    return geometry::MakePose({0.25 + 0.01 * std::sin(2 * M_PI * 0.5 * std::max(0.0, t - 1.5)), 0,
+                               rest - press * std::min(1.0, t / 0.5)});
+  };
+  dlo::DloState state = dlo::MakeInitialState(model, at(0));
+  long i = 0;
+  for (; i < 1500; ++i) dlo::Step(model, dlo::StepInput{at(i), true, 1e-3, &scene}, &state);
+  std::vector<double> frames;
+  frames.reserve(1 << 16);
+  long undone = 0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const dlo::StepOutput out = dlo::Step(model, dlo::StepInput{at(i++), true, 1e-3, &scene}, &state);
+    if (frames.size() < frames.capacity()) frames.push_back(Micros(t0));
+    undone += out.recovered;
+    benchmark::DoNotOptimize(out);
+  }
+  const Percentiles p = Summarize(std::move(frames));
+  st.counters["p50_us"] = p.p50;
+  st.counters["p99_us"] = p.p99;
+  st.counters["undone"] = static_cast<double>(undone);
+}
+BENCHMARK(BM_DloFramePressed)->Arg(50)->Unit(benchmark::kMicrosecond)->Iterations(5000);
+
 world::Scene PaperElastic(int segments) {
   auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value();
   world::DloSpec spec = scene.scene.dlo();

@@ -21,9 +21,10 @@ namespace {
 
 constexpr int kMaxSlots = 3;
 constexpr double kMaxTurn = 0.3;  // rad per Newton step
-// Solves per Newton step when contacts leave the active set (then negative multipliers are
-// clamped and the contact pass after the solve settles the rest).
-constexpr int kMaxRounds = 2;
+// Active-set rounds (solves) per Newton step at most.
+constexpr int kMaxRounds = 24;
+// An inactive candidate engages when the step would push it this far into its object (m).
+constexpr double kEngageTolerance = 1e-9;
 // Envelope blocks reserved per block row (a rod constraint needs 3; contacts widen a few).
 constexpr int kEnvelopeWidth = 8;
 
@@ -33,6 +34,8 @@ struct Row {
   double rhs{0};         // -(C + alpha~ lambda + gamma dC) / (1 + gamma)
   double* lambda{nullptr};  // null for the two padding rows of a contact
   int contact{-1};       // index into DloState::contacts, or -1
+  double gap{0};         // contact rows: C = n . (x - p) - r at the last build
+  double contact_compliance{0};  // contact rows: alpha~ of the engaged contact
 };
 
 // A constraint of 3 rows and its 3x3 gradient blocks on up to three bodies (row i of G[b] is
@@ -44,6 +47,22 @@ struct Group {
   Matrix3d G[kMaxSlots];
   double scalar[kMaxSlots];  // G[b] = scalar[b] I when nonzero (node blocks: the common case)
 };
+
+// An elastic rod's contact is a spring of stiffness k_n l per node (k_n per unit length of
+// cable), in XPBD form alpha~ = 1 / (k_n l h^2); the rigid proxy's contacts are hard.
+double ContactCompliance(const DloModel& m, const Constants& c) {
+  const double k_n = m.kind() == DloKind::kElastic ? m.options().contact_stiffness : 0.0;
+  return k_n > 0 ? 1.0 / (k_n * c.l) / (c.h * c.h) : 0.0;
+}
+
+// Couples a contact group to its two nodes (active: the hard row C + J dx = 0) or decouples it
+// in place (unit compliance, right-hand side -lambda: its multiplier goes to 0), so switching
+// the active set never rebuilds the system's structure.
+void SetContactActive(bool active, Group* g, Row* r) {
+  g->nb = active ? 2 : 0;
+  r->compliance = active ? r->contact_compliance : 1.0;
+  r->rhs = active ? -(r->gap + r->contact_compliance * *r->lambda) : -*r->lambda;
+}
 
 Matrix3d Skew(const Vector3d& v) {
   Matrix3d m;
@@ -73,6 +92,7 @@ struct DirectWorkspace {
   std::vector<std::pair<int, int>> body_groups;  // (group, slot) by body, groups ascending
   std::vector<Vector3d> x;                     // right-hand side, then dlambda, per group
   std::vector<Vector3d> dx;                    // W J^T dlambda per body
+  std::vector<double> lam;                     // feasible contact multipliers (active set)
   std::vector<int> contact_start, contact_order;  // candidates by edge
   BlockEnvelopeLdlt ldlt;
   int stretch_group[2]{-1, -1};                // S_{k-1} and S_k
@@ -99,6 +119,7 @@ void PrepareDirect(const DloModel& model, DloState* s) {
     ws.first.reserve(max_groups);
     ws.x.reserve(max_groups);
     ws.contact_order.reserve(s->contacts.capacity());
+    ws.lam.reserve(max_groups);
     ws.ldlt.Reserve(max_groups, kEnvelopeWidth);
   }
   ws.contact_start.assign(n + 1, 0);
@@ -214,7 +235,8 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       if (j == k - 1) ws->stretch_group[0] = row;
       if (j == k) ws->stretch_group[1] = row;
     }
-    // Contacts of edge j that penetrate (or pushed in an earlier iteration).
+    // Every contact candidate of edge j is a group; only the active ones are coupled to their
+    // bodies (the active-set rounds of ProjectDirect switch them in place).
     for (int ci = ws->contact_start[j]; ci < ws->contact_start[j + 1]; ++ci) {
       const int idx = ws->contact_order[ci];
       SimContact& ct = s->contacts[idx];
@@ -222,10 +244,8 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       if (wa + wb <= 0) continue;
       const Vector3d x = (1 - ct.s) * s->p_WN[j] + ct.s * s->p_WN[j + 1];
       const double C = ct.n_W.dot(x - ct.p_WY) - m.radius();
-      if (C >= 0 && ct.lambda_n <= 0) continue;
       Group& g = ws->groups.emplace_back();
       g.row0 = static_cast<int>(ws->rows.size());
-      g.nb = 2;
       g.body[0] = j;
       g.body[1] = j + 1;
       g.G[0].setZero();
@@ -234,14 +254,16 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       g.G[1].row(0) = ct.s * ct.n_W.transpose();
       g.scalar[0] = g.scalar[1] = 0.0;
       Row r;
-      r.rhs = -C;
       r.lambda = &ct.lambda_n;
       r.contact = idx;
+      r.gap = C;
+      r.contact_compliance = ContactCompliance(m, c);
       ws->rows.push_back(r);
       Row pad;
       pad.compliance = 1.0;
       ws->rows.push_back(pad);
       ws->rows.push_back(pad);
+      SetContactActive(ct.active, &g, &ws->rows[g.row0]);
     }
     // With an interior grasp the two edges at the grasp node bend against the gripper instead.
     if (j + 1 < n && !(ctx.grip && InteriorGrasp(m) && j == k - 1)) {
@@ -325,6 +347,118 @@ bool Solve(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
   return true;
 }
 
+// dx = W J^T dlambda per body (W applied, so dx is the correction of the body's coordinates).
+void BodyCorrections(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
+  const Bodies B{ctx.c->n};
+  ws->dx.assign(B.Count(), Vector3d::Zero());
+  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+    const Group& g = ws->groups[gi];
+    for (int b = 0; b < g.nb; ++b) ws->dx[g.body[b]].noalias() += g.G[b].transpose() * ws->x[gi];
+  }
+  for (int id = 0; id < B.Count(); ++id) ws->dx[id] *= InverseMass(B, ctx, s, id);
+}
+
+// Contact multiplier after the solve (total over the substep's Newton steps): lambda + dlambda
+// for a coupled contact, 0 for a decoupled one.
+double Multiplier(const DirectWorkspace& ws, int gi) {
+  const Group& g = ws.groups[gi];
+  return g.nb > 0 ? *ws.rows[g.row0].lambda + ws.x[gi][0] : 0.0;
+}
+
+// Engages every decoupled candidate the solved step pushes into its object; @returns whether any.
+bool EngagePenetrating(DirectWorkspace* ws) {
+  bool any = false;
+  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+    Group& g = ws->groups[gi];
+    Row& r = ws->rows[g.row0];
+    if (r.contact < 0 || g.nb > 0) continue;
+    const double gap = r.gap + g.G[0].row(0).dot(ws->dx[g.body[0]]) + g.G[1].row(0).dot(ws->dx[g.body[1]]);
+    if (gap < -kEngageTolerance) {
+      SetContactActive(true, &g, &r);
+      any = true;
+    }
+  }
+  return any;
+}
+
+// Steps the feasible multipliers lam toward the solve's, as far as they stay >= 0, and releases
+// the contacts that reach 0 there. @returns true when the whole step was taken (all >= 0).
+bool StepTowardSolution(DirectWorkspace* ws) {
+  double t = 1.0;
+  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+    if (ws->rows[ws->groups[gi].row0].contact < 0 || ws->groups[gi].nb == 0) continue;
+    const double target = Multiplier(*ws, static_cast<int>(gi)), cur = ws->lam[gi];
+    if (target < 0) t = std::min(t, cur / (cur - target));
+  }
+  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+    Group& g = ws->groups[gi];
+    Row& r = ws->rows[g.row0];
+    if (r.contact < 0 || g.nb == 0) continue;
+    const double target = Multiplier(*ws, static_cast<int>(gi));
+    ws->lam[gi] += t * (target - ws->lam[gi]);
+    // Only a pulling contact can block the step (a just engaged one starts at 0 and pushes).
+    if (target < 0 && ws->lam[gi] <= 1e-12 * (1 + std::abs(target))) {
+      ws->lam[gi] = 0;
+      SetContactActive(false, &g, &r);
+    }
+  }
+  return t >= 1.0;
+}
+
+// The contacts as a linear complementarity problem on the linearized step (contact rows are
+// linear in the node positions, so the linearization is exact for them), solved by a monotone
+// active-set method on the banded system: from feasible multipliers lam >= 0, solve with the
+// engaged contacts; if some multiplier would pull, step toward the solution only as far as all
+// stay >= 0 and release those that reach 0 (a plain release of every pulling contact cycles on a
+// stiff cable: the multipliers of a stiff beam pressed at many points alternate in sign); once
+// none pulls, engage every candidate the step pushes into its object. Warm-started from the last
+// substep's set, one solve is the rule and two when a contact engages. After kMaxRounds solves
+// the last one stands with pulling multipliers clamped, and *settled turns false (reported).
+bool SettleActiveSet(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws, bool* settled) {
+  ws->lam.assign(ws->groups.size(), 0.0);
+  bool first = true;
+  for (int round = 0;; ++round) {
+    if (!Solve(ctx, *s, ws)) return false;
+    BodyCorrections(ctx, *s, ws);
+    bool whole = true;
+    if (first) {
+      // Any lam >= 0 on the engaged set is a feasible start: the solution with pulls released.
+      for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+        Group& g = ws->groups[gi];
+        Row& r = ws->rows[g.row0];
+        if (r.contact < 0 || g.nb == 0) continue;
+        ws->lam[gi] = std::max(0.0, Multiplier(*ws, static_cast<int>(gi)));
+        if (ws->lam[gi] == 0.0) {
+          SetContactActive(false, &g, &r);
+          whole = false;
+        }
+      }
+      first = false;
+    } else {
+      whole = StepTowardSolution(ws);
+    }
+    const bool engaged = whole && EngagePenetrating(ws);
+    if (whole && !engaged) break;
+    if (round + 1 == kMaxRounds) {
+      *settled = false;
+      break;
+    }
+  }
+  bool clamped = false;
+  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+    const Group& g = ws->groups[gi];
+    const Row& r = ws->rows[g.row0];
+    if (r.contact < 0) continue;
+    s->contacts[r.contact].active = g.nb > 0;
+    if (g.nb > 0 && ws->x[gi][0] < -*r.lambda) {
+      ws->x[gi][0] = -*r.lambda;
+      clamped = true;
+    }
+  }
+  if (clamped) BodyCorrections(ctx, *s, ws);
+  return true;
+}
+
 }  // namespace
 
 bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces) {
@@ -333,54 +467,28 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
   const Constants& c = *ctx.c;
   const int n = c.n, k = m.grasp_node();
   const Bodies B{n};
+  bool settled = true;
   for (int it = 0; it < m.options().iterations; ++it) {
-    // A contact whose multiplier would turn negative (pulling) leaves the active set and the
-    // system is solved once more without it. It keeps its place but is decoupled (no bodies,
-    // unit compliance, right-hand side -lambda: its multiplier goes to 0), so nothing is rebuilt.
-    // After the last round a pulling contact is clamped to 0 and the contact pass settles it.
     BuildRows(ctx, s, &ws);
-    bool solved = false;
-    for (int round = 0; round < kMaxRounds && !solved; ++round) {
-      if (!Solve(ctx, *s, &ws)) return false;
-      solved = true;
-      for (size_t gi = 0; gi < ws.groups.size(); ++gi) {
-        Group& g = ws.groups[gi];
-        Row& r = ws.rows[g.row0];
-        if (r.contact >= 0 && g.nb > 0 && *r.lambda + ws.x[gi][0] < 0) {
-          solved = round == kMaxRounds - 1;
-          if (solved) break;
-          g.nb = 0;
-          r.compliance = 1.0;
-          r.rhs = -*r.lambda;
-        }
-      }
-    }
-    ws.dx.assign(B.Count(), Vector3d::Zero());
-    for (size_t gi = 0; gi < ws.groups.size(); ++gi) {
-      const Group& g = ws.groups[gi];
-      Vector3d& dl = ws.x[gi];
-      const Row& r = ws.rows[g.row0];
-      if (r.contact >= 0) dl[0] = std::max(dl[0], -*r.lambda);
-      for (int b = 0; b < g.nb; ++b) ws.dx[g.body[b]].noalias() += g.G[b].transpose() * dl;
-    }
+    if (!SettleActiveSet(ctx, s, &ws, &settled)) return false;
     // Damped Newton: far from the constraint manifold (a state set by hand, a teleported
     // device) the linearization is poor, so no body turns by more than kMaxTurn or moves by more
     // than an edge length in one step; near it (every normal step) the factor is 1.
     double worst = 0;
-    for (int i = 0; i <= n; ++i) worst = std::max(worst, s->w[i] * ws.dx[i].norm() / c.l);
+    for (int i = 0; i <= n; ++i) worst = std::max(worst, ws.dx[i].norm() / c.l);
     for (int j = 0; j < n; ++j) {
-      worst = std::max(worst, 4.0 * s->wq[j] * ws.dx[B.Frame(j)].norm() / kMaxTurn);
+      worst = std::max(worst, ws.dx[B.Frame(j)].norm() / kMaxTurn);
     }
-    worst = std::max(worst, 4.0 * ctx.wq_grip * ws.dx[B.Gripper()].norm() / kMaxTurn);
+    worst = std::max(worst, ws.dx[B.Gripper()].norm() / kMaxTurn);
     const double step = worst > 1.0 ? 1.0 / worst : 1.0;
-    for (int i = 0; i <= n; ++i) s->p_WN[i] += step * s->w[i] * ws.dx[i];
+    for (int i = 0; i <= n; ++i) s->p_WN[i] += step * ws.dx[i];
     for (int j = 0; j < n; ++j) {
       if (s->wq[j] == 0.0) continue;
-      const Vector3d dtheta = step * 4.0 * s->wq[j] * ws.dx[B.Frame(j)];
+      const Vector3d dtheta = step * ws.dx[B.Frame(j)];
       s->q[j] = Add(s->q[j], Pure(dtheta) * s->q[j], 0.5).normalized();
     }
     if (ctx.wq_grip > 0) {
-      const Vector3d dtheta = step * 4.0 * ctx.wq_grip * ws.dx[B.Gripper()];
+      const Vector3d dtheta = step * ws.dx[B.Gripper()];
       s->q_grip = Add(s->q_grip, Pure(dtheta) * s->q_grip, 0.5).normalized();
     }
     for (size_t gi = 0; gi < ws.groups.size(); ++gi) {
@@ -390,8 +498,7 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
       }
     }
   }
-  // Contacts that only started to penetrate during the solve.
-  ProjectContacts(m, s);
+  forces->contacts_settled = settled;
 
   // Wrenches from the multipliers: generalized force J^T lambda / h^2 on the gripper's bodies.
   const double h2 = c.h * c.h;

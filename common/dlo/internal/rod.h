@@ -61,6 +61,7 @@ struct SubstepForces {
   Eigen::Vector3d clamp_torque{Eigen::Vector3d::Zero()};
   Eigen::Vector3d device_force{Eigen::Vector3d::Zero()};
   Eigen::Vector3d device_torque{Eigen::Vector3d::Zero()};
+  bool contacts_settled{true};  ///< The active set became consistent (direct solver).
 };
 
 /// True when the grasp is inside the rod: then both edges at the grasp node bend against the

@@ -1,4 +1,5 @@
 #include "common/teach/pipeline.h"
+#include "common/teach/simulate.h"
 
 #include <algorithm>
 #include <cmath>
@@ -170,12 +171,17 @@ GTEST_TEST(AnalyzeTest, FarObjectsChangeNothing) {
 }
 
 // Solver health per run: undone frames are counted in the run they fall in, the counts add up
-// to the total, and each run built on them is named in the warnings. (A reproduction of the
-// elastic solver giving up for good: the paper demonstration with a constant orientation.)
+// to the total, and each run built on them is named in the warnings. (A reproduction of a
+// solver giving up: the Gauss-Seidel baseline cannot hold a 1 TPa rod of 50 segments; the direct
+// solver undoes no frame on the paper demonstration, tested in the DLO tests.)
 GTEST_TEST(AnalyzeTest, UndoneFramesAreCountedPerRunAndReported) {
-  Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
-  for (DemoSample& s : demo.samples) s.X_WD.linear().setIdentity();
-  const world::Scene scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value().scene;
+  const Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
+  const world::Scene paper = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value().scene;
+  world::DloSpec spec = paper.dlo();
+  spec.solver = "gauss-seidel";
+  spec.youngs_modulus = 1e12;
+  spec.segments = 50;
+  const world::Scene scene = world::Scene::Make("stiff", paper.gravity(), paper.objects(), spec).value();
   const AnalysisResult r = Analyze(scene, "", demo, {}).value();
   ASSERT_GT(r.health.recovered, 0) << "the reproduction no longer diverges: find another for this test";
   long sum = 0, named = 0;
@@ -196,6 +202,43 @@ GTEST_TEST(AnalyzeTest, UndoneFramesAreCountedPerRunAndReported) {
 
 // The stream (never holding the demonstration) gives what Analyze gives; without per-sample
 // output the result holds runs only.
+// The paper demonstration on the elastic paper scene at every resolution a user may pick, and
+// with the device held at a constant orientation (which once froze a 20-segment cable for good):
+// every frame settles, none is undone, no segment stretches more than the largest force the
+// device renders (40 N) stretches this soft cable (E A = 2.5 kN: 1.6 %).
+GTEST_TEST(AnalyzeTest, PaperDemonstrationSettlesEveryFrameAtEveryResolution) {
+  const Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
+  Demonstration level = demo;
+  for (DemoSample& s : level.samples) s.X_WD.linear().setIdentity();
+  const world::Scene paper = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value().scene;
+  struct Case {
+    int segments;
+    const Demonstration* demo;
+  };
+  for (const Case c : {Case{20, &level}, Case{50, &demo}, Case{100, &demo}, Case{150, &demo}, Case{200, &demo}}) {
+    world::DloSpec spec = paper.dlo();
+    spec.segments = c.segments;
+    const world::Scene scene = world::Scene::Make("paper", paper.gravity(), paper.objects(), spec).value();
+    const std::vector<SimFrame> frames = Simulate(scene, *c.demo, 1).value();
+    long undone = 0, unsettled = 0;
+    double strain = 0;
+    const double l = spec.length / c.segments;
+    for (const SimFrame& f : frames) {
+      undone += f.recovered;
+      unsettled += f.unsettled;
+      for (size_t j = 0; j + 1 < f.nodes.size(); ++j) {
+        strain = std::max(strain, std::abs((f.nodes[j + 1] - f.nodes[j]).norm() / l - 1));
+      }
+    }
+    std::printf("paper demonstration%s, %d segments: %ld undone, %ld unsettled, worst strain %.2e\n",
+                c.demo == &level ? " (constant orientation)" : "", c.segments, undone, unsettled, strain);
+    EXPECT_EQ(undone, 0) << c.segments;
+    EXPECT_EQ(unsettled, 0) << c.segments;
+    const double A = M_PI * spec.radius * spec.radius;
+    EXPECT_LT(strain, dlo::ElasticOptions{}.max_force / (spec.youngs_modulus * A)) << c.segments;
+  }
+}
+
 GTEST_TEST(AnalyzeTest, StreamedAnalysisEqualsTheInMemoryOne) {
   const std::string csv = testing::SourcePath("deploy/demos/paper-fig4.csv");
   for (const char* file : {"deploy/scenes/paper-fig4.json", "deploy/scenes/paper-fig4-elastic.json"}) {

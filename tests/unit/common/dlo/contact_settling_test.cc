@@ -1,0 +1,147 @@
+// Hard contact cases of the elastic rod (issue 10): stiff and long cables laid onto a box,
+// pressed with ten times their weight and dragged over an edge. Every frame must settle: none
+// undone, no stretched segment, no force step a hand would feel as a jolt.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include <gtest/gtest.h>
+
+#include "common/dlo/dlo.h"
+#include "tests/utilities/scenes.h"
+
+namespace virep::dlo {
+namespace {
+
+using Eigen::Vector3d;
+
+// 0.5 m, r = 3 mm, E = 6 GPa (a stiff cable: q L^3 / EI = 0.12), gripped at V1.
+world::DloSpec StiffCable(int segments) {
+  world::DloSpec s;
+  s.model = "elastic";
+  s.length = 0.5;
+  s.radius = 0.003;
+  s.density = 1100;
+  s.youngs_modulus = 6e9;
+  s.poisson = 0.4;
+  s.segments = segments;
+  s.grasp = s.length;
+  return s;
+}
+
+// Box id 7: top face at z = 0.05, x in [-0.3, 0.3].
+world::Scene BoxScene(const world::DloSpec& dlo) {
+  return world::Scene::Make("box", {0, 0, -9.81}, {testing::Box(7, {0.6, 0.3, 0.1}, {0, 0, 0})}, dlo)
+      .value();
+}
+
+struct Figures {
+  int frames{0}, undone{0}, unsettled{0}, first_undone{-1};
+  double worst_strain{0};
+  double worst_force_step{0};  // N between consecutive frames (device force)
+  double final_force_z{0};
+};
+
+// Runs the device path; strain and force steps are measured on every frame.
+Figures Run(const DloModel& m, const world::Scene& scene, DloState* s,
+            const std::function<geometry::Pose(int)>& path, int frames) {
+  Figures f;
+  Vector3d last = Vector3d::Zero();
+  for (int i = 0; i < frames; ++i) {
+    const StepOutput out = Step(m, StepInput{path(i), true, 1e-3, &scene}, s);
+    ++f.frames;
+    f.undone += out.recovered;
+    f.unsettled += out.contacts_unsettled;
+    if (out.recovered && f.first_undone < 0) f.first_undone = i;
+    for (int j = 0; j < m.num_segments(); ++j) {
+      const double strain = std::abs((s->p_WN[j + 1] - s->p_WN[j]).norm() / m.segment_length() - 1);
+      f.worst_strain = std::max(f.worst_strain, strain);
+    }
+    if (i > 0) f.worst_force_step = std::max(f.worst_force_step, (out.device.force - last).norm());
+    last = out.device.force;
+    f.final_force_z = out.device.force.z();
+  }
+  return f;
+}
+
+void Print(const char* what, const Figures& f) {
+  std::printf("%s: %d frames, %d undone (first %d), %d unsettled, worst strain %.2e, worst force step %.3f N, "
+              "force z %.3f N\n", what, f.frames, f.undone, f.first_undone, f.unsettled, f.worst_strain,
+              f.worst_force_step, f.final_force_z);
+}
+
+// Lowered level at 1 cm/s from 2 cm above the face until it lies on it, then pressed down by
+// ten weights over the coupling and held.
+Figures LowerAndPress(int segments) {
+  const world::DloSpec spec = StiffCable(segments);
+  const world::Scene scene = BoxScene(spec);
+  const DloModel m = DloModel::FromSpec(spec).value();
+  const double rest = 0.05 + spec.radius;
+  const double press = 10 * m.mass() * 9.81 / m.options().coupling_stiffness;
+  const auto z_at = [&](int i) {
+    const double t = i * 1e-3;
+    const double lowered = std::max(rest, rest + 0.02 - 0.01 * t);
+    const double t_down = 2.0;  // lying from t = 2 s, then pressed over 1 s
+    return lowered - press * std::clamp(t - t_down - 0.5, 0.0, 1.0);
+  };
+  DloState s = MakeInitialState(m, geometry::MakePose({0.25, 0, rest + 0.02}));
+  return Run(m, scene, &s, [&](int i) { return geometry::MakePose({0.25, 0, z_at(i)}); }, 5000);
+}
+
+// Lying on the face and pressed with ten weights, then dragged at 5 cm/s (reached in 0.2 s, as a
+// hand starts; a velocity step would jolt through the coupling's damper, 8 N s/m x 5 cm/s) until
+// its free end is 10 cm past the box's edge at x = -0.3 (the cable drapes over it), then held.
+Figures DragOverTheEdge(int segments) {
+  const world::DloSpec spec = StiffCable(segments);
+  const world::Scene scene = BoxScene(spec);
+  const DloModel m = DloModel::FromSpec(spec).value();
+  const double rest = 0.05 + spec.radius;
+  const double press = 10 * m.mass() * 9.81 / m.options().coupling_stiffness;
+  const auto at = [&](int i) {
+    const double t = i * 1e-3;
+    const double z = rest - press * std::clamp(t / 0.5, 0.0, 1.0);
+    // Travel of a 0.2 s linear velocity ramp to 5 cm/s, then constant, stopping the same way.
+    const auto travel = [](double u) {
+      const double a = std::clamp(u, 0.0, 0.2), b = std::clamp(u - 0.2, 0.0, 2.8), c = std::clamp(u - 3.0, 0.0, 0.2);
+      return 0.05 * (a * a / 0.4 + b + (c - c * c / 0.4));
+    };
+    return geometry::MakePose({0.25 - travel(t - 1.0), 0, z});
+  };
+  DloState s = MakeInitialState(m, at(0));
+  Figures f = Run(m, scene, &s, at, 5000);
+  EXPECT_LT(s.p_WN.front().x(), -0.3) << "the free end should be past the edge";
+  return f;
+}
+
+// No jolt: a force step between two frames below what a haptic device renders as a small tap
+// (measured: under 0.1 N; before, jumps above 10 N).
+constexpr double kMaxForceStep = 0.25;  // N
+
+GTEST_TEST(ContactSettlingTest, StiffCableLoweredAndPressedSettlesEveryFrame) {
+  for (int n : {50, 100}) {
+    const Figures f = LowerAndPress(n);
+    Print(n == 50 ? "stiff N=50 lowered and pressed" : "stiff N=100 lowered and pressed", f);
+    EXPECT_EQ(f.undone, 0) << n;
+    EXPECT_EQ(f.unsettled, 0) << n;
+    EXPECT_LT(f.worst_strain, 1e-3) << n;
+    EXPECT_LT(f.worst_force_step, kMaxForceStep) << n;
+    // The coupling renders the ten weights the face pushes back with.
+    const double weight = DloModel::FromSpec(StiffCable(n)).value().mass() * 9.81;
+    EXPECT_NEAR(f.final_force_z, 10 * weight, 0.5 * weight) << n;
+  }
+}
+
+GTEST_TEST(ContactSettlingTest, StiffCableDraggedOverAnEdgeSettlesEveryFrame) {
+  for (int n : {50, 100}) {
+    const Figures f = DragOverTheEdge(n);
+    Print(n == 50 ? "stiff N=50 dragged over an edge" : "stiff N=100 dragged over an edge", f);
+    EXPECT_EQ(f.undone, 0) << n;
+    EXPECT_EQ(f.unsettled, 0) << n;
+    EXPECT_LT(f.worst_strain, 1e-3) << n;
+    EXPECT_LT(f.worst_force_step, kMaxForceStep) << n;
+  }
+}
+
+}  // namespace
+}  // namespace virep::dlo
