@@ -32,7 +32,13 @@ struct ElasticOptions {
   RodSolver solver{RodSolver::kDirect};
   int substeps{1};            ///< Substeps per Step (h = dt / substeps).
   int iterations{1};          ///< Newton steps (direct) or sweeps (Gauss-Seidel) per substep.
-  double damping{2.0};        ///< Global velocity damping c (1/s): v <- v (1 - c h).
+  /// Air drag c (1/s) on every node and frame, v <- v (1 - c h): off by default (a cable in a
+  /// hand falls, slides and swings without drag; a scene may ask for it).
+  double damping{0.0};
+  /// Material (Kelvin-Voigt) damping time eta (s) of stretch, bending and twist: stress
+  /// E (strain + eta dstrain/dt). Rigid motion carries none; 1 ms damps a 5 Hz bending mode by
+  /// 1.6 % and the solver's 1 kHz modes critically.
+  double material_damping{1e-3};
   bool inextensible{false};   ///< Stretch compliance 0 instead of 1 / (E A l).
   bool coupling{true};        ///< Virtual coupling (true) or a kinematic clamp (false).
   double gripper_mass{0.1};   ///< kg, weight-compensated.
@@ -83,6 +89,13 @@ class DloModel {
   int grasp_node() const { return grasp_node_; }
   int grasp_frame() const { return grasp_frame_; }
   const ElasticOptions& options() const { return options_; }
+  /// True when static friction is held at the position level (the direct solver's compliant
+  /// contacts of an elastic rod). The rigid proxy's hard contacts keep velocity-level friction:
+  /// the tangential forces of a rigid body held at several points are not unique, so a cone
+  /// test on them is arbitrary.
+  bool position_friction() const {
+    return kind_ == DloKind::kElastic && options_.solver == RodSolver::kDirect && options_.contact_stiffness > 0;
+  }
   /// True when Step() runs the XPBD body (elastic rod, or rigid RLO as a proxy).
   bool simulated() const { return kind_ == DloKind::kElastic || options_.rigid_proxy; }
 
@@ -137,6 +150,22 @@ struct SimContact {
   double lambda_n{0.0};
   Eigen::Vector3d x0{Eigen::Vector3d::Zero()};     ///< Contact point at substep start.
   bool active{false};  ///< In the direct solver's active set (carried over substeps and frames).
+  // Friction (direct solver): a sticking contact holds its point at `anchor` tangentially
+  // (position level, so nothing creeps) while the tangential force stays inside the static
+  // cone; a sliding one feels mu_d in the velocity pass and sticks again where it stops.
+  bool stick{true};
+  Eigen::Vector3d anchor{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d t1{Eigen::Vector3d::UnitX()}, t2{Eigen::Vector3d::UnitY()};  ///< Tangents.
+  double lambda_t[2]{0.0, 0.0};
+  bool slipped{false};  ///< Left the static cone in this substep: slides until it ends.
+  double mu_s{0.6}, mu_d{0.4};  ///< Of the object touched (or the DLO options' defaults).
+};
+
+/// What a contact carries from one frame to the next (the candidates are found anew).
+struct WarmContact {
+  int key{0};
+  bool stick{true};
+  Eigen::Vector3d anchor{Eigen::Vector3d::Zero()};
 };
 
 /// Everything that changes while the DLO moves. Buffers are sized once (MakeInitialState), so
@@ -159,7 +188,7 @@ struct DloState {
   Eigen::Vector3d lambda_cb2{Eigen::Vector3d::Zero()};
   std::vector<SimContact> contacts;
   std::vector<int> near_objects;  ///< Scratch: objects near the rod this step (broad phase).
-  std::vector<int> warm_keys;     ///< Scratch: last frame's active contacts (warm start).
+  std::vector<WarmContact> warm;  ///< Scratch: last frame's active contacts (warm start).
   Eigen::Quaterniond q_grip{Eigen::Quaterniond::Identity()};  ///< Gripper orientation (edge-frame convention).
   Eigen::Quaterniond q_grip_prev{Eigen::Quaterniond::Identity()};
   Eigen::Vector3d omega_grip{Eigen::Vector3d::Zero()};

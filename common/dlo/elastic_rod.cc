@@ -109,7 +109,7 @@ void InitElastic(const DloModel& model, const geometry::Pose& X_WG, DloState* s)
   s->contacts.clear();
   s->contacts.reserve(8 * n + 16);
   s->near_objects.reserve(64);
-  s->warm_keys.reserve(8 * n + 16);
+  s->warm.reserve(8 * n + 16);
   s->pinned_at.assign(n + 1, Vector3d::Zero());
   s->node_normal.assign(n + 1, Vector3d::Zero());
   for (int p : model.options().pinned_nodes) s->pinned_at[p] = s->p_WN[p];
@@ -138,11 +138,11 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
   const int n = model.num_segments();
   // The active set of the last frame, by (object, node or crossing edge): the warm start.
   const auto key = [n](int ob, int slot) { return ob * (2 * n + 2) + slot; };
-  s->warm_keys.clear();
+  s->warm.clear();
   for (const auto& ct : s->contacts) {
     if (!ct.active) continue;
     const bool node = ct.s == 0.0 || ct.s == 1.0;
-    s->warm_keys.push_back(key(ct.object_index, node ? ct.edge + (ct.s == 1.0) : n + 1 + ct.edge));
+    s->warm.push_back({key(ct.object_index, node ? ct.edge + (ct.s == 1.0) : n + 1 + ct.edge), ct.stick, ct.anchor});
   }
   size_t warm = 0;
   s->contacts.clear();
@@ -159,8 +159,14 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
     SimContact sc;
     // Candidates come in ascending key order, as the last frame's active ones were stored.
     const int k = key(ob, slot);
-    while (warm < s->warm_keys.size() && s->warm_keys[warm] < k) ++warm;
-    sc.active = warm < s->warm_keys.size() && s->warm_keys[warm] == k;
+    while (warm < s->warm.size() && s->warm[warm].key < k) ++warm;
+    sc.active = warm < s->warm.size() && s->warm[warm].key == k;
+    const Eigen::Vector3d x = (1 - t) * s->p_WN[edge] + t * s->p_WN[edge + 1];
+    sc.stick = model.position_friction() && (!sc.active || s->warm[warm].stick);
+    sc.anchor = sc.active ? s->warm[warm].anchor : x;
+    const world::SceneObject& object = objects[ob];
+    sc.mu_s = object.friction_static >= 0 ? object.friction_static : model.options().friction_static;
+    sc.mu_d = object.friction_dynamic >= 0 ? object.friction_dynamic : model.options().friction_dynamic;
     sc.object_index = ob;
     sc.edge = edge;
     sc.s = t;
@@ -172,6 +178,8 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
       sc.n_W = objects[ob].shape.faces()[f].normal;
     }
     sc.p_WY = cp.p_WY;
+    sc.t1 = sc.n_W.unitOrthogonal();
+    sc.t2 = sc.n_W.cross(sc.t1);
     s->contacts.push_back(sc);
   };
   for (const int ob : s->near_objects) {
@@ -227,6 +235,8 @@ void Predict(const DloModel& model, const Constants& c, const Vector3d& gravity,
   s->lambda_cb2.setZero();
   for (auto& ct : s->contacts) {
     ct.lambda_n = 0;
+    ct.lambda_t[0] = ct.lambda_t[1] = 0;
+    ct.slipped = false;
     // Static friction compares with where the contact point was at the substep start.
     ct.x0 = (1 - ct.s) * s->x_prev[ct.edge] + ct.s * s->x_prev[ct.edge + 1];
   }
@@ -248,7 +258,8 @@ void VelocityPass(const DloModel& model, double h, DloState* s) {
   for (int i = 0; i <= n; ++i) s->v[i] = (s->p_WN[i] - s->x_prev[i]) / h;
   for (int j = 0; j < n; ++j) s->omega[j] = AngularVelocity(s->q[j], s->q_prev[j], h);
   s->omega_grip = AngularVelocity(s->q_grip, s->q_grip_prev, h);
-  for (const auto& ct : s->contacts) {
+  const bool direct = model.position_friction();
+  for (auto& ct : s->contacts) {
     if (ct.lambda_n <= 0) continue;
     const double wa = s->w[ct.edge] * (1 - ct.s), wb = s->w[ct.edge + 1] * ct.s;
     const double W = (1 - ct.s) * wa + ct.s * wb;
@@ -260,10 +271,20 @@ void VelocityPass(const DloModel& model, double h, DloState* s) {
     const Vector3d vt = vc - vn * ct.n_W;
     const double vt_norm = vt.norm();
     const double limit = W * ct.lambda_n / h;
-    if (vt_norm <= o.friction_static * limit) {
+    if (direct) {
+      // Sticking is held at the position level; a sliding contact slows by mu_d and sticks
+      // where it stops.
+      if (!ct.stick && vt_norm <= ct.mu_d * limit) {
+        dv -= vt;
+        ct.stick = true;
+        ct.anchor = (1 - ct.s) * s->p_WN[ct.edge] + ct.s * s->p_WN[ct.edge + 1];
+      } else if (!ct.stick && vt_norm > 1e-12) {
+        dv -= vt / vt_norm * ct.mu_d * limit;
+      }
+    } else if (vt_norm <= ct.mu_s * limit) {
       dv -= vt;
     } else if (vt_norm > 1e-12) {
-      dv -= vt / vt_norm * std::min(o.friction_dynamic * limit, vt_norm);
+      dv -= vt / vt_norm * std::min(ct.mu_d * limit, vt_norm);
     }
     // Spread the contact-point velocity change over the edge's nodes by their mobility.
     s->v[ct.edge] += wa * dv / W;

@@ -17,9 +17,27 @@ namespace {
 // Scene files are small; a cap keeps a hostile or mistaken input from exhausting memory.
 constexpr size_t kMaxSceneBytes = 64u << 20;
 
+// "friction": {"static": mu_s, "dynamic": mu_d} of the DLO on this object.
+Status ReadFriction(const Json& j, const std::string& path, world::SceneObject* obj) {
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"static", "dynamic"}));
+  for (const char* key : {"static", "dynamic"}) {
+    if (!j.contains(key)) return PathError(path + "." + key, "missing");
+    Result<double> v = internal::ReadNumber(j[key], path + "." + key);
+    if (!v.ok()) return v.status();
+    if (*v < 0 || *v > world::kMaxFriction) {
+      return PathError(path + "." + key, "must be in [0, " + std::to_string(world::kMaxFriction).substr(0, 3) + "]");
+    }
+    (std::string(key) == "static" ? obj->friction_static : obj->friction_dynamic) = *v;
+  }
+  if (obj->friction_dynamic > obj->friction_static) {
+    return PathError(path + ".dynamic", "must not exceed the static coefficient");
+  }
+  return Status::Ok();
+}
+
 Result<world::SceneObject> ReadObject(const Json& j, const std::string& path) {
   VIREP_RETURN_IF_ERROR(
-      CheckKeys(j, path, {"id", "name", "group", "box", "convex", "description"}));
+      CheckKeys(j, path, {"id", "name", "group", "box", "convex", "description", "friction"}));
   world::SceneObject obj{0, "", "", geometry::ConvexPolyhedron::MakeBox({1, 1, 1},
                                                                          geometry::Pose::Identity())
                                         .value()};
@@ -41,6 +59,7 @@ Result<world::SceneObject> ReadObject(const Json& j, const std::string& path) {
   if (j.contains("description") && !j["description"].is_string()) {
     return PathError(path + ".description", "expected a string");
   }
+  if (j.contains("friction")) VIREP_RETURN_IF_ERROR(ReadFriction(j["friction"], path + ".friction", &obj));
   const bool box = j.contains("box"), convex = j.contains("convex");
   if (box == convex) return PathError(path, "needs exactly one shape: \"box\" or \"convex\"");
   if (box) {

@@ -106,6 +106,13 @@ Result<Scene> Scene::Make(std::string name, Eigen::Vector3d gravity,
       return Status::InvalidArgument("objects[" + std::to_string(i) + "].id " + std::to_string(id) +
                                      " is a duplicate");
     }
+    // Negative: the DLO model's defaults; else 0 <= dynamic <= static <= kMaxFriction.
+    const double mu_s = objects[i].friction_static, mu_d = objects[i].friction_dynamic;
+    const bool defaults = mu_s < 0 && mu_d < 0;
+    if (!defaults && !(mu_d >= 0 && mu_d <= mu_s && mu_s <= kMaxFriction)) {
+      return Status::InvalidArgument("objects[" + std::to_string(i) + "].friction must be 0 <= dynamic <= static <= 2, got " +
+                                     Excerpt(mu_s) + " / " + Excerpt(mu_d));
+    }
   }
   for (size_t i = 0; i < objects.size(); ++i) {
     if (!InCell(objects[i].shape.aabb().lo) || !InCell(objects[i].shape.aabb().hi)) {

@@ -21,7 +21,14 @@ struct SceneObject {
   std::string name;
   std::string group;        ///< Composed-object name, or empty.
   geometry::ConvexPolyhedron shape;
+  /// Coulomb friction of the DLO on this object (scene key "friction"); negative: the DLO
+  /// model's defaults (0.6 static, 0.4 dynamic). 0 <= dynamic <= static.
+  double friction_static{-1.0};
+  double friction_dynamic{-1.0};
 };
+
+/// Largest friction coefficient a scene may give (rubber on rough surfaces stays below it).
+inline constexpr double kMaxFriction = 2.0;
 
 /// How the DLO is modelled and gripped. SI units.
 struct DloSpec {

@@ -302,9 +302,10 @@ BENCHMARK(BM_DloFrameFreeGaussSeidel)
     ->Args({20, 20})->Args({20, 400})->Args({50, 20})->Args({50, 2500})->Unit(benchmark::kMicrosecond);
 
 // The contact-heavy frame: a stiff cable (0.5 m, r = 3 mm, E = 6 GPa, range(0) segments) lying
-// on a box, pressed with ten times its weight through the coupling and swayed +-1 cm along
-// itself (every node in contact, sticking and sliding). Settled for 1.5 s untimed, then timed
-// per frame; `undone` counts the frames the solver gave up on while timed (a time built on
+// on a box, pressed with ten times its weight through the coupling, held (range(1) = 0: every
+// node in contact, sticking) or swayed +-range(1) mm along itself at 0.5 Hz (stick-slip: a
+// dragged node sticks when it stops and slips again, two solves per substep). Settled for 1.5 s
+// untimed, then timed per frame; `undone` counts the frames the solver gave up on while timed (a time built on
 // them is not a peer's).
 void BM_DloFramePressed(benchmark::State& st) {
   world::DloSpec spec;
@@ -321,7 +322,8 @@ void BM_DloFramePressed(benchmark::State& st) {
   const double press = 10 * model.mass() * 9.81 / model.options().coupling_stiffness;
   const auto at = [&](long i) {
     const double t = i * 1e-3;
-    return geometry::MakePose({0.25 + 0.01 * std::sin(2 * M_PI * 0.5 * std::max(0.0, t - 1.5)), 0,
+    const double sway = 1e-3 * static_cast<double>(st.range(1));
+    return geometry::MakePose({0.25 + sway * std::sin(2 * M_PI * 0.5 * std::max(0.0, t - 1.5)), 0,
                                rest - press * std::min(1.0, t / 0.5)});
   };
   dlo::DloState state = dlo::MakeInitialState(model, at(0));
@@ -342,7 +344,7 @@ void BM_DloFramePressed(benchmark::State& st) {
   st.counters["p99_us"] = p.p99;
   st.counters["undone"] = static_cast<double>(undone);
 }
-BENCHMARK(BM_DloFramePressed)->Arg(50)->Unit(benchmark::kMicrosecond)->Iterations(5000);
+BENCHMARK(BM_DloFramePressed)->Args({50, 0})->Args({50, 10})->Unit(benchmark::kMicrosecond)->Iterations(5000);
 
 world::Scene PaperElastic(int segments) {
   auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json")).value();

@@ -21,8 +21,11 @@ namespace {
 
 constexpr int kMaxSlots = 3;
 constexpr double kMaxTurn = 0.3;  // rad per Newton step
-// Active-set rounds (solves) per Newton step at most.
-constexpr int kMaxRounds = 24;
+// Active-set rounds (solves) per Newton step at most (measured: 1 is the rule, 2 when a contact
+// engages; a cable peeling off or landing on many nodes at once takes up to ~40), and how many
+// of them may release every pulling contact at once.
+constexpr int kMaxRounds = 64;
+constexpr int kReleaseAllRounds = 8;
 // An inactive candidate engages when the step would push it this far into its object (m).
 constexpr double kEngageTolerance = 1e-9;
 // Envelope blocks reserved per block row (a rod constraint needs 3; contacts widen a few).
@@ -34,8 +37,10 @@ struct Row {
   double rhs{0};         // -(C + alpha~ lambda + gamma dC) / (1 + gamma)
   double* lambda{nullptr};  // null for the two padding rows of a contact
   int contact{-1};       // index into DloState::contacts, or -1
-  double gap{0};         // contact rows: C = n . (x - p) - r at the last build
+  double gap{0};         // contact rows: C at the last build (normal: n . (x - p) - r,
+                         // tangential: t . (x - anchor))
   double contact_compliance{0};  // contact rows: alpha~ of the engaged contact
+  Eigen::Vector3d grad_a{Eigen::Vector3d::Zero()}, grad_b{Eigen::Vector3d::Zero()};  // d C / d x
 };
 
 // A constraint of 3 rows and its 3x3 gradient blocks on up to three bodies (row i of G[b] is
@@ -48,20 +53,40 @@ struct Group {
   double scalar[kMaxSlots];  // G[b] = scalar[b] I when nonzero (node blocks: the common case)
 };
 
-// An elastic rod's contact is a spring of stiffness k_n l per node (k_n per unit length of
-// cable), in XPBD form alpha~ = 1 / (k_n l h^2); the rigid proxy's contacts are hard.
-double ContactCompliance(const DloModel& m, const Constants& c) {
+// An elastic rod's contact is a spring of stiffness k_n times the length of cable it stands
+// for (an end node half an edge, like its mass: so a uniform cable's contact forces are all in
+// the same ratio to its weight and the friction cone is met everywhere at once), in XPBD form
+// alpha~ = 1 / (k_n l h^2); the rigid proxy's contacts are hard.
+double ContactCompliance(const DloModel& m, const Constants& c, const SimContact& ct) {
   const double k_n = m.kind() == DloKind::kElastic ? m.options().contact_stiffness : 0.0;
-  return k_n > 0 ? 1.0 / (k_n * c.l) / (c.h * c.h) : 0.0;
+  const bool end = (ct.edge == 0 && ct.s == 0.0) || (ct.edge == c.n - 1 && ct.s == 1.0);
+  const double share = end ? 0.5 * c.l : c.l;
+  return k_n > 0 ? 1.0 / (k_n * share) / (c.h * c.h) : 0.0;
 }
 
-// Couples a contact group to its two nodes (active: the hard row C + J dx = 0) or decouples it
-// in place (unit compliance, right-hand side -lambda: its multiplier goes to 0), so switching
-// the active set never rebuilds the system's structure.
-void SetContactActive(bool active, Group* g, Row* r) {
+// Bend-twist violation of the Darboux vector omega against the rest one (nearer sheet).
+Vector3d BendTwist(const Quaterniond& omega, const Quaterniond& rest) {
+  const Quaterniond dp = Add(omega, rest, -1.0), dm = Add(omega, rest, 1.0);
+  return dp.squaredNorm() < dm.squaredNorm() ? dp.vec() : dm.vec();
+}
+
+// Couples one row of a contact group (its gradient, compliance and right-hand side) or
+// decouples it in place (zero gradient, unit compliance, right-hand side -lambda: its multiplier
+// goes to 0), so switching never rebuilds the system's structure.
+void SetContactRow(bool on, int i, Group* g, Row* r) {
+  g->G[0].row(i) = on ? Eigen::RowVector3d(r->grad_a.transpose()) : Eigen::RowVector3d::Zero();
+  g->G[1].row(i) = on ? Eigen::RowVector3d(r->grad_b.transpose()) : Eigen::RowVector3d::Zero();
+  r->compliance = on ? r->contact_compliance : 1.0;
+  r->rhs = on ? -(r->gap + r->contact_compliance * *r->lambda) : -*r->lambda;
+}
+
+// A contact group (rows r[0..2]: normal, two tangents) off, sliding (normal row only) or
+// sticking (all three).
+void SetContactMode(bool active, bool stick, Group* g, Row* r) {
   g->nb = active ? 2 : 0;
-  r->compliance = active ? r->contact_compliance : 1.0;
-  r->rhs = active ? -(r->gap + r->contact_compliance * *r->lambda) : -*r->lambda;
+  SetContactRow(active, 0, g, &r[0]);
+  SetContactRow(active && stick, 1, g, &r[1]);
+  SetContactRow(active && stick, 2, g, &r[2]);
 }
 
 Matrix3d Skew(const Vector3d& v) {
@@ -161,6 +186,8 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
   ws->stretch_group[0] = ws->stretch_group[1] = -1;
   ws->clamp_group = ws->clamp2_group = ws->cpos_group = ws->crot_group = -1;
   auto mobile = [&](int id) { return InverseMass(B, ctx, *s, id) > 0.0; };
+  // Material damping (Kelvin-Voigt, stress eta E dstrain/dt) as XPBD damping: gamma = eta / h.
+  const double material_gamma = m.options().material_damping / h;
   // Adds the three rows C_i with gradient blocks G on the given bodies; returns the group.
   auto add3 = [&](const int* ids, const Matrix3d* G, int nb, const Vector3d& C,
                   const Vector3d& compliance, double gamma, const Vector3d& dC, Vector3d* lambda,
@@ -215,7 +242,10 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       const Matrix3d J = RelativeJacobian(s->q_grip, omega);
       const int ids[2] = {B.Gripper(), B.Frame(frame)};
       const Matrix3d G[2] = {-J, J};
-      return add3(ids, G, 2, omega.vec(), 0.5 * c.alpha_b, 0.0, Vector3d::Zero(), lambda);
+      const double gamma = c.alpha_b.minCoeff() > 0 ? material_gamma : 0.0;
+      const Vector3d dC = gamma > 0 ? Vector3d(omega.vec() - Positive(s->q_grip_prev.conjugate() * s->q_prev[frame]).vec())
+                                    : Vector3d::Zero();
+      return add3(ids, G, 2, omega.vec(), 0.5 * c.alpha_b, gamma, dC, lambda);
     };
     ws->clamp_group = clamp(kf, &s->lambda_cb);
     if (InteriorGrasp(m)) ws->clamp2_group = clamp(k - 1, &s->lambda_cb2);
@@ -230,8 +260,10 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       const int ids[3] = {j, j + 1, B.Frame(j)};
       const Matrix3d G[3] = {-Matrix3d::Identity() / c.l, Matrix3d::Identity() / c.l, Skew(d3)};
       const double scalar[3] = {-1.0 / c.l, 1.0 / c.l, 0.0};
-      const int row = add3(ids, G, 3, C, Vector3d::Constant(c.alpha_s), 0.0, Vector3d::Zero(),
-                           &s->lambda_s[j], scalar);
+      const double gamma = c.alpha_s > 0 ? material_gamma : 0.0;
+      const Vector3d dC = gamma > 0 ? Vector3d(C - ((s->x_prev[j + 1] - s->x_prev[j]) / c.l - D3(s->q_prev[j])))
+                                    : Vector3d::Zero();
+      const int row = add3(ids, G, 3, C, Vector3d::Constant(c.alpha_s), gamma, dC, &s->lambda_s[j], scalar);
       if (j == k - 1) ws->stretch_group[0] = row;
       if (j == k) ws->stretch_group[1] = row;
     }
@@ -248,33 +280,32 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       g.row0 = static_cast<int>(ws->rows.size());
       g.body[0] = j;
       g.body[1] = j + 1;
-      g.G[0].setZero();
-      g.G[1].setZero();
-      g.G[0].row(0) = (1 - ct.s) * ct.n_W.transpose();
-      g.G[1].row(0) = ct.s * ct.n_W.transpose();
       g.scalar[0] = g.scalar[1] = 0.0;
-      Row r;
-      r.lambda = &ct.lambda_n;
-      r.contact = idx;
-      r.gap = C;
-      r.contact_compliance = ContactCompliance(m, c);
-      ws->rows.push_back(r);
-      Row pad;
-      pad.compliance = 1.0;
-      ws->rows.push_back(pad);
-      ws->rows.push_back(pad);
-      SetContactActive(ct.active, &g, &ws->rows[g.row0]);
+      const double alpha = ContactCompliance(m, c, ct);
+      const Vector3d dirs[3] = {ct.n_W, ct.t1, ct.t2};
+      for (int i = 0; i < 3; ++i) {
+        Row r;
+        r.lambda = i == 0 ? &ct.lambda_n : &ct.lambda_t[i - 1];
+        r.contact = i == 0 ? idx : -1;
+        r.gap = i == 0 ? C : dirs[i].dot(x - ct.anchor);
+        r.contact_compliance = alpha;
+        r.grad_a = (1 - ct.s) * dirs[i];
+        r.grad_b = ct.s * dirs[i];
+        ws->rows.push_back(r);
+      }
+      SetContactMode(ct.active, ct.stick, &g, &ws->rows[g.row0]);
     }
     // With an interior grasp the two edges at the grasp node bend against the gripper instead.
     if (j + 1 < n && !(ctx.grip && InteriorGrasp(m) && j == k - 1)) {
-      Quaterniond omega = s->q[j].conjugate() * s->q[j + 1];
-      const Quaterniond& rest = s->rest_darboux[j];
-      const Quaterniond dp = Add(omega, rest, -1.0), dm = Add(omega, rest, 1.0);
-      const Vector3d C = dp.squaredNorm() < dm.squaredNorm() ? dp.vec() : dm.vec();
+      const Quaterniond omega = s->q[j].conjugate() * s->q[j + 1];
+      const Vector3d C = BendTwist(omega, s->rest_darboux[j]);
       const Matrix3d J = RelativeJacobian(s->q[j], omega);
       const int ids[2] = {B.Frame(j), B.Frame(j + 1)};
       const Matrix3d G[2] = {-J, J};
-      add3(ids, G, 2, C, c.alpha_b, 0.0, Vector3d::Zero(), &s->lambda_b[j]);
+      const double gamma = c.alpha_b.minCoeff() > 0 ? material_gamma : 0.0;
+      const Vector3d dC = gamma > 0 ? Vector3d(C - BendTwist(s->q_prev[j].conjugate() * s->q_prev[j + 1], s->rest_darboux[j]))
+                                    : Vector3d::Zero();
+      add3(ids, G, 2, C, c.alpha_b, gamma, dC, &s->lambda_b[j]);
     }
     if (k == n && j == n - 1) gripper_block();
   }
@@ -365,25 +396,53 @@ double Multiplier(const DirectWorkspace& ws, int gi) {
   return g.nb > 0 ? *ws.rows[g.row0].lambda + ws.x[gi][0] : 0.0;
 }
 
-// Engages every decoupled candidate the solved step pushes into its object; @returns whether any.
-bool EngagePenetrating(DirectWorkspace* ws) {
+// Engages every decoupled candidate the solved step pushes into its object, sticking where its
+// point was at the substep start; @returns whether any.
+bool EngagePenetrating(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
   bool any = false;
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     Group& g = ws->groups[gi];
-    Row& r = ws->rows[g.row0];
-    if (r.contact < 0 || g.nb > 0) continue;
-    const double gap = r.gap + g.G[0].row(0).dot(ws->dx[g.body[0]]) + g.G[1].row(0).dot(ws->dx[g.body[1]]);
-    if (gap < -kEngageTolerance) {
-      SetContactActive(true, &g, &r);
-      any = true;
-    }
+    Row* r = &ws->rows[g.row0];
+    if (r->contact < 0 || g.nb > 0) continue;
+    const double gap = r->gap + r->grad_a.dot(ws->dx[g.body[0]]) + r->grad_b.dot(ws->dx[g.body[1]]);
+    if (gap >= -kEngageTolerance) continue;
+    SimContact& ct = s->contacts[r->contact];
+    // A contact that slipped in this substep slides on (else release and engage could cycle).
+    ct.stick = !ct.slipped && ctx.model->position_friction();
+    ct.anchor = ct.x0;
+    const Vector3d x = (1 - ct.s) * s->p_WN[ct.edge] + ct.s * s->p_WN[ct.edge + 1];
+    r[1].gap = ct.t1.dot(x - ct.anchor);
+    r[2].gap = ct.t2.dot(x - ct.anchor);
+    SetContactMode(true, ct.stick, &g, r);
+    any = true;
+  }
+  return any;
+}
+
+// Lets every sticking contact whose tangential force left the static cone |f_t| <= mu_s f_n
+// slide (its tangential rows decoupled; the velocity pass applies mu_d); @returns whether any.
+bool ReleaseSlipping(DloState* s, DirectWorkspace* ws) {
+  bool any = false;
+  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+    Group& g = ws->groups[gi];
+    Row* r = &ws->rows[g.row0];
+    if (r->contact < 0 || g.nb == 0) continue;
+    SimContact& ct = s->contacts[r->contact];
+    if (!ct.stick) continue;
+    const double fn = *r[0].lambda + ws->x[gi][0];
+    const double ft = std::hypot(*r[1].lambda + ws->x[gi][1], *r[2].lambda + ws->x[gi][2]);
+    if (ft <= ct.mu_s * fn) continue;
+    ct.stick = false;
+    ct.slipped = true;
+    SetContactMode(true, false, &g, r);
+    any = true;
   }
   return any;
 }
 
 // Steps the feasible multipliers lam toward the solve's, as far as they stay >= 0, and releases
 // the contacts that reach 0 there. @returns true when the whole step was taken (all >= 0).
-bool StepTowardSolution(DirectWorkspace* ws) {
+bool StepTowardSolution(DloState* s, DirectWorkspace* ws) {
   double t = 1.0;
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     if (ws->rows[ws->groups[gi].row0].contact < 0 || ws->groups[gi].nb == 0) continue;
@@ -399,10 +458,32 @@ bool StepTowardSolution(DirectWorkspace* ws) {
     // Only a pulling contact can block the step (a just engaged one starts at 0 and pushes).
     if (target < 0 && ws->lam[gi] <= 1e-12 * (1 + std::abs(target))) {
       ws->lam[gi] = 0;
-      SetContactActive(false, &g, &r);
+      SetContactMode(false, false, &g, &r);
+      s->contacts[r.contact].slipped = true;  // Engaged again in this substep, it slides.
     }
   }
   return t >= 1.0;
+}
+
+// Every engaged contact whose multiplier would pull lets go: a sticking one first slides (its
+// stick rows are what pull it), a sliding one is released; lam becomes the solution clamped at 0,
+// a feasible start for the line search. @returns true when nothing pulled.
+bool ReleasePulling(DloState* s, DirectWorkspace* ws) {
+  bool whole = true;
+  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+    Group& g = ws->groups[gi];
+    Row* r = &ws->rows[g.row0];
+    if (r->contact < 0 || g.nb == 0) continue;
+    const double target = Multiplier(*ws, static_cast<int>(gi));
+    ws->lam[gi] = std::max(0.0, target);
+    if (target >= 0) continue;
+    SimContact& ct = s->contacts[r->contact];
+    SetContactMode(ct.stick, false, &g, r);
+    ct.stick = false;
+    ct.slipped = true;  // Engaged again in this substep, it slides.
+    whole = false;
+  }
+  return whole;
 }
 
 // The contacts as a linear complementarity problem on the linearized step (contact rows are
@@ -416,28 +497,21 @@ bool StepTowardSolution(DirectWorkspace* ws) {
 // the last one stands with pulling multipliers clamped, and *settled turns false (reported).
 bool SettleActiveSet(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws, bool* settled) {
   ws->lam.assign(ws->groups.size(), 0.0);
-  bool first = true;
+  // Releasing every pull at once is fast but can cycle; it is used for the first rounds and the
+  // round after each engagement, kReleaseAllRounds times at most, the monotone line search from
+  // the feasible multipliers it leaves otherwise.
+  int release_all = kReleaseAllRounds;
+  bool engaged_last = true;
   for (int round = 0;; ++round) {
     if (!Solve(ctx, *s, ws)) return false;
     BodyCorrections(ctx, *s, ws);
-    bool whole = true;
-    if (first) {
-      // Any lam >= 0 on the engaged set is a feasible start: the solution with pulls released.
-      for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
-        Group& g = ws->groups[gi];
-        Row& r = ws->rows[g.row0];
-        if (r.contact < 0 || g.nb == 0) continue;
-        ws->lam[gi] = std::max(0.0, Multiplier(*ws, static_cast<int>(gi)));
-        if (ws->lam[gi] == 0.0) {
-          SetContactActive(false, &g, &r);
-          whole = false;
-        }
-      }
-      first = false;
-    } else {
-      whole = StepTowardSolution(ws);
-    }
-    const bool engaged = whole && EngagePenetrating(ws);
+    const bool pdas = release_all > 0 && engaged_last;
+    release_all -= pdas;
+    const bool whole = pdas ? ReleasePulling(s, ws) : StepTowardSolution(s, ws);
+    engaged_last = pdas && !whole;
+    // Friction is settled once the normal set is (a slip only ever releases rows: finite).
+    const bool engaged = whole && (EngagePenetrating(ctx, s, ws) || ReleaseSlipping(s, ws));
+    engaged_last = engaged_last || engaged;
     if (whole && !engaged) break;
     if (round + 1 == kMaxRounds) {
       *settled = false;

@@ -145,3 +145,52 @@ GTEST_TEST(ContactSettlingTest, StiffCableDraggedOverAnEdgeSettlesEveryFrame) {
 
 }  // namespace
 }  // namespace virep::dlo
+
+namespace virep::dlo {
+namespace {
+
+// Centre of mass of the nodes (end nodes count half, as their masses).
+Vector3d CentreOfMass(const std::vector<Vector3d>& p) {
+  Vector3d sum = 0.5 * (p.front() + p.back());
+  for (size_t i = 1; i + 1 < p.size(); ++i) sum += p[i];
+  return sum / static_cast<double>(p.size() - 1);
+}
+
+// No invented drag (issue 10): a hand carrying the 0.3 m paper cable at a steady 0.5 m/s feels
+// what it feels at rest (Galilean invariance; before, 0.11 N of viscous force), and the cable
+// released falls g t^2 / 2 within 0.5 % after 0.4 s (its centre of mass: the internal forces of
+// the unbending cable cancel; the symplectic step alone is 1 / n = 0.25 % long).
+GTEST_TEST(NoDragTest, ACarriedCableFeelsOnlyItsWeightAndAReleasedOneFallsFreely) {
+  world::DloSpec spec;
+  spec.model = "elastic";
+  spec.length = 0.3;
+  spec.radius = 0.004;
+  spec.density = 1100;
+  spec.youngs_modulus = 5e7;
+  spec.segments = 20;
+  spec.grasp = spec.length;
+  const DloModel m = DloModel::FromSpec(spec).value();
+  const world::Scene& empty = testing::EmptyScene();
+  DloState s = MakeInitialState(m, geometry::MakePose({0, 0, 1}));
+  for (int i = 0; i < 3000; ++i) Step(m, StepInput{geometry::MakePose({0, 0, 1}), true, 1e-3, &empty}, &s);
+  // A twin at rest, stepped alongside (the cable still swings a little: no drag damps that).
+  DloState carried = s, still = s;
+  for (auto& v : carried.v) v.y() = 0.5;
+  double worst = 0;
+  for (int i = 1; i <= 500; ++i) {
+    const StepOutput out = Step(m, StepInput{geometry::MakePose({0, 0.5 * i * 1e-3, 1}), true, 1e-3, &empty}, &carried);
+    const StepOutput ref = Step(m, StepInput{geometry::MakePose({0, 0, 1}), true, 1e-3, &empty}, &still);
+    worst = std::max(worst, (out.device.force - ref.device.force).norm());
+  }
+  std::printf("carried at 0.5 m/s: force differs from rest by %.2e N (weight %.3f N)\n", worst, m.mass() * 9.81);
+  EXPECT_LT(worst, 1e-6);
+  const Vector3d c0 = CentreOfMass(s.p_WN);
+  const double vz0 = CentreOfMass(s.v).z();
+  for (int i = 0; i < 400; ++i) Step(m, StepInput{geometry::MakePose({0, 0, 1}), false, 1e-3, &empty}, &s);
+  const double t = 0.4, drop = 9.81 * t * t / 2 - vz0 * t;
+  std::printf("released: centre of mass fell %.5f m in 0.4 s (g t^2 / 2 = %.5f m)\n", c0.z() - CentreOfMass(s.p_WN).z(), drop);
+  EXPECT_NEAR(c0.z() - CentreOfMass(s.p_WN).z(), drop, 0.005 * drop);
+}
+
+}  // namespace
+}  // namespace virep::dlo

@@ -45,7 +45,8 @@ GTEST_TEST(DloTest, KinematicRloFollowsTheGripperAtTheGraspPoint) {
 
 // The default rigid RLO is a 6-DOF proxy body: coupled to the device, it settles at the device
 // pose less the sag of its weight on the coupling springs (W / K down, and a tilt of
-// W * lever / K_r), and falls (with the global damping c) when released.
+// W * lever / K_r), and falls freely when released (no invented drag: within 0.5 % of g t^2 / 2
+// after 0.4 s; the symplectic step itself is 1 / n = 0.25 % long).
 GTEST_TEST(DloTest, ProxyRloFollowsTheDeviceAndFallsWhenReleased) {
   world::DloSpec spec;
   spec.length = 0.2;
@@ -69,9 +70,9 @@ GTEST_TEST(DloTest, ProxyRloFollowsTheDeviceAndFallsWhenReleased) {
   const double tilt = W * (0.15 - 0.1) / o.coupling_rot_stiffness;  // rad, V0 end lower
   EXPECT_NEAR(state.p_WN[4].z() - state.p_WN[0].z(), 0.2 * std::sin(tilt), 0.1 * 0.2 * tilt);
   const double z0 = state.X_WG.translation().z();
-  for (int i = 0; i < 100; ++i) Step(*model, StepInput{X_WD, false, 1e-3, &testing::EmptyScene()}, &state);
-  const double c = o.damping, t = 0.1, g = 9.81;
-  EXPECT_NEAR(state.X_WG.translation().z(), z0 - g / c * (t - (1 - std::exp(-c * t)) / c), 1e-3);
+  for (int i = 0; i < 400; ++i) Step(*model, StepInput{X_WD, false, 1e-3, &testing::EmptyScene()}, &state);
+  const double t = 0.4, drop = 9.81 * t * t / 2;
+  EXPECT_NEAR(z0 - state.X_WG.translation().z(), drop, 0.005 * drop);
 }
 
 GTEST_TEST(DloTest, RejectsBadInputAndUnsupportedModels) {

@@ -432,12 +432,15 @@ world::Scene BlockScene(const world::DloSpec& dlo) {
 }
 
 // A released cable lying on a face, with gravity tilted by theta along the cable (the same as a
-// slope): between the friction angles (atan mu_d = 21.8 deg, atan mu_s = 31.0 deg) static
-// friction holds it, above atan mu_s it slides. Static friction must use mu_s, not mu_d.
-double SlideOnSlope(double theta_deg) {
+// slope), `seconds` long: how far V0 moved. Friction of the block: the defaults (mu_s 0.6,
+// mu_d 0.4: friction angles 31.0 and 21.8 deg) unless given.
+double SlideOnSlope(double theta_deg, double seconds, double mu_s = -1, double mu_d = -1) {
   const world::DloSpec spec = Cable();
   const double th = theta_deg * M_PI / 180;
-  std::vector<world::SceneObject> objects = {testing::Box(7, {0.6, 0.2, 0.1}, {0, 0, 0})};
+  // 3 m long: the sliding cable stays on it.
+  std::vector<world::SceneObject> objects = {testing::Box(7, {3.0, 0.2, 0.1}, {1.2, 0, 0})};
+  objects[0].friction_static = mu_s;
+  objects[0].friction_dynamic = mu_d;
   world::DloSpec lying = spec;
   lying.initial_gripper = geometry::MakePose({0.15, 0, 0.05 + spec.radius});
   const world::Scene scene =
@@ -445,13 +448,32 @@ double SlideOnSlope(double theta_deg) {
   const DloModel m = DloModel::FromSpec(lying).value();
   DloState s = MakeInitialState(m, lying.initial_gripper);
   const double x0 = s.p_WN[0].x();
-  for (int i = 0; i < 1000; ++i) Step(m, StepInput{lying.initial_gripper, false, 1e-3, &scene}, &s);
+  for (int i = 0; i < std::lround(seconds * 1000); ++i) Step(m, StepInput{lying.initial_gripper, false, 1e-3, &scene}, &s);
   return s.p_WN[0].x() - x0;
 }
 
-GTEST_TEST(ElasticContactTest, StaticFrictionHoldsBetweenTheFrictionAnglesAndSlidesAbove) {
-  EXPECT_LT(std::abs(SlideOnSlope(27.0)), 0.01);  // tan 27 = 0.51: mu_d < 0.51 < mu_s.
-  EXPECT_GT(SlideOnSlope(36.0), 0.05);            // tan 36 = 0.73 > mu_s.
+// Static friction without creep: between the friction angles the cable stays put for 10 s
+// (before: 3.4 mm/s of creep, g sin(theta) dt per substep); the stick/slide threshold is
+// atan(mu_s) = 31.0 deg within 1 deg.
+GTEST_TEST(ElasticContactTest, StaticFrictionHoldsWithoutCreepUpToTheFrictionAngle) {
+  const double moved = SlideOnSlope(27.0, 10.0);
+  std::printf("27 deg for 10 s: moved %.2e m\n", moved);
+  EXPECT_LT(std::abs(moved), 1e-5);
+  EXPECT_LT(std::abs(SlideOnSlope(30.0, 1.0)), 1e-5);
+  EXPECT_GT(SlideOnSlope(32.0, 1.0), 0.01);
+}
+
+// Sliding: above the friction angle the cable accelerates at g (sin - mu_d cos) within 1 %, and
+// an object's own coefficients count (polished: mu 0.2 / 0.1 lets it slide at 27 deg).
+GTEST_TEST(ElasticContactTest, SlidingAcceleratesAtCoulombsRateWithTheObjectsFriction) {
+  const double th = 40.0 * M_PI / 180, t = 0.5;
+  const double a = 2 * SlideOnSlope(40.0, t) / (t * t);
+  const double want = 9.81 * (std::sin(th) - 0.4 * std::cos(th));
+  std::printf("40 deg: a = %.4f m/s^2 (g (sin - mu_d cos) = %.4f)\n", a, want);
+  EXPECT_NEAR(a, want, 0.01 * want);
+  const double th27 = 27.0 * M_PI / 180;
+  const double a27 = 2 * SlideOnSlope(27.0, t, 0.2, 0.1) / (t * t);
+  EXPECT_NEAR(a27, 9.81 * (std::sin(th27) - 0.1 * std::cos(th27)), 0.01 * a27);
 }
 
 // Lowered onto a block, a cable held at one end first touches with its (sagging) free end, then

@@ -42,6 +42,12 @@ GTEST_TEST(SceneIoTest, ParsesShapesPosesAndDlo) {
   EXPECT_EQ(tuned->scene.dlo().substeps, 40);
   EXPECT_EQ(tuned->scene.dlo().solver, "gauss-seidel");
   EXPECT_DOUBLE_EQ(tuned->scene.dlo().damping, 1.5);
+  // Friction per object (issue 10); absent: the DLO model's defaults (negative here).
+  EXPECT_LT(s.objects()[0].friction_static, 0);
+  auto rubber = ParseScene(Edit("\"box\": {\"size\"", "\"friction\": {\"static\": 1.1, \"dynamic\": 0.9}, \"box\": {\"size\""), "t.json");
+  ASSERT_TRUE(rubber.ok()) << rubber.status().ToString();
+  EXPECT_DOUBLE_EQ(rubber->scene.objects()[0].friction_static, 1.1);
+  EXPECT_DOUBLE_EQ(rubber->scene.objects()[0].friction_dynamic, 0.9);
   EXPECT_EQ(r->sha256.size(), 64u);
   // Content address: whitespace does not change the hash, content does.
   std::string spaced = kGood;
@@ -78,6 +84,12 @@ GTEST_TEST(SceneIoTest, BadInputNamesFileAndJsonPath) {
       {Edit("\"model\": \"rigid\"", "\"model\": \"jelly\""), "dlo.model"},
       {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"substeps\": 0"), "$.dlo.substeps: must be >= 1"},
       {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"damping\": -2"), "$.dlo.damping"},
+      {Edit("\"box\": {\"size\"", "\"friction\": {\"static\": 0.3, \"dynamic\": 0.5}, \"box\": {\"size\""),
+       "$.objects[0].friction.dynamic: must not exceed the static coefficient"},
+      {Edit("\"box\": {\"size\"", "\"friction\": {\"static\": 30}, \"box\": {\"size\""), "$.objects[0].friction.static: must be in [0, 2.0]"},
+      {Edit("\"box\": {\"size\"", "\"friction\": {\"static\": 0.3}, \"box\": {\"size\""), "$.objects[0].friction.dynamic: missing"},
+      {Edit("\"box\": {\"size\"", "\"friction\": {\"static\": 0.3, \"dynamic\": 0.1, \"rolling\": 1}, \"box\": {\"size\""),
+       "$.objects[0].friction.rolling: unknown key"},
       {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"solver\": \"cg\""), "$.dlo.solver: expected \"direct\""},
       {Edit("\"model\": \"rigid\"", "\"model\": \"rigid\", \"inextensible\": 1"), "$.dlo.inextensible"},
       {Edit("\"initial_gripper\": {\"p\": [0.6, 0.0, 0.105]}", "\"initial_gripper\": {\"p\": [0.6, 0.0]}"),
