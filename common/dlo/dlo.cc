@@ -1,5 +1,6 @@
 #include "common/dlo/dlo.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace virep::dlo {
@@ -93,6 +94,27 @@ StepOutput Step(const DloModel& model, const StepInput& input, DloState* state) 
   out.clamp = RigidWrench(model, *state, input.scene->gravity());
   out.device = out.clamp;
   return out;
+}
+
+}  // namespace virep::dlo
+
+namespace virep::dlo {
+
+ElasticOptions CouplingFor(const HapticDevice& device, ElasticOptions base) {
+  constexpr double kGripperMass = 0.01;  // kg
+  base.gripper_mass = kGripperMass;
+  base.coupling_stiffness = device.max_stiffness;
+  // Critically damped gripper on the coupling, and never less than passivity asks.
+  base.coupling_damping = std::max(2.0 * std::sqrt(device.max_stiffness * kGripperMass),
+                                   device.max_stiffness * device.period / 2 - device.physical_damping);
+  base.coupling_rotation = device.renders_torque;
+  if (device.renders_torque) {
+    base.coupling_rot_stiffness = device.max_rot_stiffness;
+    const double inertia = kGripperMass * 0.04 * 0.04 / 6.0;  // as the solver's gripper cube
+    base.coupling_rot_damping = 2.0 * std::sqrt(device.max_rot_stiffness * inertia);
+  }
+  base.max_force = device.max_force;
+  return base;
 }
 
 }  // namespace virep::dlo

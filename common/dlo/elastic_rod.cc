@@ -359,6 +359,7 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     const Quaterniond q_d_frame = q_start.slerp(a, q_target).normalized() * FrameFromGripper();
     const Vector3d p_d_prev = (1 - a_prev) * start.translation() + a_prev * target.translation();
     const Quaterniond q_d_frame_prev = q_start.slerp(a_prev, q_target).normalized() * FrameFromGripper();
+    const Vector3d v_k0 = s->v[k];
     Predict(model, c, input.scene->gravity(), gravity_share_k, input.grip, rot_coupled, p_d, q_d_frame, s);
     // Stage 2b: the constraints of the substep.
     const SubstepContext ctx{&model, &c, input.grip, input.grip && o.coupling,
@@ -375,6 +376,8 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     }
     out.contacts_unsettled = out.contacts_unsettled || !f.contacts_settled;
     VelocityPass(model, c.h, s);
+    // The grasped node is the DLO's too: its weight and inertia load the gripper.
+    if (input.grip) f.clamp_force += m_k * (input.scene->gravity() - (s->v[k] - v_k0) / c.h);
     clamp_sum.force += f.clamp_force;
     clamp_sum.torque += f.clamp_torque;
     device_sum.force += f.device_force;

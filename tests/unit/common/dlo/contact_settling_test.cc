@@ -194,3 +194,58 @@ GTEST_TEST(NoDragTest, ACarriedCableFeelsOnlyItsWeightAndAReleasedOneFallsFreely
 
 }  // namespace
 }  // namespace virep::dlo
+
+namespace virep::dlo {
+namespace {
+
+// First bending frequency (Hz) of a clamped-free cable gripped at V1 through `options`: a
+// zero-gravity free vibration from a mode-1-like velocity, timed by the tip's zero crossings.
+double FirstBendingFrequency(const world::DloSpec& spec, const ElasticOptions& options) {
+  const DloModel m = DloModel::FromSpec(spec, options).value();
+  const world::Scene space = world::Scene::Make("space", Vector3d::Zero(), {}, spec).value();
+  DloState s = MakeInitialState(m, geometry::Pose::Identity());
+  for (int i = 0; i <= m.num_segments(); ++i) {
+    const double u = 1.0 - static_cast<double>(i) / m.num_segments();  // 0 at the grip (V1)
+    s.v[i].z() = 0.05 * u * u;
+  }
+  std::vector<double> crossings;
+  double last = s.p_WN[0].z();
+  for (int i = 0; i < 3000; ++i) {
+    Step(m, StepInput{geometry::Pose::Identity(), true, 1e-3, &space}, &s);
+    const double z = s.p_WN[0].z();
+    if ((last < 0) != (z < 0)) crossings.push_back(s.time - 1e-3 * z / (z - last));
+    last = z;
+  }
+  if (crossings.size() < 3) return 0.0;
+  return 0.5 * static_cast<double>(crossings.size() - 1) / (crossings.back() - crossings.front());
+}
+
+double EulerBernoulliFirstFrequency(const world::DloSpec& s) {
+  const double A = M_PI * s.radius * s.radius, I = M_PI * std::pow(s.radius, 4) / 4;
+  return 1.8751 * 1.8751 / (2 * M_PI) * std::sqrt(s.youngs_modulus * I / (s.density * A * std::pow(s.length, 4)));
+}
+
+// The coupling lets the operator feel the cable (issue 10): with the device model of a 3-DOF
+// force / 6-DOF pose device (no torque rendered, so the orientation follows the device
+// kinematically; a 2 kN/m translational coupling and a 10 g virtual gripper), the first bending
+// mode of a stiff and of a soft cable is within 5 % of Euler-Bernoulli. With the haptic defaults
+// (2 N m/rad rotational coupling, 0.1 kg gripper) the stiff cable's is 38 % low.
+GTEST_TEST(CouplingTest, FirstBendingModeThroughTheCouplingIsTheCablesOwn) {
+  world::DloSpec stiff = StiffCable(40);
+  world::DloSpec soft = StiffCable(40);
+  soft.length = 0.3;
+  soft.radius = 0.004;
+  soft.youngs_modulus = 5e7;
+  soft.grasp = soft.length;
+  for (const world::DloSpec& spec : {stiff, soft}) {
+    const ElasticOptions device = CouplingFor(HapticDevice{});
+    const double f = FirstBendingFrequency(spec, device), ref = EulerBernoulliFirstFrequency(spec);
+    const double f_old = FirstBendingFrequency(spec, ElasticOptions{});
+    std::printf("E = %.0e Pa: first mode %.3f Hz through the device coupling, %.3f Hz with the old defaults, "
+                "Euler-Bernoulli %.3f Hz\n", spec.youngs_modulus, f, f_old, ref);
+    EXPECT_NEAR(f / ref, 1.0, 0.05) << spec.youngs_modulus;
+  }
+}
+
+}  // namespace
+}  // namespace virep::dlo

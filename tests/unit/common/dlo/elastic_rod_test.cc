@@ -272,7 +272,7 @@ GTEST_TEST(ElasticRodTest, ClampWrenchBalancesWeightAndMoment) {
   const int n = 20;
   const double me = m.mass() / n;
   Vector3d weight = Vector3d::Zero(), moment = Vector3d::Zero();
-  for (int i = 1; i <= n; ++i) {  // Node 0 is in the clamp: its weight is not on the rod.
+  for (int i = 0; i <= n; ++i) {  // The whole DLO, the grasped node 0 too (issue 10).
     const double mi = (i == 0 || i == n) ? 0.5 * me : me;
     weight += mi * Vector3d(0, 0, -9.81);
     moment += (s.p_WN[i] - s.p_WN[0]).cross(mi * Vector3d(0, 0, -9.81));
@@ -305,9 +305,8 @@ GTEST_TEST(ElasticRodTest, GrippedInTheMiddleBothHalvesHangSymmetrically) {
       EXPECT_NEAR(s.p_WN[i].x() - s.p_WN[10].x(), s.p_WN[10].x() - s.p_WN[20 - i].x(), 1e-5);
     }
     EXPECT_LT(s.p_WN[0].z(), s.p_WN[10].z() - 0.01);  // the halves droop
-    // Weight of the rod outside the clamped node, carried by the gripper.
-    const double me = m.mass() / 20;
-    const double weight = (m.mass() - me) * 9.81;
+    // The whole rod's weight (the grasped node's too) is carried by the gripper.
+    const double weight = m.mass() * 9.81;
     std::printf("mid grip: clamp force %.5f N vs weight %.5f N, torque %.2e N m, gripper %.3f mm low\n",
                 -out.clamp.force.z(), weight, out.clamp.torque.norm(), -1e3 * s.p_WN[10].z());
     EXPECT_NEAR(-out.clamp.force.z() / weight, 1.0, 1e-3);
