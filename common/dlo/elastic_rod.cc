@@ -2,8 +2,10 @@
 // stretch-shear and bend-twist constraints with physical compliances, rigid-segment rotary
 // inertia (cross-section inertia alone does not converge, §2.4a), a gripper coupled to the
 // device by a 6-DOF XPBD spring-damper, contacts with speculative planes found once per frame,
-// Coulomb friction (static and dynamic) in the velocity pass. The constraints of a substep are
-// solved directly (internal/direct_solver.cc) or by Gauss-Seidel sweeps (internal/gauss_seidel.cc).
+// Coulomb friction (static at the position level in the direct solve of an elastic rod, sliding
+// in the velocity pass), material damping. The constraints of a substep are solved directly
+// (internal/direct_solver.cc: contacts as a complementarity problem) or by Gauss-Seidel sweeps
+// (internal/gauss_seidel.cc).
 #include <algorithm>
 #include <cmath>
 
@@ -376,8 +378,15 @@ StepOutput StepElastic(const DloModel& model, const StepInput& input, DloState* 
     }
     out.contacts_unsettled = out.contacts_unsettled || !f.contacts_settled;
     VelocityPass(model, c.h, s);
-    // The grasped node is the DLO's too: its weight and inertia load the gripper.
-    if (input.grip) f.clamp_force += m_k * (input.scene->gravity() - (s->v[k] - v_k0) / c.h);
+    // The grasped node is the DLO's too: its weight, inertia and contacts load the gripper.
+    // Coupled: what the coupling holds the gripper body with, less the gripper's own inertia
+    // (its weight is compensated); kinematic: the rod's pull plus the node's weight and inertia.
+    const Vector3d a_k = (s->v[k] - v_k0) / c.h;
+    if (input.grip && o.coupling) {
+      f.clamp_force = f.device_force + o.gripper_mass * a_k;
+    } else if (input.grip) {
+      f.clamp_force += m_k * (input.scene->gravity() - a_k);
+    }
     clamp_sum.force += f.clamp_force;
     clamp_sum.torque += f.clamp_torque;
     device_sum.force += f.device_force;

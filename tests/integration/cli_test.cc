@@ -504,16 +504,18 @@ GTEST_TEST(CliSimulateTest, RigidAndElasticFramesFollowTheContract) {
   const double weight = 1100 * M_PI * 0.004 * 0.004 * 0.2 * 9.81;
   EXPECT_NEAR(f["wrench"]["force"][2].get<double>(), -weight, 1e-6);
 
-  // The default rigid RLO is the proxy: at the start the device is 0.3 mm inside block 7, the
-  // RLO lies on its face (z = 0.05 + r) and the face, not the clamp, carries its weight.
+  // The default rigid RLO is the proxy: at the start the device is 0.3 mm inside block 7 and
+  // the RLO lies on its face (z = 0.05 + r); at sample 1000 it hangs in free space and the clamp
+  // carries its whole weight (the grasped node's too).
   const Output proxy = RunCli("simulate --scene " + kScene + " --demo " + kDemo + " --json --every 1000");
   ASSERT_EQ(proxy.code, 0) << proxy.out.substr(0, 300);
   const auto jp = nlohmann::json::parse(proxy.out);
   ASSERT_EQ(jp["frames"].size(), 16u);  // every 1000th of 14201 samples, and the last
   const auto& f0 = jp["frames"][0];
   for (const auto& node : f0["nodes"]) EXPECT_NEAR(node[2].get<double>(), 0.054, 1e-6);
-  EXPECT_LT(std::abs(f0["wrench"]["force"][2].get<double>()), 0.01 * weight);
   EXPECT_GT(f0["contacts"].get<int>(), 0);
+  EXPECT_EQ(jp["frames"][1]["contacts"].get<int>(), 0);
+  EXPECT_NEAR(jp["frames"][1]["wrench"]["force"][2].get<double>(), -weight, 0.02 * weight);
 
   const std::string elastic_scene = virep::testing::SourcePath("deploy/scenes/paper-fig4-elastic.json");
   const Output elastic = RunCli("simulate --scene " + elastic_scene + " --demo " + kDemo + " --json --every 1000");

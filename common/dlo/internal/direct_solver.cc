@@ -1,6 +1,6 @@
 // Direct solve of the rod's constraints (dlo-and-haptics.md §3.8, after Deul et al. 2018): all
-// stretch-shear, bend-twist, clamp, coupling and penetrating contact constraints of a substep
-// form one system (J W J^T + alpha~) dlambda = -(C + alpha~ lambda) in the multipliers. Ordered
+// stretch-shear, bend-twist, clamp, coupling and engaged contact constraints of a substep
+// (the contact set settled as a complementarity problem, SettleActiveSet) form one system (J W J^T + alpha~) dlambda = -(C + alpha~ lambda) in the multipliers. Ordered
 // along the rod it is banded, so an envelope LDL^T solves it in O(N). One Newton step per
 // iteration makes the stiffness independent of the budget (Gauss-Seidel needs ~N^2 sweeps for a
 // stiff rod). Bodies are nodes (translation) and edge frames / gripper (rotation vector, world
@@ -486,15 +486,35 @@ bool ReleasePulling(DloState* s, DirectWorkspace* ws) {
   return whole;
 }
 
+// Stores the settled set in the contacts (the next substep's and frame's warm start) and clamps
+// what still pulls (only after kMaxRounds).
+void KeepActiveSet(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
+  bool clamped = false;
+  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
+    const Group& g = ws->groups[gi];
+    const Row& r = ws->rows[g.row0];
+    if (r.contact < 0) continue;
+    s->contacts[r.contact].active = g.nb > 0;
+    if (g.nb > 0 && ws->x[gi][0] < -*r.lambda) {
+      ws->x[gi][0] = -*r.lambda;
+      clamped = true;
+    }
+  }
+  if (clamped) BodyCorrections(ctx, *s, ws);
+}
+
 // The contacts as a linear complementarity problem on the linearized step (contact rows are
 // linear in the node positions, so the linearization is exact for them), solved by a monotone
 // active-set method on the banded system: from feasible multipliers lam >= 0, solve with the
 // engaged contacts; if some multiplier would pull, step toward the solution only as far as all
 // stay >= 0 and release those that reach 0 (a plain release of every pulling contact cycles on a
 // stiff cable: the multipliers of a stiff beam pressed at many points alternate in sign); once
-// none pulls, engage every candidate the step pushes into its object. Warm-started from the last
-// substep's set, one solve is the rule and two when a contact engages. After kMaxRounds solves
-// the last one stands with pulling multipliers clamped, and *settled turns false (reported).
+// none pulls, engage every candidate the step pushes into its object and let every sticking
+// contact outside its friction cone slide. The first rounds and those after an engagement
+// release every pull at once (ReleasePulling: fast, bounded by kReleaseAllRounds since it alone
+// can cycle). Warm-started from the last substep's set, one solve is the rule and two when a
+// contact engages or slips. After kMaxRounds solves the last one stands with pulling
+// multipliers clamped, and *settled turns false (reported).
 bool SettleActiveSet(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws, bool* settled) {
   ws->lam.assign(ws->groups.size(), 0.0);
   // Releasing every pull at once is fast but can cycle; it is used for the first rounds and the
@@ -510,26 +530,15 @@ bool SettleActiveSet(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws
     const bool whole = pdas ? ReleasePulling(s, ws) : StepTowardSolution(s, ws);
     engaged_last = pdas && !whole;
     // Friction is settled once the normal set is (a slip only ever releases rows: finite).
-    const bool engaged = whole && (EngagePenetrating(ctx, s, ws) || ReleaseSlipping(s, ws));
-    engaged_last = engaged_last || engaged;
-    if (whole && !engaged) break;
+    const bool changed = whole && (EngagePenetrating(ctx, s, ws) || ReleaseSlipping(s, ws));
+    engaged_last = engaged_last || changed;
+    if (whole && !changed) break;
     if (round + 1 == kMaxRounds) {
       *settled = false;
       break;
     }
   }
-  bool clamped = false;
-  for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
-    const Group& g = ws->groups[gi];
-    const Row& r = ws->rows[g.row0];
-    if (r.contact < 0) continue;
-    s->contacts[r.contact].active = g.nb > 0;
-    if (g.nb > 0 && ws->x[gi][0] < -*r.lambda) {
-      ws->x[gi][0] = -*r.lambda;
-      clamped = true;
-    }
-  }
-  if (clamped) BodyCorrections(ctx, *s, ws);
+  KeepActiveSet(ctx, s, ws);
   return true;
 }
 

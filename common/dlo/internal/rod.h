@@ -74,8 +74,9 @@ inline bool InteriorGrasp(const DloModel& m) {
 /// bend, coupling, clamp and contacts.
 SubstepForces ProjectGaussSeidel(const SubstepContext& ctx, DloState* s);
 
-/// One Newton step per iteration on all rod, clamp, coupling and penetrating contact
-/// constraints at once (a banded system in the multipliers), then a contact pass.
+/// One Newton step per iteration on all rod, clamp, coupling and engaged contact
+/// constraints at once (a banded system in the multipliers), the contact set (normal and
+/// sticking) settled by active-set rounds; forces->contacts_settled says whether it was.
 /// @returns false if the system could not be factored (the caller recovers the state).
 bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces);
 
@@ -83,6 +84,7 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
 void PrepareDirect(const DloModel& model, DloState* s);
 
 /// Non-penetration (lambda_n >= 0) for every candidate, at the current positions.
+/// (The Gauss-Seidel sweeps' contact pass; the direct solve settles contacts in the system.)
 void ProjectContacts(const DloModel& model, DloState* s);
 
 }  // namespace virep::dlo::internal
