@@ -308,14 +308,7 @@ BENCHMARK(BM_DloFrameFreeGaussSeidel)
 // untimed, then timed per frame; `undone` counts the frames the solver gave up on while timed (a time built on
 // them is not a peer's).
 void BM_DloFramePressed(benchmark::State& st) {
-  world::DloSpec spec;
-  spec.model = "elastic";
-  spec.length = 0.5;
-  spec.radius = 0.003;
-  spec.density = 1100;
-  spec.youngs_modulus = 6e9;
-  spec.segments = static_cast<int>(st.range(0));
-  spec.grasp = spec.length;
+  const world::DloSpec spec = testing::ElasticCable(0.5, 0.003, 6e9, static_cast<int>(st.range(0)));
   const world::Scene scene = world::Scene::Make("box", {0, 0, -9.81}, {testing::Box(7, {0.6, 0.3, 0.1}, {0, 0, 0})}, spec).value();
   const dlo::DloModel model = dlo::DloModel::FromSpec(spec).value();
   const double rest = 0.05 + spec.radius;

@@ -14,6 +14,19 @@ world::SceneObject Box(int id, const Eigen::Vector3d& size, const Eigen::Vector3
       geometry::ConvexPolyhedron::MakeBox(size, geometry::MakePose(center)).value()};
 }
 
+world::DloSpec ElasticCable(double length, double radius, double youngs_modulus, int segments) {
+  world::DloSpec s;
+  s.model = "elastic";
+  s.length = length;
+  s.radius = radius;
+  s.density = 1100;
+  s.youngs_modulus = youngs_modulus;
+  s.poisson = 0.4;
+  s.segments = segments;
+  s.grasp = length;
+  return s;
+}
+
 world::Scene MakeScene(std::vector<world::SceneObject> objects, double length, double radius,
                        int segments) {
   world::DloSpec dlo;

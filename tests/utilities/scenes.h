@@ -16,6 +16,10 @@ world::SceneObject Box(int id, const Eigen::Vector3d& size, const Eigen::Vector3
 world::Scene MakeScene(std::vector<world::SceneObject> objects, double length = 0.06,
                        double radius = 0.002, int segments = 1);
 
+/// An elastic cable gripped at V1 (grasp = length), density 1100 kg/m^3 (the paper's material
+/// unless E says otherwise), Poisson 0.4.
+world::DloSpec ElasticCable(double length, double radius, double youngs_modulus, int segments);
+
 /// A scene with no objects and standard gravity (0, 0, -9.81), for DLO steps in free space.
 const world::Scene& EmptyScene();
 

@@ -17,18 +17,7 @@ namespace {
 using Eigen::Vector3d;
 
 // 0.5 m, r = 3 mm, E = 6 GPa (a stiff cable: q L^3 / EI = 0.12), gripped at V1.
-world::DloSpec StiffCable(int segments) {
-  world::DloSpec s;
-  s.model = "elastic";
-  s.length = 0.5;
-  s.radius = 0.003;
-  s.density = 1100;
-  s.youngs_modulus = 6e9;
-  s.poisson = 0.4;
-  s.segments = segments;
-  s.grasp = s.length;
-  return s;
-}
+world::DloSpec StiffCable(int segments) { return testing::ElasticCable(0.5, 0.003, 6e9, segments); }
 
 // Box id 7: top face at z = 0.05, x in [-0.3, 0.3].
 world::Scene BoxScene(const world::DloSpec& dlo) {
@@ -71,33 +60,39 @@ void Print(const char* what, const Figures& f) {
               f.worst_force_step, f.final_force_z);
 }
 
+// The stiff cable over the box: the gripper height at which it lies on the face, and how far
+// below that the device goes to press with ten weights through the coupling.
+struct OnTheBox {
+  explicit OnTheBox(int segments)
+      : spec(StiffCable(segments)), scene(BoxScene(spec)), model(DloModel::FromSpec(spec).value()),
+        rest(0.05 + spec.radius), press(10 * model.mass() * 9.81 / model.options().coupling_stiffness) {}
+  world::DloSpec spec;
+  world::Scene scene;
+  DloModel model;
+  double rest, press;
+};
+
 // Lowered level at 1 cm/s from 2 cm above the face until it lies on it, then pressed down by
 // ten weights over the coupling and held.
 Figures LowerAndPress(int segments) {
-  const world::DloSpec spec = StiffCable(segments);
-  const world::Scene scene = BoxScene(spec);
-  const DloModel m = DloModel::FromSpec(spec).value();
-  const double rest = 0.05 + spec.radius;
-  const double press = 10 * m.mass() * 9.81 / m.options().coupling_stiffness;
+  const OnTheBox box(segments);
+  const double rest = box.rest, press = box.press;
   const auto z_at = [&](int i) {
     const double t = i * 1e-3;
     const double lowered = std::max(rest, rest + 0.02 - 0.01 * t);
     const double t_down = 2.0;  // lying from t = 2 s, then pressed over 1 s
     return lowered - press * std::clamp(t - t_down - 0.5, 0.0, 1.0);
   };
-  DloState s = MakeInitialState(m, geometry::MakePose({0.25, 0, rest + 0.02}));
-  return Run(m, scene, &s, [&](int i) { return geometry::MakePose({0.25, 0, z_at(i)}); }, 5000);
+  DloState s = MakeInitialState(box.model, geometry::MakePose({0.25, 0, rest + 0.02}));
+  return Run(box.model, box.scene, &s, [&](int i) { return geometry::MakePose({0.25, 0, z_at(i)}); }, 5000);
 }
 
 // Lying on the face and pressed with ten weights, then dragged at 5 cm/s (reached in 0.2 s, as a
 // hand starts; a velocity step would jolt through the coupling's damper, 8 N s/m x 5 cm/s) until
 // its free end is 10 cm past the box's edge at x = -0.3 (the cable drapes over it), then held.
 Figures DragOverTheEdge(int segments) {
-  const world::DloSpec spec = StiffCable(segments);
-  const world::Scene scene = BoxScene(spec);
-  const DloModel m = DloModel::FromSpec(spec).value();
-  const double rest = 0.05 + spec.radius;
-  const double press = 10 * m.mass() * 9.81 / m.options().coupling_stiffness;
+  const OnTheBox box(segments);
+  const double rest = box.rest, press = box.press;
   const auto at = [&](int i) {
     const double t = i * 1e-3;
     const double z = rest - press * std::clamp(t / 0.5, 0.0, 1.0);
@@ -108,8 +103,8 @@ Figures DragOverTheEdge(int segments) {
     };
     return geometry::MakePose({0.25 - travel(t - 1.0), 0, z});
   };
-  DloState s = MakeInitialState(m, at(0));
-  Figures f = Run(m, scene, &s, at, 5000);
+  DloState s = MakeInitialState(box.model, at(0));
+  Figures f = Run(box.model, box.scene, &s, at, 5000);
   EXPECT_LT(s.p_WN.front().x(), -0.3) << "the free end should be past the edge";
   return f;
 }
@@ -161,14 +156,7 @@ Vector3d CentreOfMass(const std::vector<Vector3d>& p) {
 // released falls g t^2 / 2 within 0.5 % after 0.4 s (its centre of mass: the internal forces of
 // the unbending cable cancel; the symplectic step alone is 1 / n = 0.25 % long).
 GTEST_TEST(NoDragTest, ACarriedCableFeelsOnlyItsWeightAndAReleasedOneFallsFreely) {
-  world::DloSpec spec;
-  spec.model = "elastic";
-  spec.length = 0.3;
-  spec.radius = 0.004;
-  spec.density = 1100;
-  spec.youngs_modulus = 5e7;
-  spec.segments = 20;
-  spec.grasp = spec.length;
+  const world::DloSpec spec = testing::ElasticCable(0.3, 0.004, 5e7, 20);
   const DloModel m = DloModel::FromSpec(spec).value();
   const world::Scene& empty = testing::EmptyScene();
   DloState s = MakeInitialState(m, geometry::MakePose({0, 0, 1}));
@@ -188,7 +176,7 @@ GTEST_TEST(NoDragTest, ACarriedCableFeelsOnlyItsWeightAndAReleasedOneFallsFreely
   const double vz0 = CentreOfMass(s.v).z();
   for (int i = 0; i < 400; ++i) Step(m, StepInput{geometry::MakePose({0, 0, 1}), false, 1e-3, &empty}, &s);
   const double t = 0.4, drop = 9.81 * t * t / 2 - vz0 * t;
-  std::printf("released: centre of mass fell %.5f m in 0.4 s (g t^2 / 2 = %.5f m)\n", c0.z() - CentreOfMass(s.p_WN).z(), drop);
+  std::printf("released: centre of mass fell %.5f m in 0.4 s (expected g t^2 / 2 - v0 t = %.5f m)\n", c0.z() - CentreOfMass(s.p_WN).z(), drop);
   EXPECT_NEAR(c0.z() - CentreOfMass(s.p_WN).z(), drop, 0.005 * drop);
 }
 
@@ -231,12 +219,7 @@ double EulerBernoulliFirstFrequency(const world::DloSpec& s) {
 // mode of a stiff and of a soft cable is within 5 % of Euler-Bernoulli. With the haptic defaults
 // (2 N m/rad rotational coupling, 0.1 kg gripper) the stiff cable's is 38 % low.
 GTEST_TEST(CouplingTest, FirstBendingModeThroughTheCouplingIsTheCablesOwn) {
-  world::DloSpec stiff = StiffCable(40);
-  world::DloSpec soft = StiffCable(40);
-  soft.length = 0.3;
-  soft.radius = 0.004;
-  soft.youngs_modulus = 5e7;
-  soft.grasp = soft.length;
+  const world::DloSpec stiff = StiffCable(40), soft = testing::ElasticCable(0.3, 0.004, 5e7, 40);
   for (const world::DloSpec& spec : {stiff, soft}) {
     const ElasticOptions device = CouplingFor(HapticDevice{});
     const double f = FirstBendingFrequency(spec, device), ref = EulerBernoulliFirstFrequency(spec);
