@@ -59,6 +59,24 @@ find_package(Threads REQUIRED)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 find_package(spdlog QUIET)
 
+# Front-end packages (the 3D view, the browser tests) come from npm, pinned by the
+# package-lock.json beside the package.json in SRC_DIR, installed into BIN_DIR/npm at build
+# time (never into the source tree). Sets <prefix>_NPM_STAMP to the file that marks the install.
+function(virep_npm_ci prefix src_dir bin_dir what)
+  find_program(VIREP_NPM npm)
+  if(NOT VIREP_NPM)
+    message(FATAL_ERROR "npm not found: ${what} needs Node.js and npm (deploy/setup.sh installs them)")
+  endif()
+  set(npm_dir ${bin_dir}/npm)
+  add_custom_command(OUTPUT ${npm_dir}/node_modules/.package-lock.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${npm_dir}
+    COMMAND ${CMAKE_COMMAND} -E copy ${src_dir}/package.json ${src_dir}/package-lock.json ${npm_dir}
+    COMMAND ${VIREP_NPM} ci --no-audit --no-fund --loglevel=error --prefix ${npm_dir}
+    DEPENDS ${src_dir}/package.json ${src_dir}/package-lock.json
+    COMMENT "npm ci: ${what}" VERBATIM)
+  set(${prefix}_NPM_STAMP ${npm_dir}/node_modules/.package-lock.json PARENT_SCOPE)
+endfunction()
+
 add_subdirectory(common)
 add_subdirectory(proto)
 add_subdirectory(storage)

@@ -1,19 +1,21 @@
 # Client side: the `virep` CLI, and (with Fast DDS) the haptic station virep-teach, which links
 # no simulation: the safety chain, the devices and the DDS adapter only.
 
+add_subdirectory(viewer)
+
 # The archive commands, local or through a server (virep-server runs them for remote calls).
 if(VIREP_HAVE_DDS)
-  add_library(virep_archive_cli cli/archive_cmd.cc cli/execute_cmd.cc cli/cli_common.cc cli/remote_archive.cc)
-  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen virep::exec PRIVATE virep::proto virep::warnings)
+  add_library(virep_archive_cli cli/archive_cmd.cc cli/execute_cmd.cc cli/view_cmd.cc cli/cli_common.cc cli/remote_archive.cc)
+  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen virep::exec PRIVATE virep::viewer virep::viewer_http virep::proto virep::warnings)
 else()
-  add_library(virep_archive_cli cli/archive_cmd.cc cli/execute_cmd.cc cli/cli_common.cc cli/remote_archive_stub.cc)
-  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen virep::exec PRIVATE virep::warnings)
+  add_library(virep_archive_cli cli/archive_cmd.cc cli/execute_cmd.cc cli/view_cmd.cc cli/cli_common.cc cli/remote_archive_stub.cc)
+  target_link_libraries(virep_archive_cli PUBLIC virep::archive virep::codegen virep::exec PRIVATE virep::viewer virep::viewer_http virep::warnings)
 endif()
 target_include_directories(virep_archive_cli PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 
 add_executable(virep cli/virep_main.cc)
 target_include_directories(virep PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(virep PRIVATE virep_archive_cli virep::io virep::teach virep::exec virep::archive nlohmann_json::nlohmann_json virep::warnings)
+target_link_libraries(virep PRIVATE virep_archive_cli virep::viewer virep::io virep::teach virep::exec virep::archive nlohmann_json::nlohmann_json virep::warnings)
 
 add_library(virep_client teach/safety.cc teach/device.cc teach/passivity.cc teach/link.cc)
 add_library(virep::client ALIAS virep_client)

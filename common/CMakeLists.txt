@@ -25,7 +25,7 @@ virep_core_library(contact
   PUBLIC_DEPS virep::world virep::dlo)
 virep_core_library(teach
   SRCS teach/runs.cc teach/transitions.cc teach/skills.cc teach/tremor.cc teach/trace.cc teach/session.cc teach/pipeline.cc
-       teach/simulate.cc teach/plausibility.cc
+       teach/simulate.cc teach/plausibility.cc teach/review.cc
   PUBLIC_DEPS virep::contact virep::program)
 virep_core_library(program SRCS program/program.cc PUBLIC_DEPS virep::world)
 # Robot code from the IR (URScript, RAPID, KRL).
@@ -38,7 +38,7 @@ virep_core_library(exec SRCS exec/executor.cc PUBLIC_DEPS virep::teach virep::co
 virep_core_library(io_demo SRCS io/file.cc io/demo_csv.cc PUBLIC_DEPS virep::geometry)
 virep_core_library(io
   SRCS io/internal/json_util.cc io/scene_io.cc io/analysis_json.cc io/analysis_text.cc io/program_json.cc
-       io/cell_json.cc
+       io/cell_json.cc io/review_json.cc
   PUBLIC_DEPS virep::teach virep::io_demo virep::codegen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

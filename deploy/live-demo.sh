@@ -2,7 +2,8 @@
 # The live version of the paper's experiment on one host: virep-server (a SQLite archive file,
 # DDS on loopback only) and virep-teach replaying deploy/demos/paper-fig4.csv in real time
 # (about 15 s, the live contact state printed as it changes); then the demonstration's Table 1
-# and its program as stored in the archive. Stops the server at the end.
+# and its program as stored in the archive, and its review page in 3D (one HTML file). Stops
+# the server at the end.
 #
 #   deploy/live-demo.sh            Environment: BUILD_DIR (default build), VIREP_DEMO_DB (archive
 #                                  file; default a fresh one under /tmp), VIREP_DOMAIN (DDS domain, 42)
@@ -41,3 +42,8 @@ echo "== as stored in the archive: demonstration $demo"
 echo
 echo "== program $program (virep-program/1)"
 "$build/client/virep" program show "$program" --db "$db"
+echo
+review="$(dirname "$db")/review-$demo.html"
+"$build/client/virep" archive view "$demo" --db "$db" --report "$review"
+echo "== the demonstration in 3D (scene, cable, contacts, force, runs and skills on a timeline):"
+echo "   open file://$(realpath "$review")   (or: $build/client/virep archive view $demo --db $db   to serve it on 127.0.0.1)"

@@ -2,6 +2,7 @@
 
 #include "client/cli/cli_common.h"
 #include "client/cli/execute_cmd.h"
+#include "client/cli/view_cmd.h"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -47,6 +48,7 @@ struct Args {
   std::uint64_t seed{1};
   std::vector<std::string> tags;
   std::optional<double> delta_on, delta_off, theta_n_deg, flicker_window;
+  ViewArgs view;
 };
 
 FILE* g_out = stdout;  // Where the commands print; the server captures it for remote calls.
@@ -295,6 +297,12 @@ int Reanalyze(Store& store, const Args& a) {
                static_cast<long long>(p->id), p->version, p->parent_id ? std::to_string(*p->parent_id).c_str() : "-");
   PrintRuns(r->analysis);
   return kOk;
+}
+
+int View(Store& store, const Args& a) {
+  auto params = Params(a);
+  if (!params.ok()) return Fail(params.status());
+  return ArchiveView(store, a.id, *params, a.view, !g_actor.empty(), g_out, g_err);
 }
 
 int Delete(Store& store, const Args& a) {
@@ -577,6 +585,18 @@ std::vector<Choice> BuildArchiveApp(CLI::App* app, Args* a) {
   re->add_option("ID", a->id, "demonstration id")->required()->check(kId);
   AddParams(re, a);
   out.push_back({re, Reanalyze, true});
+  CLI::App* view = app->add_subcommand(
+      "view", "review a demonstration in 3D in the browser (scene, DLO, contacts, force, runs, skills): served on "
+              "loopback, or written as one self-contained HTML file");
+  view->add_option("ID", a->id, "demonstration id")->required()->check(kId);
+  view->add_option("--report", a->view.report, "write the page to FILE (- for standard output) instead of serving it");
+  view->add_option("--bind", a->view.bind, "address to serve on (default 127.0.0.1; another one needs --token)");
+  view->add_option("--port", a->view.port, "port (default 8341; 0: any free port)")->check(CLI::Range(0, 65535));
+  view->add_option("--token", a->view.token, "token every request must carry (?token=...), at least 16 characters");
+  view->add_option("--seconds", a->view.seconds, "serve this long, then exit (default: until Ctrl-C)")
+      ->check(FiniteRange(0.0, 1e7));
+  AddParams(view, a);
+  out.push_back({view, View, false});
   CLI::App* del = app->add_subcommand("delete", "delete a demonstration (refused while a program is released)");
   del->add_option("ID", a->id, "demonstration id")->required()->check(kId);
   del->add_flag("--yes", a->yes, "do not ask");

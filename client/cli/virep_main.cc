@@ -15,10 +15,13 @@
 #include "client/cli/cli_common.h"
 #include "client/cli/execute_cmd.h"
 #include "common/io/analysis_json.h"
+#include "client/viewer/page.h"
 #include "common/io/analysis_text.h"
 #include "common/io/demo_csv.h"
+#include "common/io/review_json.h"
 #include "common/io/scene_io.h"
 #include "common/teach/pipeline.h"
+#include "common/teach/review.h"
 #include "common/teach/tremor.h"
 
 namespace {
@@ -38,18 +41,38 @@ std::string Vec(const Eigen::Vector3d& v, int precision = 4) {
 }
 
 struct AnalyzeArgs {
-  std::string scene, demo, program;
+  std::string scene, demo, program, report;
   bool json{false}, per_sample{false};
 };
+
+// The same analysis, with the review page written on the way (the demonstration in memory).
+virep::Result<virep::teach::AnalysisResult> AnalyzeWithReport(const virep::io::LoadedScene& scene,
+                                                              const std::string& demo_file, const std::string& report) {
+  auto demo = virep::io::ReadDemoFile(demo_file);
+  if (!demo.ok()) return demo.status();
+  auto review = virep::teach::BuildReview(scene.scene, scene.sha256, *demo, {});
+  if (!review.ok()) return review.status();
+  const std::string page = virep::viewer::ReviewPage(
+      virep::io::ReviewToJson(scene.scene, *review, {scene.sha256, demo->name}));
+  VIREP_RETURN_IF_ERROR(WriteTextFile(report, page));
+  std::fprintf(stderr, "virep: wrote the review page %s (%zu frames, %.1f MB)\n", Printable(report).c_str(),
+               review->frames.size(), static_cast<double>(page.size()) / 1e6);
+  return std::move(review->analysis);
+}
 
 int Analyze(const AnalyzeArgs& a) {
   if (a.per_sample && !a.json) return Fail(Status::InvalidArgument("--per-sample needs --json"));
   auto scene = virep::io::ReadSceneFile(a.scene);
   if (!scene.ok()) return Fail(scene.status());
-  // Read as a stream: memory for the runs, not the samples (unless --per-sample).
-  auto demo = virep::io::DemoCsvReader::Open(a.demo);
-  if (!demo.ok()) return Fail(demo.status());
-  auto result = virep::teach::AnalyzeStream(scene->scene, scene->sha256, **demo, {}, a.per_sample);
+  virep::Result<virep::teach::AnalysisResult> result = virep::Status::Internal("not analysed");
+  if (a.report.empty()) {
+    // Read as a stream: memory for the runs, not the samples (unless --per-sample).
+    auto demo = virep::io::DemoCsvReader::Open(a.demo);
+    if (!demo.ok()) return Fail(demo.status());
+    result = virep::teach::AnalyzeStream(scene->scene, scene->sha256, **demo, {}, a.per_sample);
+  } else {
+    result = AnalyzeWithReport(*scene, a.demo, a.report);
+  }
   if (!result.ok()) return Fail(result.status());
   if (!a.program.empty()) {
     if (Status s = WriteTextFile(a.program, virep::io::ProgramToJson(result->program, 2) + "\n"); !s.ok()) return Fail(s);
@@ -171,6 +194,8 @@ int Main(const std::vector<std::string>& args) {
   analyze->add_flag("--json", an.json, "print one JSON object (virep-analysis/1) instead of tables");
   analyze->add_flag("--per-sample", an.per_sample, "with --json: add the selected state of every sample");
   analyze->add_option("--program", an.program, "also write the program IR (virep-program/1) to FILE");
+  analyze->add_option("--report", an.report,
+                      "also write the review page (3D scene, runs, transitions, force; one self-contained HTML file) to FILE");
 
   SimulateArgs sim;
   CLI::App* simulate = app.add_subcommand("simulate", "run only the DLO simulation on a scene and a demonstration");

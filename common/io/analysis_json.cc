@@ -96,7 +96,8 @@ std::string ProgramToJson(const program::Program& program, int indent) {
   return ProgramJson(program).dump(indent, ' ', false, Json::error_handler_t::replace);
 }
 
-std::string AnalysisToJson(const teach::AnalysisResult& r, bool per_sample) {
+namespace internal {
+Json AnalysisJson(const teach::AnalysisResult& r, bool per_sample) {
   Json runs = Json::array();
   for (const auto& run : r.runs) {
     runs.push_back(
@@ -140,7 +141,12 @@ std::string AnalysisToJson(const teach::AnalysisResult& r, bool per_sample) {
                         {"force_clamped", r.health.force_clamped}}},
             {"warnings", r.warnings}};
   if (per_sample) j["states"] = r.states;
-  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
+  return j;
+}
+}  // namespace internal
+
+std::string AnalysisToJson(const teach::AnalysisResult& r, bool per_sample) {
+  return internal::AnalysisJson(r, per_sample).dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
 }  // namespace virep::io

@@ -63,12 +63,22 @@ SessionOptions ReplayOptions(long samples, const PipelineParams& params) {
 
 Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& scene_sha256,
                                const Demonstration& demo, const PipelineParams& params) {
+  return Analyze(scene, scene_sha256, demo, params, StepObserver{});
+}
+
+Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& scene_sha256,
+                               const Demonstration& demo, const PipelineParams& params,
+                               const StepObserver& observe) {
   VIREP_RETURN_IF_ERROR(CheckDemo(demo));
   std::vector<std::string> rate_warnings;
   VIREP_RETURN_IF_ERROR(CheckPlausible(demo, scene.workspace(), MotionLimits{}, &rate_warnings));
   auto session = TeachingSession::Create(scene, scene_sha256, ReplayOptions(demo, params));
   if (!session.ok()) return session.status();
-  for (const DemoSample& s : demo.samples) (*session)->Step(TeachInput{s.t, s.X_WD, s.grip});
+  for (const DemoSample& s : demo.samples) {
+    const TeachInput in{s.t, s.X_WD, s.grip};
+    const TeachOutput out = (*session)->Step(in);
+    if (observe) observe(in, out, **session);
+  }
   Result<AnalysisResult> out = (*session)->Finish(demo.name, demo.sha256);
   if (!out.ok()) return out;
   AddInputWarnings(scene, demo.samples.front(), rate_warnings, &*out);

@@ -3,6 +3,7 @@
 // haptic loop drives the same session one step at a time).
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "common/base/status.h"
@@ -23,6 +24,14 @@ SessionOptions ReplayOptions(const Demonstration& demo, const PipelineParams& pa
 ///          nominal 1 ms are a warning of the result.
 Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& scene_sha256,
                                const Demonstration& demo, const PipelineParams& params);
+
+/// Sees every step of a replay, after the step (views, traces).
+using StepObserver = std::function<void(const TeachInput&, const TeachOutput&, const TeachingSession&)>;
+
+/// Analyze that shows every step to `observe` (same result).
+Result<AnalysisResult> Analyze(const world::Scene& scene, const std::string& scene_sha256,
+                               const Demonstration& demo, const PipelineParams& params,
+                               const StepObserver& observe);
 
 /// Analyze for a demonstration read as a stream (two passes: the checks of Analyze, then the
 /// replay), never held in memory: with `per_sample` false the result has no per-sample states,

@@ -16,14 +16,14 @@ virep_add_test(contact_tests
 virep_add_test(teach_tests
   SRCS common/teach/runs_test.cc common/teach/transitions_test.cc common/teach/skills_test.cc
        common/teach/tremor_test.cc common/teach/pipeline_test.cc
-       common/teach/session_test.cc common/teach/plausibility_test.cc
+       common/teach/session_test.cc common/teach/plausibility_test.cc common/teach/review_test.cc
   DEPS virep::teach virep::io)
 virep_add_test(program_tests SRCS common/program/program_test.cc DEPS virep::program)
 virep_add_test(codegen_tests SRCS common/program/emit_test.cc common/program/validate_test.cc DEPS virep::codegen virep::io)
 virep_add_test(exec_tests SRCS common/exec/executor_test.cc DEPS virep::exec virep::io)
 virep_add_test(io_tests
   SRCS common/io/scene_io_test.cc common/io/demo_csv_test.cc common/io/analysis_json_test.cc
-       common/io/program_json_test.cc
+       common/io/program_json_test.cc common/io/review_json_test.cc
   DEPS virep::io nlohmann_json::nlohmann_json)
 virep_add_test(storage_tests
   SRCS storage/sqlite_store_test.cc storage/recorder_test.cc storage/archive_test.cc
@@ -33,3 +33,4 @@ virep_add_test(tick_allocation_tests SRCS common/teach/tick_allocation_test.cc
   DEPS virep::teach virep::io virep::storage)
 virep_add_test(cli_tests SRCS client/cli/cli_common_test.cc DEPS virep_archive_cli)
 virep_add_test(client_tests SRCS client/teach/safety_test.cc client/teach/passivity_test.cc DEPS virep::client)
+virep_add_test(viewer_tests SRCS client/viewer/page_test.cc DEPS virep::viewer)

@@ -56,3 +56,12 @@ Json PoseToJson(const geometry::Pose& X);
 Json Vector3ToJson(const Eigen::Vector3d& v);
 
 }  // namespace virep::io::internal
+
+namespace virep::teach {
+struct AnalysisResult;
+}
+
+namespace virep::io::internal {
+/// The "virep-analysis/1" object (analysis_json.cc), for documents that contain one.
+Json AnalysisJson(const teach::AnalysisResult& r, bool per_sample);
+}  // namespace virep::io::internal

@@ -1,0 +1,51 @@
+// The view's HTTP endpoint (cpp-httplib): serves a page on loopback by default. Another bind
+// address must be asked for and needs a token, which every request must then carry
+// (`?token=...` or `Authorization: Bearer ...`).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "common/base/status.h"
+
+namespace httplib {
+class Server;
+}
+
+namespace virep::viewer {
+
+struct ServeOptions {
+  std::string bind{"127.0.0.1"};
+  int port{8341};  ///< 0: any free port (see ViewServer::port()).
+  std::string token;  ///< Required for a non-loopback bind; at least 16 characters.
+};
+
+/// True for 127.0.0.0/8, ::1 and "localhost".
+bool IsLoopback(const std::string& address);
+
+class ViewServer {
+ public:
+  /// Binds and starts serving `page` at "/" on its own thread. @returns InvalidArgument for a
+  /// non-loopback bind without a token (or a short one), a port outside 0-65535; IoError when
+  /// the address cannot be bound.
+  static Result<std::unique_ptr<ViewServer>> Start(const ServeOptions& options, std::string page);
+  ~ViewServer();
+  ViewServer(const ViewServer&) = delete;
+  ViewServer& operator=(const ViewServer&) = delete;
+
+  int port() const { return port_; }
+  /// The address to open (with the token when one is needed).
+  std::string url() const;
+  void Stop();
+
+ private:
+  ViewServer(ServeOptions options, std::string page);
+  ServeOptions options_;
+  std::string page_;
+  std::unique_ptr<httplib::Server> http_;
+  std::thread thread_;
+  int port_{0};
+};
+
+}  // namespace virep::viewer
