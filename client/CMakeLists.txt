@@ -23,6 +23,7 @@ target_include_directories(virep_client PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURC
 target_link_libraries(virep_client PUBLIC virep::io_demo Eigen3::Eigen PRIVATE virep::warnings)
 
 if(VIREP_HAVE_DDS)
-  add_executable(virep-teach teach/teach_main.cc)
-  target_link_libraries(virep-teach PRIVATE virep::client virep::proto virep::warnings)
+  add_executable(virep-teach teach/teach_main.cc teach/live_view.cc)
+  target_link_libraries(virep-teach PRIVATE virep::client virep::proto virep::viewer virep::viewer_http virep::io_scene
+                        nlohmann_json::nlohmann_json virep::warnings)
 endif()

@@ -36,10 +36,14 @@ virep_core_library(codegen
 virep_core_library(exec SRCS exec/executor.cc PUBLIC_DEPS virep::teach virep::codegen)
 # Demonstration files alone (for clients that link no simulation).
 virep_core_library(io_demo SRCS io/file.cc io/demo_csv.cc PUBLIC_DEPS virep::geometry)
+# Scene files alone (and what the 3D view draws of a scene), for clients that link no simulation.
+virep_core_library(io_scene
+  SRCS io/internal/json_util.cc io/scene_io.cc io/scene_view_json.cc
+  PUBLIC_DEPS virep::world virep::io_demo
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 virep_core_library(io
-  SRCS io/internal/json_util.cc io/scene_io.cc io/analysis_json.cc io/analysis_text.cc io/program_json.cc
-       io/cell_json.cc io/review_json.cc
-  PUBLIC_DEPS virep::teach virep::io_demo virep::codegen
+  SRCS io/analysis_json.cc io/analysis_text.cc io/program_json.cc io/cell_json.cc io/review_json.cc
+  PUBLIC_DEPS virep::io_scene virep::teach virep::io_demo virep::codegen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The haptic-rate kernels (rod solver, narrow phase) run 1000 times a second per session:

@@ -6,7 +6,9 @@
 # the server at the end.
 #
 #   deploy/live-demo.sh            Environment: BUILD_DIR (default build), VIREP_DEMO_DB (archive
-#                                  file; default a fresh one under /tmp), VIREP_DOMAIN (DDS domain, 42)
+#                                  file; default a fresh one under /tmp), VIREP_DOMAIN (DDS domain, 42),
+#                                  VIREP_VIEW_PORT (the station's live 3D view; default any free port),
+#                                  VIREP_WAIT_FOR_VIEW (seconds to wait for the view to be opened; 0)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${BUILD_DIR:-build}"
@@ -30,7 +32,8 @@ done
 echo "== virep-server on DDS domain $domain (loopback), archive $db"
 out="$(dirname "$db")/teach.out"
 "$build/client/virep-teach" --device replay:deploy/demos/paper-fig4.csv --scene deploy/scenes/paper-fig4.json \
-  --domain "$domain" --operator demo | tee "$out"
+  --domain "$domain" --operator demo --view-port "${VIREP_VIEW_PORT:-0}" \
+  --wait-for-view "${VIREP_WAIT_FOR_VIEW:-0}" | tee "$out"
 kill -INT "$server"
 wait "$server" || true
 trap - EXIT

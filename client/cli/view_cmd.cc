@@ -31,7 +31,7 @@ Result<std::string> ReviewPageOf(storage::Store& store, std::int64_t id, const t
   Result<teach::Review> review = teach::BuildReview(scene->scene, scene->sha256, *demo, params);
   if (!review.ok()) return review.status();
   const std::string title = "demonstration " + std::to_string(id) + (info->source.empty() ? "" : " (" + info->source + ")");
-  return viewer::ReviewPage(io::ReviewToJson(scene->scene, *review, {scene->sha256, title}));
+  return viewer::ViewPage(io::ReviewToJson(scene->scene, *review, {scene->sha256, title}));
 }
 
 // Blocks SIGINT and SIGTERM (before the server's thread starts, so it inherits the mask) and

@@ -52,7 +52,7 @@ virep::Result<virep::teach::AnalysisResult> AnalyzeWithReport(const virep::io::L
   if (!demo.ok()) return demo.status();
   auto review = virep::teach::BuildReview(scene.scene, scene.sha256, *demo, {});
   if (!review.ok()) return review.status();
-  const std::string page = virep::viewer::ReviewPage(
+  const std::string page = virep::viewer::ViewPage(
       virep::io::ReviewToJson(scene.scene, *review, {scene.sha256, demo->name}));
   VIREP_RETURN_IF_ERROR(WriteTextFile(report, page));
   std::fprintf(stderr, "virep: wrote the review page %s (%zu frames, %.1f MB)\n", Printable(report).c_str(),

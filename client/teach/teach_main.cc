@@ -14,6 +14,7 @@
 
 #include "client/teach/device.h"
 #include "client/teach/link.h"
+#include "client/teach/live_view.h"
 #include "client/teach/passivity.h"
 #include "client/teach/safety.h"
 #include "common/io/file.h"
@@ -105,8 +106,9 @@ Result<msg::SessionReply> Call(Station* st, std::uint8_t kind, const std::string
 // The 1 kHz station loop: device pose out, force in through the safety chain, state printed.
 class Streamer {
  public:
-  Streamer(Station* st, client::Device* device, bool quiet, client::LinkImpairment impairment)
-      : st_(st), device_(device), quiet_(quiet), link_(impairment), impaired_(impairment.active()) {}
+  Streamer(Station* st, client::Device* device, bool quiet, client::LinkImpairment impairment,
+           client::StationStatus* status)
+      : st_(st), device_(device), quiet_(quiet), link_(impairment), impaired_(impairment.active()), status_(status) {}
   const client::PassivityController& passivity() const { return passivity_; }
   double max_commanded() const { return max_commanded_; }
   void Start() { thread_ = std::thread([this] { Loop(); }); }
@@ -173,6 +175,10 @@ class Streamer {
       if (update) last_force_t_ = t;
       tripped_for_ = tripped_at_ < 0 ? 0.0 : t - tripped_at_;
       last_safety_ = ss;
+      status_->safety.store(static_cast<int>(ss), std::memory_order_relaxed);
+      status_->passivity_periods.store(passivity_.active_periods(), std::memory_order_relaxed);
+      status_->passivity_active.store(passivity_.active_periods() > last_passivity_, std::memory_order_relaxed);
+      last_passivity_ = passivity_.active_periods();
       while (st_->frames->Take(&frame)) {
         if (frame.session_id() != st_->session || !frame.recording()) continue;
         const std::string state = frame.state().to_string();
@@ -190,6 +196,8 @@ class Streamer {
   static constexpr double kPeriod = 1e-3;  // s, the station loop
   client::ImpairedLink link_;
   bool impaired_;
+  client::StationStatus* status_;  // For the view (atomics only: no lock on this loop).
+  long last_passivity_{0};
   client::ForceSafety safety_;
   client::PassivityController passivity_;
   Eigen::Vector3d last_p_{Eigen::Vector3d::Zero()};
@@ -222,6 +230,17 @@ int main(int argc, char** argv) {
   app.add_option("--dds-profile", bus.profile_file, "Fast DDS XML with a participant profile \"virep\"")->check(CLI::ExistingFile);
   app.add_option("--connect-timeout", connect_timeout, "seconds to wait for a server")->check(CLI::Range(0.1, 600.0));
   app.add_flag("--quiet", quiet, "print only the result");
+  viewer::ServeOptions view{"127.0.0.1", 8342, ""};
+  bool no_view = false;
+  app.add_option("--view-port", view.port, "port of the 3D view page (default 8342; 0: any free port)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--view-bind", view.bind, "address of the 3D view (default 127.0.0.1; another one needs --view-token)");
+  app.add_option("--view-token", view.token, "token every request to the view must carry (at least 16 characters)");
+  app.add_flag("--no-view", no_view, "serve no 3D view");
+  double wait_for_view = 0;
+  app.add_option("--wait-for-view", wait_for_view,
+                 "wait up to SECONDS for the 3D view to be opened before the demonstration starts")
+      ->check(CLI::Range(0.0, 3600.0));
   app.add_option("--inject-delay", delay_ms, "ms of delay added to the force stream (tests)")->check(CLI::Range(0.0, 1000.0));
   app.add_option("--inject-jitter", jitter_ms, "ms of uniform jitter added to it (tests)")->check(CLI::Range(0.0, 1000.0));
   app.add_option("--inject-loss", impairment.loss, "share of force messages dropped (tests)")->check(CLI::Range(0.0, 0.9));
@@ -249,6 +268,21 @@ int main(int argc, char** argv) {
     std::cerr << "virep-teach: " << s.message() << "\n";
     return kRuntime;
   }
+  client::StationStatus status;
+  std::unique_ptr<client::LiveView> live_view;
+  if (no_view && wait_for_view > 0) {
+    std::cerr << "virep-teach: --wait-for-view needs the view (drop --no-view)\n";
+    return kUsage;
+  }
+  if (!no_view) {
+    auto v = client::LiveView::Start(*st.bus, *scene_json, "virep-teach (" + (*device)->name() + ")", view, &status);
+    if (!v.ok()) {
+      std::cerr << "virep-teach: 3D view: " << v.status().message() << " (--view-port 0 takes any free port, --no-view none)\n";
+      return v.status().code() == StatusCode::kInvalidArgument ? kUsage : kRuntime;
+    }
+    live_view = *std::move(v);
+    std::printf("virep-teach: 3D view at %s\n", live_view->url().c_str());
+  }
   if (!WaitForServer(&st, connect_timeout)) {
     std::cerr << "virep-teach: no virep-server on DDS domain " << bus.domain << " within " << connect_timeout << " s\n";
     return kRuntime;
@@ -261,14 +295,21 @@ int main(int argc, char** argv) {
   auto open = Call(&st, msg::kOpen, *scene_json, operator_name, 10.0);
   if (!open.ok() || !open->ok()) return fail("open session", open);
   st.session = open->session_id();
+  status.session = st.session.load();
+  status.phase = client::StationStatus::kOpen;
   std::printf("virep-teach: session %u on %s, device %s\n", st.session.load(), scene_file.c_str(),
               (*device)->name().c_str());
-  Streamer streamer(&st, device->get(), quiet, impairment);
+  Streamer streamer(&st, device->get(), quiet, impairment, &status);
   streamer.Start();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // The server holds the home pose.
+  if (live_view && wait_for_view > 0 && !live_view->WaitForViewer(wait_for_view)) {
+    std::printf("virep-teach: no one opened the 3D view within %.1f s; starting anyway\n", wait_for_view);
+  }
   auto start = Call(&st, msg::kStart, "", operator_name, 10.0);
   if (!start.ok() || !start->ok()) return fail("start demonstration", start);
   std::printf("virep-teach: demonstration %lld recording\n", static_cast<long long>(start->demonstration_id()));
+  status.demonstration = start->demonstration_id();
+  status.phase = client::StationStatus::kRecording;
   streamer.Play();
   // Without force for this long the server is gone (the force is zero since the watchdog tripped).
   constexpr double kServerLost = 1.0;
@@ -287,7 +328,9 @@ int main(int argc, char** argv) {
     std::cerr << "virep-teach: " << st.interruption << "\n";
     return kRuntime;
   }
+  status.phase = client::StationStatus::kFinishing;
   auto stop = Call(&st, msg::kStop, "", operator_name, 60.0);
+  status.phase = stop.ok() && stop->ok() ? client::StationStatus::kStored : client::StationStatus::kFailed;
   streamer.Quit();
   std::printf("virep-teach: passivity controller active in %ld periods (max damping %.2f N s/m), observed energy "
               "%.6f J; largest commanded force %.2f N\n",

@@ -27,7 +27,7 @@ target_link_libraries(virep_viewer PRIVATE virep_viewer_assets virep::warnings)
 # Serving the view (loopback by default; cpp-httplib, Debian libcpp-httplib-dev).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-add_library(virep_viewer_http http_view.cc)
+add_library(virep_viewer_http http_view.cc event_hub.cc)
 add_library(virep::viewer_http ALIAS virep_viewer_http)
 target_include_directories(virep_viewer_http PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(virep_viewer_http PUBLIC virep::base PRIVATE PkgConfig::HTTPLIB Threads::Threads virep::warnings)

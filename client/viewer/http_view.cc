@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <memory>
 #include <utility>
 
 namespace virep::viewer {
@@ -32,18 +33,48 @@ bool IsLoopback(const std::string& address) {
   return address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
 }
 
-ViewServer::ViewServer(ServeOptions options, std::string page)
-    : options_(std::move(options)), page_(std::move(page)), http_(std::make_unique<httplib::Server>()) {}
+ViewServer::ViewServer(ServeOptions options, std::string page, EventHub* events)
+    : options_(std::move(options)), page_(std::move(page)), events_(events), http_(std::make_unique<httplib::Server>()) {}
+
+// Server-sent events: the changed events every time there are some, a ping every second
+// otherwise (the page sees a live link; a dead viewer is noticed by the failing write),
+// reconnect after 1 s.
+void ViewServer::ServeEvents() {
+  http_->Get("/events", [this](const httplib::Request&, httplib::Response& res) {
+    if (viewers_.fetch_add(1) >= kMaxViewers) {
+      viewers_.fetch_sub(1);
+      res.status = 503;
+      res.set_content("too many viewers\n", "text/plain");
+      return;
+    }
+    res.set_header("Cache-Control", "no-store");
+    auto seen = std::make_shared<std::uint64_t>(0);
+    auto first = std::make_shared<bool>(true);
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [this, seen, first](size_t, httplib::DataSink& sink) {
+          std::string out = *first ? "retry: 1000\n\n" : "";
+          *first = false;
+          std::vector<EventHub::Event> events;
+          if (!events_->Next(seen.get(), &events, std::chrono::milliseconds(1000))) return false;
+          if (events.empty()) out += "event: ping\ndata: {}\n\n";
+          for (const auto& [name, data] : events) out += "event: " + name + "\ndata: " + data + "\n\n";
+          return sink.write(out.data(), out.size());
+        },
+        [this](bool) { viewers_.fetch_sub(1); });
+  });
+}
 
 ViewServer::~ViewServer() { Stop(); }
 
-Result<std::unique_ptr<ViewServer>> ViewServer::Start(const ServeOptions& options, std::string page) {
+Result<std::unique_ptr<ViewServer>> ViewServer::Start(const ServeOptions& options, std::string page,
+                                                      EventHub* events) {
   if (options.port < 0 || options.port > 65535) return Status::InvalidArgument("port must be 0-65535");
   if (!IsLoopback(options.bind) && options.token.size() < kMinTokenLength) {
     return Status::InvalidArgument("the view is served on loopback only unless a token of at least " +
                                    std::to_string(kMinTokenLength) + " characters is given (bind " + options.bind + ")");
   }
-  std::unique_ptr<ViewServer> s(new ViewServer(options, std::move(page)));
+  std::unique_ptr<ViewServer> s(new ViewServer(options, std::move(page), events));
   httplib::Server& http = *s->http_;
   http.set_payload_max_length(kMaxRequestBody);
   http.set_read_timeout(5, 0);
@@ -61,6 +92,7 @@ Result<std::unique_ptr<ViewServer>> ViewServer::Start(const ServeOptions& option
     res.set_header("X-Content-Type-Options", "nosniff");
     res.set_content(self->page_, "text/html; charset=utf-8");
   });
+  if (events != nullptr) s->ServeEvents();
   http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (res.body.empty()) res.set_content("error " + std::to_string(res.status) + "\n", "text/plain");
   });
@@ -79,6 +111,7 @@ std::string ViewServer::url() const {
 }
 
 void ViewServer::Stop() {
+  if (events_ != nullptr) events_->Close();  // Wakes the event streams, which then end.
   if (http_) http_->stop();
   if (thread_.joinable()) thread_.join();
 }

@@ -3,10 +3,12 @@
 // (`?token=...` or `Authorization: Bearer ...`).
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <thread>
 
+#include "client/viewer/event_hub.h"
 #include "common/base/status.h"
 
 namespace httplib {
@@ -26,23 +28,31 @@ bool IsLoopback(const std::string& address);
 
 class ViewServer {
  public:
-  /// Binds and starts serving `page` at "/" on its own thread. @returns InvalidArgument for a
+  /// Binds and starts serving `page` at "/" on its own thread, and with `events` their
+  /// server-sent stream at "/events" (at most kMaxViewers at a time, 503 beyond). @returns InvalidArgument for a
   /// non-loopback bind without a token (or a short one), a port outside 0-65535; IoError when
   /// the address cannot be bound.
-  static Result<std::unique_ptr<ViewServer>> Start(const ServeOptions& options, std::string page);
+  static Result<std::unique_ptr<ViewServer>> Start(const ServeOptions& options, std::string page,
+                                                   EventHub* events = nullptr);
+  static constexpr int kMaxViewers = 4;
   ~ViewServer();
   ViewServer(const ViewServer&) = delete;
   ViewServer& operator=(const ViewServer&) = delete;
 
   int port() const { return port_; }
+  /// Event streams open now.
+  int viewers() const { return viewers_.load(); }
   /// The address to open (with the token when one is needed).
   std::string url() const;
   void Stop();
 
  private:
-  ViewServer(ServeOptions options, std::string page);
+  ViewServer(ServeOptions options, std::string page, EventHub* events);
+  void ServeEvents();
   ServeOptions options_;
   std::string page_;
+  EventHub* events_;
+  std::atomic<int> viewers_{0};
   std::unique_ptr<httplib::Server> http_;
   std::thread thread_;
   int port_{0};

@@ -26,7 +26,7 @@ void AppendScriptSafeJson(std::string_view json, std::string* out) {
 
 }  // namespace
 
-std::string ReviewPage(std::string_view review_json) {
+std::string ViewPage(std::string_view review_json) {
   const std::string_view page = assets::kPageHtml;
   const size_t data = page.find(kDataMark), script = page.find(kScriptMark);
   std::string out;

@@ -1,5 +1,5 @@
 // The 3D view's page (client/viewer/page): the template, the bundled script (three.js inside)
-// and a review document put together.
+// and a document put together.
 #pragma once
 
 #include <string>
@@ -7,8 +7,9 @@
 
 namespace virep::viewer {
 
-/// The review page of a "virep-review/1" document, everything inline: it opens from a file,
-/// with no server and no network.
-std::string ReviewPage(std::string_view review_json);
+/// The view page of a document ("virep-review/1": a stored demonstration; "virep-live/1": a
+/// station's scene, its frames then come as server-sent events), everything inline: a review
+/// opens from a file, with no server and no network.
+std::string ViewPage(std::string_view review_json);
 
 }  // namespace virep::viewer

@@ -24,4 +24,8 @@ Result<LoadedScene> ParseScene(std::string_view text, const std::string& source)
 Result<LoadedScene> ReadSceneFile(const std::string& path);
 
 
+/// The scene as the 3D view draws it ("scene" of virep-review/1 and virep-live/1): objects
+/// with their hull vertices (world, rounded to 0.01 mm) and faces, groups, workspace, DLO.
+std::string SceneViewToJson(const world::Scene& scene, const std::string& sha256);
+
 }  // namespace virep::io

@@ -20,3 +20,12 @@ function(virep_browser_test name script)
 endfunction()
 virep_browser_test(BrowserReviewTest review_test.mjs)
 virep_browser_test(BrowserArchiveViewTest archive_view_test.mjs)
+if(VIREP_HAVE_DDS)
+  add_test(NAME BrowserLiveViewTest
+    COMMAND ${VIREP_NODE} ${src}/live_view_test.mjs --virep $<TARGET_FILE:virep> --server $<TARGET_FILE:virep-server>
+            --teach $<TARGET_FILE:virep-teach> --chromium ${VIREP_CHROMIUM} --modules ${npm_dir}/node_modules
+            --scene ${PROJECT_SOURCE_DIR}/deploy/scenes/paper-fig4.json
+            --demo ${PROJECT_SOURCE_DIR}/deploy/demos/paper-fig4.csv --out ${CMAKE_CURRENT_BINARY_DIR}/artefacts/BrowserLiveViewTest)
+  # DDS on loopback like the e2e tests: one at a time.
+  set_tests_properties(BrowserLiveViewTest PROPERTIES TIMEOUT 300 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE)
+endif()

@@ -32,15 +32,19 @@ export async function launch(args) {
     process.exit(1);
   }
   const { chromium } = createRequire(path.join(args.modules, 'x.js'))('playwright-core');
+  // The browser renders WebGL in software (SwiftShader) and may take both cores of a small
+  // machine; at a lower priority it cannot starve the station's 1 kHz loop beside it.
+  const nice = path.join(args.out, 'chromium-nice.sh');
+  fs.writeFileSync(nice, `#!/bin/sh\nexec nice -n 15 "${args.chromium}" "$@"\n`, { mode: 0o755 });
   return chromium.launch({
-    executablePath: args.chromium,
+    executablePath: nice,
     args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-gpu-sandbox'],
   });
 }
 
-const isCable = (r, g, b) => r > 120 && r - g > 50 && g - b > 25;
-const isBackground = (r, g, b) => Math.abs(r - 244) + Math.abs(g - 245) + Math.abs(b - 247) < 12;
-const isObject = (r, g, b) => !isBackground(r, g, b) && !isCable(r, g, b) && Math.abs(r - b) < 80 && r > 60;
+export const isCable = (r, g, b) => r > 120 && r - g > 50 && g - b > 25;
+export const isBackground = (r, g, b) => Math.abs(r - 244) + Math.abs(g - 245) + Math.abs(b - 247) < 12;
+export const isObject = (r, g, b) => !isBackground(r, g, b) && !isCable(r, g, b) && Math.abs(r - b) < 80 && r > 60;
 
 // Pixel statistics of a PNG decoded by the page itself (no image library in the test).
 async function pixels(page, png, probes) {
@@ -57,13 +61,13 @@ async function pixels(page, png, probes) {
   }, { b64: png.toString('base64'), probes });
 }
 
-function classify(img, test) {
+export function classify(img, test) {
   let n = 0;
   for (let i = 0; i < img.data.length; i += 4) if (test(img.data[i], img.data[i + 1], img.data[i + 2])) ++n;
   return n / (img.width * img.height);
 }
 
-function anyNear(img, [x, y], radius, test) {
+export function anyNear(img, [x, y], radius, test) {
   for (let dy = -radius; dy <= radius; ++dy) {
     for (let dx = -radius; dx <= radius; ++dx) {
       const px = Math.round(x + dx), py = Math.round(y + dy);
@@ -77,7 +81,7 @@ function anyNear(img, [x, y], radius, test) {
 
 const settle = (page) => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 
-async function shot(page, out, name) {
+export async function shot(page, out, name) {
   const png = await page.locator('#view canvas').screenshot();
   fs.writeFileSync(path.join(out, name), png);
   return pixels(page, png, []);

@@ -180,10 +180,10 @@ GTEST_TEST(FaultsTest, KilledClientInterruptsItsDemonstrationOnlyAndKeepsItsSamp
   auto server = StartServer(db, domain);
   const std::string csv = testing::SourcePath("deploy/demos/paper-fig4.csv");
   const std::string d = std::to_string(domain);
-  Process survivor({VIREP_TEACH, "--device", "replay:" + csv, "--scene", testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"),
+  Process survivor({VIREP_TEACH, "--no-view", "--device", "replay:" + csv, "--scene", testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"),
                     "--domain", d, "--quiet"},
                    db + ".survivor.log");
-  Process victim({VIREP_TEACH, "--device", "replay:" + csv, "--scene", testing::SourcePath("deploy/scenes/paper-fig4.json"),
+  Process victim({VIREP_TEACH, "--no-view", "--device", "replay:" + csv, "--scene", testing::SourcePath("deploy/scenes/paper-fig4.json"),
                   "--domain", d, "--quiet"},
                  db + ".victim.log");
   ASSERT_TRUE(victim.WaitFor("recording", 30)) << victim.Output();
@@ -232,7 +232,7 @@ GTEST_TEST(FaultsTest, KilledServerCutsTheStationsForceWithin100ms) {
   const std::string db = testing::FreshTempDb("faults-server-kill");
   const int domain = Domain(3);
   auto server = StartServer(db, domain);
-  Process teach({VIREP_TEACH, "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
+  Process teach({VIREP_TEACH, "--no-view", "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
                  testing::SourcePath("deploy/scenes/paper-fig4.json"), "--domain", std::to_string(domain), "--quiet"},
                 db + ".teach.log");
   ASSERT_TRUE(teach.WaitFor("recording", 30)) << teach.Output();
@@ -293,7 +293,7 @@ GTEST_TEST(FaultsTest, SlowLinkKeepsTheRenderedForceBoundedAndPassive) {
   const std::string db = testing::FreshTempDb("faults-slow-link");
   const int domain = Domain(5);
   auto server = StartServer(db, domain);
-  Process teach({VIREP_TEACH, "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
+  Process teach({VIREP_TEACH, "--no-view", "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
                  testing::SourcePath("deploy/scenes/paper-fig4.json"), "--domain", std::to_string(domain), "--quiet",
                  "--inject-delay", "50", "--inject-jitter", "10", "--inject-loss", "0.05"},
                 db + ".teach.log");

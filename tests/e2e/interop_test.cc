@@ -20,7 +20,7 @@ GTEST_TEST(InteropTest, CycloneDdsReadsTheSceneFramesOfALiveSession) {
   // 12 s of reading while the paper demonstration (about 14 s) is taught.
   Process cyclone({CYCLONE_READER, domain, "12", "100"}, db + ".cyclone.log");
   ASSERT_TRUE(cyclone.WaitFor("cyclone reader ready", 20)) << cyclone.Output();
-  Process teach({VIREP_TEACH, "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
+  Process teach({VIREP_TEACH, "--no-view", "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
                  testing::SourcePath("deploy/scenes/paper-fig4.json"), "--domain", domain, "--quiet"},
                 db + ".teach.log");
   EXPECT_EQ(cyclone.Wait(60), 0) << cyclone.Output();

@@ -70,7 +70,8 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
   Live live = StartServer("live-paper", domain);
   const std::string scene = testing::SourcePath("deploy/scenes/paper-fig4.json");
   const std::string csv = testing::SourcePath("deploy/demos/paper-fig4.csv");
-  Process teach({VIREP_TEACH, "--device", "replay:" + csv, "--scene", scene, "--domain", domain, "--operator", "ada"},
+  Process teach({VIREP_TEACH, "--device", "replay:" + csv, "--scene", scene, "--domain", domain, "--operator", "ada",
+                 "--view-port", "0"},
                 live.db + ".teach.log");
   ASSERT_EQ(teach.Wait(90), 0) << teach.Output() << live.server->Output();
   EXPECT_NE(teach.Output().find("V/F,1 & E/F,2 & E/F,5"), std::string::npos) << teach.Output();
@@ -163,7 +164,7 @@ void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool 
   std::vector<std::unique_ptr<Process>> stations;
   for (int i = 0; i < n; ++i) {
     stations.push_back(std::make_unique<Process>(
-        std::vector<std::string>{VIREP_TEACH, "--device", "replay:" + csv, "--scene", scenes[i % 2], "--domain", domain,
+        std::vector<std::string>{VIREP_TEACH, "--no-view", "--device", "replay:" + csv, "--scene", scenes[i % 2], "--domain", domain,
                                  "--quiet", "--operator", "station-" + std::to_string(i)},
         live.db + ".teach" + std::to_string(i) + ".log"));
   }

@@ -1,8 +1,9 @@
 // The ViRep 3D view: the scene's objects (composed objects grouped by colour), the DLO, the
 // gripper, the device ghost, contacts coloured by contact class, the force on the device, the
 // composite state, the runs as a timeline and the force over time. One page for a review
-// (the document "virep-review/1" embedded in the page) and, later, for the live station
-// (frames pushed by the station). window.virep is the page's read-out for tests and tools.
+// (the document "virep-review/1" embedded in the page) and for the live station ("virep-live/1":
+// the scene embedded, frames and status pushed by the station as server-sent events).
+// window.virep is the page's read-out for tests and tools.
 import * as THREE from 'three';
 
 const CLASS_COLOURS = {
@@ -418,13 +419,118 @@ function startReview(doc) {
   api.ready = true;
 }
 
+// ---- live: frames and the station's status pushed by the station (server-sent events) -----
+
+const STALE_AFTER = 2.5;  // s without any event: the connection is shown as stale
+
+function setConnection(state) {
+  api.connection = state;
+  const el = $('conn');
+  el.textContent = state;
+  el.className = state === 'connected' ? 'ok' : 'lost';
+}
+
+function showStatus(s) {
+  api.status = s;
+  $('recording').textContent = s.recording ? `recording (${s.demonstration})` : (s.phase || 'idle');
+  $('forces').textContent = s.forces_enabled ? 'enabled' : 'off';
+  $('watchdog').textContent = s.safety;
+  $('passivity').textContent = s.passivity_active ? `active (${s.passivity_periods} periods)` : `idle (${s.passivity_periods} periods)`;
+}
+
+// The runs strip of a live demonstration grows with it (raw selected states of the recorded
+// frames; tremor is removed by the analysis at the end). A new recording starts it over.
+const live = { runs: [], recording: false, t0: 0, t: 0 };
+function addLive(f) {
+  const starts = f.recording && !live.recording;
+  live.recording = f.recording;
+  if (!f.recording) return;
+  if (starts) { live.runs = []; live.t0 = f.t; }
+  live.t = f.t;
+  const last = live.runs[live.runs.length - 1];
+  if (!last || last.state !== f.state) live.runs.push({ state: f.state, t0: f.t, t1: f.t });
+  else last.t1 = f.t;
+  api.liveRuns = live.runs.map((r) => r.state);
+}
+function drawLiveRuns() {
+  const strip = $('runs');
+  strip.textContent = '';
+  const span = Math.max(1e-3, live.t - live.t0);
+  const palette = new Map();
+  for (const r of live.runs) {
+    const d = document.createElement('div');
+    d.className = 'run';
+    d.style.left = `${100 * (r.t0 - live.t0) / span}%`;
+    d.style.width = `${Math.max(0.2, 100 * (r.t1 - r.t0) / span)}%`;
+    d.style.background = colourOf(r.state || 'N', palette);
+    d.textContent = r.state || 'N';
+    strip.appendChild(d);
+  }
+}
+
+function startLive(doc) {
+  api.mode = 'live';
+  $('mode').textContent = 'live';
+  $('title').textContent = `${doc.station || 'station'} on ${doc.scene.name}`;
+  document.title = `ViRep live: ${doc.scene.name}`;
+  $('station').hidden = false;
+  $('review-controls').hidden = true;
+  dloRadius = Math.max(doc.scene.dlo.radius, 1e-3);
+  buildObjects(doc.scene);
+  const box = sceneBox(doc.scene, []);
+  sceneSize = box.getSize(new THREE.Vector3()).length();
+  resize();
+  frameScene(box);
+  legend();
+  api.framesShown = 0;
+  let latest = null, lastEvent = performance.now();
+  const events = new EventSource(`events${location.search}`);
+  const heard = () => { lastEvent = performance.now(); if (api.connection !== 'connected') setConnection('connected'); };
+  events.onopen = heard;
+  events.onerror = () => setConnection('lost: reconnecting');
+  events.addEventListener('hello', (e) => {
+    heard();
+    // Another scene behind the same address (a new session): start over with it.
+    if (JSON.parse(e.data).scene_sha256 !== doc.scene.sha256) location.reload();
+  });
+  events.addEventListener('ping', heard);
+  events.addEventListener('status', (e) => { heard(); showStatus(JSON.parse(e.data)); });
+  api.framesReceived = 0;
+  // Every frame counts for the runs strip; only the newest is drawn (a slow screen drops frames).
+  events.addEventListener('frame', (e) => {
+    heard();
+    latest = JSON.parse(e.data);
+    addLive(latest);
+    api.framesReceived += 1;
+  });
+  const draw = () => {
+    if (latest !== null) {
+      showFrame(latest);
+      latest = null;
+      api.framesShown += 1;
+    }
+    requestAnimationFrame(draw);
+  };
+  requestAnimationFrame(draw);
+  setInterval(() => {
+    if (api.connection === 'connected' && performance.now() - lastEvent > STALE_AFTER * 1000) {
+      setConnection('lost: no data');
+    }
+    if (live.runs.length) drawLiveRuns();
+  }, 250);
+  setConnection('connecting');
+  api.ready = true;
+}
+
 function main() {
   const text = $('virep-data').textContent.trim();
-  if (text && !text.startsWith('{{')) {
-    startReview(JSON.parse(text));
+  if (!text || text.startsWith('{{')) {
+    fail('no document in this page');
     return;
   }
-  fail('no review document in this page');
+  const doc = JSON.parse(text);
+  if (doc.format === 'virep-live/1') startLive(doc);
+  else startReview(doc);
 }
 
 try {

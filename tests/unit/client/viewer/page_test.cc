@@ -12,8 +12,8 @@ size_t Count(const std::string& s, const std::string& what) {
 }
 
 // The document goes into the page's data element, the script into the module element, both once.
-TEST(ReviewPageTest, FillsTheTemplateOnce) {
-  const std::string page = ReviewPage(R"({"format":"virep-review/1","demo":"d"})");
+TEST(ViewPageTest, FillsTheTemplateOnce) {
+  const std::string page = ViewPage(R"({"format":"virep-review/1","demo":"d"})");
   EXPECT_EQ(page.find("{{VIREP_DATA}}"), std::string::npos);
   EXPECT_EQ(page.find("{{VIREP_SCRIPT}}"), std::string::npos);
   const std::string data = R"(<script id="virep-data" type="application/json">{"format":"virep-review/1","demo":"d"}</script>)";
@@ -26,9 +26,9 @@ TEST(ReviewPageTest, FillsTheTemplateOnce) {
 
 // A demonstration or scene name is user text: it cannot close the data element, open a comment
 // or inject a script, and it reads back as the same JSON string.
-TEST(ReviewPageTest, UserTextCannotLeaveTheDataElement) {
+TEST(ViewPageTest, UserTextCannotLeaveTheDataElement) {
   const std::string hostile = R"({"demo":"</script><script>alert(1)</script><!--"})";
-  const std::string page = ReviewPage(hostile);
+  const std::string page = ViewPage(hostile);
   const size_t begin = page.find(R"(<script id="virep-data" type="application/json">)");
   ASSERT_NE(begin, std::string::npos);
   const size_t body = page.find('>', begin) + 1;

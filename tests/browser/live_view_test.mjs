@@ -1,0 +1,162 @@
+// Browser test of the station's live 3D view (issue 13): virep-server and a virep-teach
+// replaying the paper's demonstration on loopback; headless Chromium opens the station's page
+// and watches the demonstration: objects and DLO drawn (screenshots), the state read-out goes
+// through the paper's runs in order, the station's status (recording, forces, watchdog,
+// passivity) is shown, frames keep coming while another client holds an event stream it never
+// reads and a third sends garbage; the demonstration is stored as usual. When the station
+// ends, the page shows the lost connection; a new station on the same address is found again
+// by the page by itself.
+//
+//   node live_view_test.mjs --virep BIN --server BIN --teach BIN --chromium BIN --modules DIR
+//        --scene F --demo F --out DIR
+import { execFileSync, spawn } from 'node:child_process';
+import fs from 'node:fs';
+import net from 'node:net';
+import path from 'node:path';
+import { parseArgs, launch, check, finish, shot, isCable, isObject, classify } from './lib.mjs';
+
+const args = parseArgs(['virep', 'server', 'teach', 'chromium', 'modules', 'scene', 'demo', 'out']);
+const domain = String(100 + (process.pid * 7 + 3) % 100);
+const env = { ...process.env, SKIP_DEFAULT_XML_FILE: '1' };
+delete env.ROS_DISCOVERY_SERVER;
+delete env.FASTRTPS_DEFAULT_PROFILES_FILE;
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const analysis = JSON.parse(execFileSync(args.virep, ['analyze', '--scene', args.scene, '--demo', args.demo, '--json'],
+  { maxBuffer: 1 << 28 }).toString());
+
+async function freePort() {
+  const s = net.createServer();
+  await new Promise((r) => s.listen(0, '127.0.0.1', r));
+  const { port } = s.address();
+  await new Promise((r) => s.close(r));
+  return port;
+}
+
+// A child process whose output is collected; `waitFor(re)` resolves with the first match.
+function run(argv, name) {
+  const child = spawn(argv[0], argv.slice(1), { env });
+  let text = '';
+  const log = fs.createWriteStream(path.join(args.out, `${name}.log`));
+  const listeners = [];
+  const feed = (d) => {
+    text += d;
+    log.write(d);
+    for (const l of listeners) l();
+  };
+  child.stdout.on('data', feed);
+  child.stderr.on('data', feed);
+  const exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve({ code, signal })));
+  const waitFor = (re, ms) => new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`${name}: no ${re} within ${ms} ms:\n${text}`)), ms);
+    const test = () => {
+      const m = text.match(re);
+      if (m) { clearTimeout(timer); resolve(m); }
+    };
+    listeners.push(test);
+    test();
+  });
+  return { child, exited, waitFor, text: () => text };
+}
+
+const db = path.join(args.out, 'archive.db');
+fs.rmSync(db, { force: true });
+const server = run([args.server, '--db', db, '--domain', domain], 'server');
+await server.waitFor(/virep-server ready/, 30000);
+const port = await freePort();
+const station = (name) => run([args.teach, '--device', `replay:${args.demo}`, '--scene', args.scene, '--domain', domain,
+  '--operator', 'browser', '--view-port', String(port), '--wait-for-view', '30'], name);
+
+const browser = await launch(args);
+try {
+  const first = station('station-1');
+  const url = (await first.waitFor(/3D view at (http:\/\/\S+)/, 30000))[1];
+  check(url === `http://127.0.0.1:${port}/`, `the station serves its view on loopback: ${url}`);
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForFunction(() => window.virep && (window.virep.ready || window.virep.error), null, { timeout: 30000 });
+  check(await page.evaluate(() => window.virep.mode) === 'live', 'the page is in live mode');
+
+  // Bad clients beside the page: one holds an event stream and never reads, one sends garbage,
+  // and viewers beyond the limit are refused.
+  const sleeper = net.connect(port, '127.0.0.1');
+  sleeper.on('error', () => {});
+  sleeper.write('GET /events HTTP/1.1\r\nHost: x\r\n\r\n');
+  sleeper.pause();
+  const garbage = await new Promise((resolve) => {
+    const s = net.connect(port, '127.0.0.1');
+    let reply = '';
+    s.on('data', (d) => { reply += d; });
+    s.on('error', () => resolve('error'));
+    s.on('close', () => resolve(reply.split('\r\n')[0] || 'closed'));
+    s.write(`\x00\x01 not http ${'x'.repeat(70000)}\r\n\r\n`);
+  });
+  check(/^HTTP\/1\.1 4\d\d/.test(garbage) || garbage === 'closed' || garbage === 'error', `garbage gets an error or is dropped (${garbage})`);
+  const held = [];
+  for (let i = 0; i < 2; ++i) {
+    const c = new AbortController();
+    const r = await fetch(new URL('/events', url), { signal: c.signal });
+    held.push({ c, status: r.status });
+  }
+  const extra = await fetch(new URL('/events', url));
+  check(extra.status === 503, `a fifth viewer is refused with 503 (${extra.status}; held ${held.map((h) => h.status)})`);
+  for (const h of held) h.c.abort();
+
+  // Watch the demonstration.
+  const drawnStates = new Set();
+  let sawRecording = false, sawForces = false;
+  const t0 = Date.now();
+  let done = false;
+  first.exited.then(() => { done = true; });
+  while (!done && Date.now() - t0 < 60000) {
+    const r = await page.evaluate(() => ({
+      state: document.getElementById('state').textContent, shown: window.virep.framesShown,
+      conn: window.virep.connection, status: window.virep.status || {},
+    }));
+    if (r.shown > 0) drawnStates.add(r.state);
+    sawRecording ||= r.status.recording === true && /recording \(\d+\)/.test(await page.textContent('#recording'));
+    sawForces ||= r.status.forces_enabled === true;
+    await sleep(50);
+  }
+  const { shown, received, runs } = await page.evaluate(() => ({ shown: window.virep.framesShown,
+    received: window.virep.framesReceived, runs: window.virep.liveRuns }));
+  const end = await first.exited;
+  check(end.code === 0 && /demonstration \d+ stored/.test(first.text()), `the demonstration is stored as usual (exit ${end.code})`);
+  // The station sends at most 60 frames a second (about 850 in the demonstration); the page
+  // draws the newest of them at the rate it can (software WebGL here, at a low priority).
+  check(received > 600, `frames keep coming while a client never reads (${received} received, ${shown} drawn in about 15 s)`);
+  check(shown > 60, `the page draws the newest frames as fast as it can (${shown} drawn)`);
+  check(drawnStates.size >= 5, `the drawn state read-out changes with the demonstration (${[...drawnStates].join(' | ')})`);
+  check(errors.length === 0, `no page errors (${errors.join('; ') || 'none'})`);
+  check(sawRecording, 'the page shows the demonstration recording');
+  check(sawForces, 'the page shows the forces enabled');
+  let at = 0;
+  for (const s of runs) if (at < analysis.runs.length && s === analysis.runs[at].state) ++at;
+  check(at === analysis.runs.length, `the page's runs go through the paper's ${analysis.runs.length} runs in order (${at} found; ${runs.length} raw runs)`);
+  sleeper.destroy();
+
+  // The station is gone: shown within the stale limit; a new station on the same address is found.
+  await page.waitForFunction(() => window.virep.connection.startsWith('lost'), null, { timeout: 10000 })
+    .then(() => check(true, 'the lost connection is shown'), () => check(false, 'the lost connection is shown'));
+  const second = station('station-2');  // the page is still open: no wait
+  await second.waitFor(/demonstration \d+ recording/, 30000);
+  const before = await page.evaluate(() => window.virep.framesShown);
+  const back = await page.waitForFunction((n) => window.virep.connection === 'connected' && window.virep.framesShown > n + 30,
+    before, { timeout: 15000 }).then(() => true, () => false);
+  check(back, 'the page reconnects to the new station by itself and draws its frames');
+  // Screenshots only now (they are slow in a software-rendering browser): the new
+  // demonstration's cable lies on its block in full view.
+  const img = await shot(page, args.out, 'live-reconnected.png');
+  const cableSeen = classify(img, isCable), objectsSeen = classify(img, isObject);
+  check(cableSeen > 0.0005, `the DLO is drawn (${(100 * cableSeen).toFixed(2)} % of the view)`);
+  check(objectsSeen > 0.03, `the objects are drawn (${(100 * objectsSeen).toFixed(2)} % of the view)`);
+  await page.screenshot({ path: path.join(args.out, 'live-page.png') });
+  second.child.kill('SIGKILL');
+  await second.exited;
+} finally {
+  await browser.close();
+  server.child.kill('SIGINT');
+  await server.exited;
+}
+finish('live_view_test');
