@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "server/archive_view.h"
 #include "server/server.h"
 
 namespace {
@@ -30,6 +31,12 @@ int main(int argc, char** argv) {
   app.add_option("--max-sessions", options.max_sessions, "concurrent sessions")->check(CLI::Range(1, 256));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  virep::viewer::ServeOptions view{"127.0.0.1", -1, ""};
+  app.add_option("--view-port", view.port,
+                 "serve the archive's 3D review pages on this port (0: any free one; default: none)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--view-bind", view.bind, "address of the review pages (default 127.0.0.1; another one needs --view-token)");
+  app.add_option("--view-token", view.token, "token every request to the review pages must carry (at least 16 characters)");
   app.set_config("--config", "", "configuration file (TOML or INI: the long option names)");
   app.allow_config_extras(CLI::config_extras_mode::error);  // An unknown key is a mistake, never ignored.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // Line by line, also into a pipe or a file.
@@ -49,9 +56,20 @@ int main(int argc, char** argv) {
   }
   spdlog::info("virep-server: archive {}, DDS domain {} ({})", options.db, options.bus.domain,
                options.bus.profile_file.empty() ? "loopback" : options.bus.profile_file);
+  std::unique_ptr<virep::viewer::ViewServer> review;
+  if (view.port >= 0) {
+    auto started = virep::server::StartArchiveView(options.db, view);
+    if (!started.ok()) {
+      spdlog::error("review pages: {}", started.status().message());
+      return started.status().code() == virep::StatusCode::kInvalidArgument ? 2 : 1;
+    }
+    review = *std::move(started);
+    std::cout << "virep-server: review pages at " << review->url() << std::endl;
+  }
   std::cout << "virep-server ready" << std::endl;  // Scripts wait for this line.
   (*server)->Run(g_stop);
   spdlog::info("virep-server: shutting down");
+  if (review) review->Stop();
   server->reset();
   return 0;
 }

@@ -331,20 +331,12 @@ msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
   std::vector<std::string> local(args.begin() + 1, args.end());
   local.push_back("--db");
   local.push_back(options_.db);
-  char* out_buf = nullptr;
-  char* err_buf = nullptr;
-  size_t out_len = 0, err_len = 0;
-  FILE* out = open_memstream(&out_buf, &out_len);
-  FILE* err = open_memstream(&err_buf, &err_len);
-  int code = 1;
-  if (out && err) code = cli::RunArchiveCommand(local, out, err, "remote client " + req.client_id().to_string());
-  if (out) std::fclose(out);
-  if (err) std::fclose(err);
+  const cli::CapturedCommand c =
+      cli::RunArchiveCommandCaptured(local, "remote client " + req.client_id().to_string(), proto::kMaxArchiveOutput);
+  const int code = c.exit_code;
   r.exit_code(code);
-  r.output(out_buf ? std::string(out_buf, std::min(out_len, proto::kMaxArchiveOutput)) : std::string());
-  r.errors(err_buf ? std::string(err_buf, err_len) : std::string());
-  std::free(out_buf);
-  std::free(err_buf);
+  r.output(c.output);
+  r.errors(c.errors);
   spdlog::info("archive request from {}: {} -> exit {}", req.client_id().to_string(), args.size() > 1 ? args[1] : args[0], code);
   return r;
 }

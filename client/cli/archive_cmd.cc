@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <optional>
 
 #include "common/io/analysis_json.h"
@@ -649,6 +651,9 @@ std::vector<Choice> BuildArchiveApp(CLI::App* app, Args* a) {
 }  // namespace
 
 int RunArchiveCommand(const std::vector<std::string>& raw, FILE* out, FILE* err, const std::string& actor) {
+  // One command at a time per process (the output streams and the actor are process-wide).
+  static std::mutex one_at_a_time;
+  std::lock_guard<std::mutex> lock(one_at_a_time);
   g_out = out;
   g_err = err;
   g_actor = actor;
@@ -684,6 +689,24 @@ int RunArchiveCommand(const std::vector<std::string>& raw, FILE* out, FILE* err,
     return c.run(**store, a);
   }
   return Usage("archive needs a command");
+}
+
+CapturedCommand RunArchiveCommandCaptured(const std::vector<std::string>& args, const std::string& actor,
+                                          size_t max_output) {
+  char* out_buf = nullptr;
+  char* err_buf = nullptr;
+  size_t out_len = 0, err_len = 0;
+  FILE* out = open_memstream(&out_buf, &out_len);
+  FILE* err = open_memstream(&err_buf, &err_len);
+  CapturedCommand c;
+  if (out && err) c.exit_code = RunArchiveCommand(args, out, err, actor);
+  if (out) std::fclose(out);
+  if (err) std::fclose(err);
+  if (out_buf) c.output.assign(out_buf, std::min(out_len, max_output));
+  if (err_buf) c.errors.assign(err_buf, err_len);
+  std::free(out_buf);
+  std::free(err_buf);
+  return c;
 }
 
 int ArchiveMain(const std::vector<std::string>& raw) {

@@ -1,10 +1,14 @@
 // Haptic devices behind one interface. `replay:FILE` plays a demonstration CSV in real time
-// (the default for the demo and the tests; it renders no force). Force-capable drivers
+// (the default for the demo and the tests; it renders no force); `virtual` is moved from the
+// 3D view's keyboard controls, for an operator without a haptic device. Force-capable drivers
 // (OpenHaptics HD, Force Dimension SDK) and `spacemouse` (libspnav) implement the same
 // interface when their SDKs are found; this build has replay only.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include <Eigen/Core>
@@ -34,5 +38,43 @@ class Device {
 
 /// "replay:FILE". @returns InvalidArgument for an unknown device or a bad file (naming it).
 Result<std::unique_ptr<Device>> OpenDevice(const std::string& spec);
+
+/// A 6-DOF device driven by velocity commands (the 3D view's keyboard): each command is held
+/// for `hold` seconds, so a page that goes away stops the motion; speeds are capped, the pose
+/// stays inside the workspace box. Renders no force.
+class VirtualDevice final : public Device {
+ public:
+  struct Limits {
+    double max_speed{0.08};  ///< m/s
+    double max_rate{1.0};    ///< rad/s
+    double hold{0.25};       ///< s a command lasts
+  };
+  VirtualDevice(geometry::Pose home, Eigen::Vector3d lo, Eigen::Vector3d hi, Limits limits);
+
+  /// Sets the twist (world frame, about the device point) and the grip, from any thread.
+  /// @returns InvalidArgument for a non-finite value (nothing applied); larger magnitudes are
+  ///          scaled down to the limits (the reply says so).
+  Result<bool> SetTwist(const Eigen::Vector3d& v, const Eigen::Vector3d& w, bool grip);
+  /// Back to the home pose, at rest, gripping (before each demonstration).
+  void ResetToHome();
+
+  bool Read(double t, DeviceSample* out) override;
+  void Command(const Eigen::Vector3d&) override {}
+  std::string name() const override { return "virtual"; }
+  DeviceSample Home() override;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  const geometry::Pose home_;
+  const Eigen::Vector3d lo_, hi_;
+  const Limits limits_;
+  std::mutex mu_;  // Held only to copy a few numbers (page thread vs station loop).
+  Eigen::Vector3d v_{Eigen::Vector3d::Zero()}, w_{Eigen::Vector3d::Zero()};
+  bool grip_{true};
+  Clock::time_point until_{};
+  geometry::Pose X_WD_;
+  Clock::time_point last_read_{};
+  bool started_{false};
+};
 
 }  // namespace virep::client

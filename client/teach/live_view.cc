@@ -29,6 +29,7 @@ const char* PhaseName(int phase) {
     case StationStatus::kRecording: return "recording";
     case StationStatus::kFinishing: return "finishing";
     case StationStatus::kStored: return "stored";
+    case StationStatus::kAborted: return "aborted";
     default: return "failed";
   }
 }
@@ -74,26 +75,88 @@ std::string FrameToViewJson(const msg::SceneFrame& f) {
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
-LiveView::LiveView(std::unique_ptr<proto::Reader<msg::SceneFrame>> frames, const StationStatus* status)
-    : frames_(std::move(frames)), status_(status) {}
+LiveView::LiveView(std::unique_ptr<proto::Reader<msg::SceneFrame>> frames, StationStatus* status,
+                   VirtualDevice* device)
+    : frames_(std::move(frames)), status_(status), device_(device) {}
+
+namespace {
+std::pair<int, std::string> Reply(int code, const std::string& what) {
+  return {code, Json{{code == 200 ? "ok" : "error", what}}.dump(-1, ' ', false, Json::error_handler_t::replace)};
+}
+constexpr size_t kMaxControlBody = 4096;
+}  // namespace
+
+// {"command": "start" | "stop" | "abort"}: accepted when it makes sense in the current phase.
+std::pair<int, std::string> LiveView::Control(const std::string& body) {
+  if (body.size() > kMaxControlBody) return Reply(413, "request too large");
+  const Json j = Json::parse(body, nullptr, false);
+  if (!j.is_object() || !j.contains("command") || !j["command"].is_string()) {
+    return Reply(400, "expected {\"command\": \"start\" | \"stop\" | \"abort\"}");
+  }
+  const std::string c = j["command"].get<std::string>();
+  const int phase = status_->phase.load();
+  const bool recording = phase == StationStatus::kRecording;
+  int command = StationStatus::kNone;
+  if (c == "start") {
+    if (!status_->page_starts) return Reply(409, "this station starts its demonstrations itself (replay)");
+    if (phase == StationStatus::kConnecting || recording || phase == StationStatus::kFinishing) {
+      return Reply(409, std::string("cannot start while ") + PhaseName(phase));
+    }
+    command = StationStatus::kStart;
+  } else if (c == "stop" || c == "abort") {
+    if (!recording) return Reply(409, "no demonstration is recording");
+    command = c == "stop" ? StationStatus::kStop : StationStatus::kAbort;
+  } else {
+    return Reply(400, "unknown command (start, stop, abort)");
+  }
+  int none = StationStatus::kNone;
+  if (!status_->command.compare_exchange_strong(none, command)) return Reply(409, "another command is pending");
+  return Reply(200, c);
+}
+
+// {"v": [vx, vy, vz], "w": [wx, wy, wz], "grip": bool}: world frame, m/s and rad/s.
+std::pair<int, std::string> LiveView::Twist(const std::string& body) {
+  if (device_ == nullptr) return Reply(409, "the station's device is not the virtual one (--device virtual)");
+  if (body.size() > kMaxControlBody) return Reply(413, "request too large");
+  const Json j = Json::parse(body, nullptr, false);
+  auto vec = [&](const char* key, Eigen::Vector3d* out) {
+    if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3) return false;
+    for (int k = 0; k < 3; ++k) {
+      if (!j[key][k].is_number()) return false;
+      (*out)[k] = j[key][k].get<double>();
+    }
+    return true;
+  };
+  Eigen::Vector3d v, w;
+  if (!j.is_object() || !vec("v", &v) || !vec("w", &w) || (j.contains("grip") && !j["grip"].is_boolean())) {
+    return Reply(400, "expected {\"v\": [3 numbers], \"w\": [3 numbers], \"grip\": true|false}");
+  }
+  Result<bool> capped = device_->SetTwist(v, w, j.value("grip", true));
+  if (!capped.ok()) return Reply(400, capped.status().message());
+  return Reply(200, *capped ? "capped to the device's speed limits" : "moving");
+}
 
 LiveView::~LiveView() { Stop(); }
 
-Result<std::unique_ptr<LiveView>> LiveView::Start(proto::Bus& bus, const std::string& scene_json,
+Result<std::unique_ptr<LiveView>> LiveView::Start(proto::Bus& bus, const io::LoadedScene& scene,
                                                   const std::string& station_name, const viewer::ServeOptions& options,
-                                                  const StationStatus* status) {
-  Result<io::LoadedScene> scene = io::ParseScene(scene_json, "scene");
-  if (!scene.ok()) return scene.status();
+                                                  StationStatus* status, VirtualDevice* device) {
   auto frames = bus.MakeReader<msg::SceneFrame>(proto::Topic::kSceneFrame);
   if (!frames.ok()) return frames.status();
-  std::unique_ptr<LiveView> view(new LiveView(*std::move(frames), status));
+  std::unique_ptr<LiveView> view(new LiveView(*std::move(frames), status, device));
+  const Json controls = {{"start", status->page_starts}, {"virtual_device", device != nullptr}};
   const std::string doc = "{\"format\":\"virep-live/1\",\"station\":" + Json(station_name).dump() +
-                          ",\"scene\":" + io::SceneViewToJson(scene->scene, scene->sha256) + "}";
-  view->hub_.Publish("hello", Json{{"scene_sha256", scene->sha256}}.dump());
-  auto server = viewer::ViewServer::Start(options, viewer::ViewPage(doc), &view->hub_);
+                          ",\"controls\":" + controls.dump() +
+                          ",\"scene\":" + io::SceneViewToJson(scene.scene, scene.sha256) + "}";
+  view->hub_.Publish("hello", Json{{"scene_sha256", scene.sha256}}.dump());
+  LiveView* v = view.get();
+  std::vector<viewer::PostRoute> posts = {
+      {"/api/control", [v](const std::string& body) { return v->Control(body); }},
+      {"/api/device", [v](const std::string& body) { return v->Twist(body); }}};
+  auto server = viewer::ViewServer::Start(options, viewer::ViewPage(doc), &view->hub_, std::move(posts));
   if (!server.ok()) return server.status();
   view->server_ = *std::move(server);
-  view->thread_ = std::thread([v = view.get()] { v->Loop(); });
+  view->thread_ = std::thread([v] { v->Loop(); });
   return view;
 }
 

@@ -10,10 +10,12 @@
 #include <string>
 #include <thread>
 
+#include "client/teach/device.h"
 #include "client/teach/safety.h"
 #include "client/viewer/event_hub.h"
 #include "client/viewer/http_view.h"
 #include "common/base/status.h"
+#include "common/io/scene_io.h"
 #include "proto/dds/bus.h"
 #include "proto/gen/Virep.h"
 
@@ -21,22 +23,28 @@ namespace virep::client {
 
 /// What the station shows besides frames; written by the station, read by the view.
 struct StationStatus {
-  enum Phase : int { kConnecting, kOpen, kRecording, kFinishing, kStored, kFailed };
+  enum Phase : int { kConnecting, kOpen, kRecording, kFinishing, kStored, kFailed, kAborted };
+  enum Command : int { kNone, kStart, kStop, kAbort };
   std::atomic<std::uint32_t> session{0};
   std::atomic<long long> demonstration{0};
   std::atomic<int> phase{kConnecting};
   std::atomic<int> safety{static_cast<int>(SafetyState::kTripped)};
   std::atomic<long> passivity_periods{0};
   std::atomic<bool> passivity_active{false};
+  /// The page may start demonstrations (else only the station's own flow does).
+  bool page_starts{false};
+  /// A command from the page, taken (exchanged with kNone) by the station's main thread.
+  std::atomic<int> command{kNone};
 };
 
 class LiveView {
  public:
-  /// Parses the scene (for its geometry), binds the page's address and starts pushing.
-  /// @returns the scene's or ViewServer::Start's errors.
-  static Result<std::unique_ptr<LiveView>> Start(proto::Bus& bus, const std::string& scene_json,
+  /// Binds the page's address and starts pushing. The page's controls (POST /api/control:
+  /// start, stop, abort; POST /api/device: the virtual device's twist, when `device` is one)
+  /// set `status->command`. @returns ViewServer::Start's errors.
+  static Result<std::unique_ptr<LiveView>> Start(proto::Bus& bus, const io::LoadedScene& scene,
                                                  const std::string& station_name, const viewer::ServeOptions& options,
-                                                 const StationStatus* status);
+                                                 StationStatus* status, VirtualDevice* device);
   ~LiveView();
   LiveView(const LiveView&) = delete;
   LiveView& operator=(const LiveView&) = delete;
@@ -46,10 +54,13 @@ class LiveView {
   void Stop();
 
  private:
-  LiveView(std::unique_ptr<proto::Reader<msg::SceneFrame>> frames, const StationStatus* status);
+  LiveView(std::unique_ptr<proto::Reader<msg::SceneFrame>> frames, StationStatus* status, VirtualDevice* device);
   void Loop();
+  std::pair<int, std::string> Control(const std::string& body);
+  std::pair<int, std::string> Twist(const std::string& body);
   std::unique_ptr<proto::Reader<msg::SceneFrame>> frames_;
-  const StationStatus* status_;
+  StationStatus* status_;
+  VirtualDevice* device_;
   viewer::EventHub hub_;
   std::unique_ptr<viewer::ViewServer> server_;
   std::atomic<bool> quit_{false};

@@ -1,6 +1,7 @@
 // virep-teach: the haptic station. Streams the device pose at 1 kHz to a virep-server session,
 // renders the force it sends back through the client-side safety chain, prints the live
 // contact state, and at the end the stored demonstration's runs and program.
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -18,6 +19,7 @@
 #include "client/teach/passivity.h"
 #include "client/teach/safety.h"
 #include "common/io/file.h"
+#include "common/io/scene_io.h"
 #include "proto/dds/bus.h"
 #include "proto/gen/Virep.h"
 #include "proto/wire.h"
@@ -112,10 +114,15 @@ class Streamer {
   const client::PassivityController& passivity() const { return passivity_; }
   double max_commanded() const { return max_commanded_; }
   void Start() { thread_ = std::thread([this] { Loop(); }); }
+  /// Plays the device from its start (again, for the next demonstration of a replay).
   void Play() {
-    play_start_ns_ = NowNs();
+    restart_ = true;
+    finished_ = false;
     playing_ = true;
   }
+  /// The longest gap between two loop iterations (s) and how many exceeded kStall.
+  double longest_gap() const { return longest_gap_.load(); }
+  long stalls() const { return stalls_.load(); }
   bool finished() const { return finished_.load(); }
   /// How long the force has been cut by the watchdog while playing (s).
   double tripped_for() const { return tripped_for_.load(); }
@@ -132,12 +139,22 @@ class Streamer {
     const std::int64_t t0 = NowNs();
     msg::ForceFeedback force;
     msg::SceneFrame frame;
+    std::int64_t last_ns = t0;
+    double play_t = 0.0;
     while (!quit_.load()) {
       next += std::chrono::milliseconds(1);
+      const std::int64_t now_ns = NowNs();
+      const double gap = static_cast<double>(now_ns - last_ns) * 1e-9;
+      last_ns = now_ns;
+      if (gap > longest_gap_.load()) longest_gap_ = gap;
+      if (gap > kStall) ++stalls_;
       client::DeviceSample s = device_->Home();
       if (playing_.load()) {
-        const double t = static_cast<double>(NowNs() - play_start_ns_) * 1e-9;
-        if (!device_->Read(t, &s)) finished_ = true;
+        if (restart_.exchange(false)) play_t = 0.0;
+        // A replay plays in real time but never jumps: after a stall of this loop it goes on
+        // from where it was (a jump would be a pose faster than a hand, which the server holds).
+        play_t += std::min(gap, kMaxReplayStep);
+        if (!device_->Read(play_t, &s)) finished_ = true;
       }
       st_->poses->Write(proto::PoseToWire(st_->session, ++seq_, NowNs(), s.X_WD, s.grip));
       std::optional<Eigen::Vector3d> update;
@@ -208,10 +225,99 @@ class Streamer {
   double tripped_at_{-1}, last_force_t_{0};
   std::atomic<double> tripped_for_{0};
   std::atomic<bool> quit_{false}, playing_{false}, finished_{false};
-  std::atomic<std::int64_t> play_start_ns_{0};
+  std::atomic<bool> restart_{false};
+  static constexpr double kStall = 0.02;           // s: a gap worth counting
+  static constexpr double kMaxReplayStep = 0.002;  // s of the replay per loop iteration at most
+  std::atomic<double> longest_gap_{0.0};
+  std::atomic<long> stalls_{0};
   std::uint64_t seq_{0};
   std::thread thread_;
 };
+
+
+std::atomic<bool> g_quit{false};  // SIGINT or SIGTERM: finish what is recording, then leave.
+
+void InstallSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = [](int) { g_quit = true; };
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int Fail(const std::string& what, const Result<msg::SessionReply>& r) {
+  std::cerr << "virep-teach: " << what << ": " << (r.ok() ? r->error().to_string() : r.status().message()) << "\n";
+  return kRuntime;
+}
+
+struct Demo {
+  Station* st;
+  Streamer* streamer;
+  client::StationStatus* status;
+  client::VirtualDevice* virtual_device;  // null for a replay
+  std::string operator_name;
+};
+
+// Records one demonstration: start, stream until the replay ends, the page says stop or abort,
+// the server interrupts it or the station is asked to quit (then it is stopped and stored).
+int RunDemonstration(const Demo& d) {
+  if (d.virtual_device != nullptr) d.virtual_device->ResetToHome();
+  auto start = Call(d.st, msg::kStart, "", d.operator_name, 10.0);
+  if (!start.ok() || !start->ok()) return Fail("start demonstration", start);
+  std::printf("virep-teach: demonstration %lld recording\n", static_cast<long long>(start->demonstration_id()));
+  d.status->demonstration = start->demonstration_id();
+  d.status->phase = client::StationStatus::kRecording;
+  if (d.virtual_device == nullptr) d.streamer->Play();
+  // Without force for this long the server is gone (the force is zero since the watchdog tripped).
+  constexpr double kServerLost = 1.0;
+  int command = client::StationStatus::kNone;
+  while (!d.streamer->finished() && d.st->interruption.empty() && !g_quit.load() &&
+         command == client::StationStatus::kNone) {
+    if (d.streamer->tripped_for() > kServerLost) {
+      std::cerr << "virep-teach: lost the server (no force feedback for " << kServerLost << " s); force is zero\n";
+      d.status->phase = client::StationStatus::kFailed;
+      return kRuntime;
+    }
+    msg::SessionReply note;
+    while (d.st->replies->Take(&note)) {
+      if (note.client_id().to_string() == d.st->client_id && note.correlation_id() == 0) {
+        d.st->interruption = note.error().to_string();
+      }
+    }
+    command = d.status->command.exchange(client::StationStatus::kNone);
+    if (command == client::StationStatus::kStart) command = client::StationStatus::kNone;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!d.st->interruption.empty()) {
+    std::cerr << "virep-teach: " << d.st->interruption << "\n";
+    d.status->phase = client::StationStatus::kFailed;
+    return kRuntime;
+  }
+  const bool abort = command == client::StationStatus::kAbort;
+  d.status->phase = client::StationStatus::kFinishing;
+  auto stop = Call(d.st, abort ? msg::kAbort : msg::kStop, "", d.operator_name, 60.0);
+  const bool ok = stop.ok() && stop->ok();
+  d.status->phase = !ok ? client::StationStatus::kFailed
+                        : (abort ? client::StationStatus::kAborted : client::StationStatus::kStored);
+  const auto& p = d.streamer->passivity();
+  std::printf("virep-teach: passivity controller active in %ld periods (max damping %.2f N s/m), observed energy "
+              "%.6f J; largest commanded force %.2f N\n",
+              p.active_periods(), p.max_damping(), p.energy(), d.streamer->max_commanded());
+  if (d.streamer->stalls() > 0) {
+    std::printf("virep-teach: the station's loop stalled %ld times (longest gap %.1f ms); a replay goes on where it was\n",
+                d.streamer->stalls(), d.streamer->longest_gap() * 1e3);
+  }
+  if (!ok) return Fail(abort ? "abort demonstration" : "stop demonstration", stop);
+  if (abort) {
+    std::printf("virep-teach: demonstration %lld aborted (kept as interrupted)\n",
+                static_cast<long long>(stop->demonstration_id()));
+    return kOk;
+  }
+  std::printf("virep-teach: demonstration %lld stored (%llu poses sent), program %lld\n\n%s",
+              static_cast<long long>(stop->demonstration_id()), static_cast<unsigned long long>(d.streamer->sent()),
+              static_cast<long long>(stop->program_id()), stop->summary().c_str());
+  return kOk;
+}
 
 }  // namespace
 
@@ -223,7 +329,12 @@ int main(int argc, char** argv) {
   bool quiet = false;
   client::LinkImpairment impairment;
   double delay_ms = 0, jitter_ms = 0;
-  app.add_option("--device", device_spec, "replay:FILE (plays a demonstration CSV in real time)")->required();
+  app.add_option("--device", device_spec,
+                 "replay:FILE (plays a demonstration CSV in real time) or virtual (moved from the 3D view's keys)")
+      ->required();
+  bool page_control = false;
+  app.add_flag("--control-from-view", page_control,
+               "demonstrations start from the 3D view (always so with the virtual device); several per session");
   app.add_option("--scene", scene_file, "scene file (virep-scene/1) the session opens on")->required()->check(CLI::ExistingFile);
   app.add_option("--operator", operator_name, "operator name stored with the demonstration");
   app.add_option("--domain", bus.domain, "DDS domain id")->check(CLI::Range(0, 232));
@@ -250,15 +361,37 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kOk : kUsage;
   }
-  auto device = client::OpenDevice(device_spec);
-  if (!device.ok()) {
-    std::cerr << "virep-teach: " << device.status().message() << "\n";
-    return kUsage;
-  }
   Result<std::string> scene_json = io::ReadFile(scene_file, std::size_t{64} << 20);
   if (!scene_json.ok()) {
     std::cerr << "virep-teach: " << scene_json.status().message() << "\n";
     return kUsage;
+  }
+  // Parsed once here: the view draws its geometry, the virtual device moves in its workspace.
+  Result<io::LoadedScene> scene = io::ParseScene(*scene_json, scene_file);
+  if (!scene.ok()) {
+    std::cerr << "virep-teach: " << scene.status().message() << "\n";
+    return kUsage;
+  }
+  const bool is_virtual = device_spec == "virtual";
+  if ((is_virtual || page_control || wait_for_view > 0) && no_view) {
+    std::cerr << "virep-teach: the virtual device, --control-from-view and --wait-for-view need the 3D view (drop --no-view)\n";
+    return kUsage;
+  }
+  std::unique_ptr<client::Device> device;
+  client::VirtualDevice* virtual_device = nullptr;
+  if (is_virtual) {
+    const auto& ws = scene->scene.workspace();
+    auto v = std::make_unique<client::VirtualDevice>(scene->scene.dlo().initial_gripper, ws.lo, ws.hi,
+                                                     client::VirtualDevice::Limits{});
+    virtual_device = v.get();
+    device = std::move(v);
+  } else {
+    auto opened = client::OpenDevice(device_spec);
+    if (!opened.ok()) {
+      std::cerr << "virep-teach: " << opened.status().message() << "\n";
+      return kUsage;
+    }
+    device = *std::move(opened);
   }
   impairment.delay = delay_ms * 1e-3;
   impairment.jitter = jitter_ms * 1e-3;
@@ -269,13 +402,11 @@ int main(int argc, char** argv) {
     return kRuntime;
   }
   client::StationStatus status;
+  status.page_starts = is_virtual || page_control;
   std::unique_ptr<client::LiveView> live_view;
-  if (no_view && wait_for_view > 0) {
-    std::cerr << "virep-teach: --wait-for-view needs the view (drop --no-view)\n";
-    return kUsage;
-  }
   if (!no_view) {
-    auto v = client::LiveView::Start(*st.bus, *scene_json, "virep-teach (" + (*device)->name() + ")", view, &status);
+    auto v = client::LiveView::Start(*st.bus, *scene, "virep-teach (" + device->name() + ")", view, &status,
+                                     virtual_device);
     if (!v.ok()) {
       std::cerr << "virep-teach: 3D view: " << v.status().message() << " (--view-port 0 takes any free port, --no-view none)\n";
       return v.status().code() == StatusCode::kInvalidArgument ? kUsage : kRuntime;
@@ -287,59 +418,35 @@ int main(int argc, char** argv) {
     std::cerr << "virep-teach: no virep-server on DDS domain " << bus.domain << " within " << connect_timeout << " s\n";
     return kRuntime;
   }
-  auto fail = [&](const std::string& what, const Result<msg::SessionReply>& r) {
-    std::cerr << "virep-teach: " << what << ": "
-              << (r.ok() ? r->error().to_string() : r.status().message()) << "\n";
-    return kRuntime;
-  };
   auto open = Call(&st, msg::kOpen, *scene_json, operator_name, 10.0);
-  if (!open.ok() || !open->ok()) return fail("open session", open);
+  if (!open.ok() || !open->ok()) return Fail("open session", open);
   st.session = open->session_id();
   status.session = st.session.load();
   status.phase = client::StationStatus::kOpen;
-  std::printf("virep-teach: session %u on %s, device %s\n", st.session.load(), scene_file.c_str(),
-              (*device)->name().c_str());
-  Streamer streamer(&st, device->get(), quiet, impairment, &status);
+  std::printf("virep-teach: session %u on %s, device %s\n", st.session.load(), scene_file.c_str(), device->name().c_str());
+  InstallSignalHandlers();
+  Streamer streamer(&st, device.get(), quiet, impairment, &status);
   streamer.Start();
+  if (is_virtual) streamer.Play();  // The operator moves it from the page at any time.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // The server holds the home pose.
-  if (live_view && wait_for_view > 0 && !live_view->WaitForViewer(wait_for_view)) {
-    std::printf("virep-teach: no one opened the 3D view within %.1f s; starting anyway\n", wait_for_view);
-  }
-  auto start = Call(&st, msg::kStart, "", operator_name, 10.0);
-  if (!start.ok() || !start->ok()) return fail("start demonstration", start);
-  std::printf("virep-teach: demonstration %lld recording\n", static_cast<long long>(start->demonstration_id()));
-  status.demonstration = start->demonstration_id();
-  status.phase = client::StationStatus::kRecording;
-  streamer.Play();
-  // Without force for this long the server is gone (the force is zero since the watchdog tripped).
-  constexpr double kServerLost = 1.0;
-  while (!streamer.finished() && st.interruption.empty()) {
-    if (streamer.tripped_for() > kServerLost) {
-      std::cerr << "virep-teach: lost the server (no force feedback for " << kServerLost << " s); force is zero\n";
-      return kRuntime;
+  const Demo demo{&st, &streamer, &status, virtual_device, operator_name};
+  int code = kOk;
+  if (!status.page_starts) {
+    if (live_view && wait_for_view > 0 && !live_view->WaitForViewer(wait_for_view)) {
+      std::printf("virep-teach: no one opened the 3D view within %.1f s; starting anyway\n", wait_for_view);
     }
-    msg::SessionReply note;
-    while (st.replies->Take(&note)) {
-      if (note.client_id().to_string() == st.client_id && note.correlation_id() == 0) st.interruption = note.error().to_string();
+    code = RunDemonstration(demo);
+  } else {
+    std::printf("virep-teach: start, stop or abort demonstrations in the 3D view; Ctrl-C ends the session\n");
+    while (code == kOk && !g_quit.load()) {
+      if (status.command.load() == client::StationStatus::kStart) {
+        status.command = client::StationStatus::kNone;
+        code = RunDemonstration(demo);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  if (!st.interruption.empty()) {
-    std::cerr << "virep-teach: " << st.interruption << "\n";
-    return kRuntime;
-  }
-  status.phase = client::StationStatus::kFinishing;
-  auto stop = Call(&st, msg::kStop, "", operator_name, 60.0);
-  status.phase = stop.ok() && stop->ok() ? client::StationStatus::kStored : client::StationStatus::kFailed;
   streamer.Quit();
-  std::printf("virep-teach: passivity controller active in %ld periods (max damping %.2f N s/m), observed energy "
-              "%.6f J; largest commanded force %.2f N\n",
-              streamer.passivity().active_periods(), streamer.passivity().max_damping(), streamer.passivity().energy(),
-              streamer.max_commanded());
-  if (!stop.ok() || !stop->ok()) return fail("stop demonstration", stop);
-  std::printf("virep-teach: demonstration %lld stored (%llu poses sent), program %lld\n\n%s",
-              static_cast<long long>(stop->demonstration_id()), static_cast<unsigned long long>(streamer.sent()),
-              static_cast<long long>(stop->program_id()), stop->summary().c_str());
   (void)Call(&st, msg::kClose, "", operator_name, 5.0);
-  return kOk;
+  return code;
 }

@@ -68,7 +68,8 @@ void ViewServer::ServeEvents() {
 ViewServer::~ViewServer() { Stop(); }
 
 Result<std::unique_ptr<ViewServer>> ViewServer::Start(const ServeOptions& options, std::string page,
-                                                      EventHub* events) {
+                                                      EventHub* events, std::vector<PostRoute> posts,
+                                                      std::vector<GetRoute> gets) {
   if (options.port < 0 || options.port > 65535) return Status::InvalidArgument("port must be 0-65535");
   if (!IsLoopback(options.bind) && options.token.size() < kMinTokenLength) {
     return Status::InvalidArgument("the view is served on loopback only unless a token of at least " +
@@ -87,12 +88,38 @@ Result<std::unique_ptr<ViewServer>> ViewServer::Start(const ServeOptions& option
     return httplib::Server::HandlerResponse::Handled;
   });
   const ViewServer* self = s.get();
-  http.Get("/", [self](const httplib::Request&, httplib::Response& res) {
-    res.set_header("Cache-Control", "no-store");
-    res.set_header("X-Content-Type-Options", "nosniff");
-    res.set_content(self->page_, "text/html; charset=utf-8");
-  });
+  if (!s->page_.empty()) {
+    http.Get("/", [self](const httplib::Request&, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-store");
+      res.set_header("X-Content-Type-Options", "nosniff");
+      res.set_content(self->page_, "text/html; charset=utf-8");
+    });
+  }
+  for (GetRoute& route : gets) {
+    http.Get(route.pattern, [handle = std::move(route.handle)](const httplib::Request& req, httplib::Response& res) {
+      std::vector<std::string> groups;
+      for (size_t i = 1; i < req.matches.size(); ++i) groups.push_back(req.matches[i].str());
+      GetRoute::Reply reply = handle(groups);
+      res.status = reply.status;
+      res.set_header("Cache-Control", "no-store");
+      res.set_header("X-Content-Type-Options", "nosniff");
+      res.set_content(std::move(reply.body), reply.type);
+    });
+  }
   if (events != nullptr) s->ServeEvents();
+  for (PostRoute& route : posts) {
+    http.Post(route.path, [handle = std::move(route.handle)](const httplib::Request& req, httplib::Response& res) {
+      if (req.get_header_value("X-Virep") != "1") {
+        res.status = 403;
+        res.set_content("{\"error\":\"requests need the header X-Virep: 1\"}", "application/json");
+        return;
+      }
+      auto [code, body] = handle(req.body);
+      res.status = code;
+      res.set_header("Cache-Control", "no-store");
+      res.set_content(body, "application/json");
+    });
+  }
   http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (res.body.empty()) res.set_content("error " + std::to_string(res.status) + "\n", "text/plain");
   });

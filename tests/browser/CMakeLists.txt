@@ -26,6 +26,12 @@ if(VIREP_HAVE_DDS)
             --teach $<TARGET_FILE:virep-teach> --chromium ${VIREP_CHROMIUM} --modules ${npm_dir}/node_modules
             --scene ${PROJECT_SOURCE_DIR}/deploy/scenes/paper-fig4.json
             --demo ${PROJECT_SOURCE_DIR}/deploy/demos/paper-fig4.csv --out ${CMAKE_CURRENT_BINARY_DIR}/artefacts/BrowserLiveViewTest)
+  add_test(NAME BrowserVirtualDeviceTest
+    COMMAND ${VIREP_NODE} ${src}/virtual_device_test.mjs --virep $<TARGET_FILE:virep> --server $<TARGET_FILE:virep-server>
+            --teach $<TARGET_FILE:virep-teach> --chromium ${VIREP_CHROMIUM} --modules ${npm_dir}/node_modules
+            --scene ${PROJECT_SOURCE_DIR}/deploy/scenes/paper-fig4.json
+            --out ${CMAKE_CURRENT_BINARY_DIR}/artefacts/BrowserVirtualDeviceTest)
   # DDS on loopback like the e2e tests: one at a time.
-  set_tests_properties(BrowserLiveViewTest PROPERTIES TIMEOUT 300 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE)
+  set_tests_properties(BrowserLiveViewTest BrowserVirtualDeviceTest PROPERTIES TIMEOUT 300
+                       RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE)
 endif()

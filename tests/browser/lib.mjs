@@ -1,6 +1,8 @@
 // Shared parts of the browser tests: arguments, checks, Chromium, and the checks of a review
 // page (drawn scene and DLO from a screenshot, state read-out per frame, scrubbing).
+import { spawn } from 'node:child_process';
 import fs from 'node:fs';
+import net from 'node:net';
 import path from 'node:path';
 import { createRequire } from 'node:module';
 
@@ -33,9 +35,9 @@ export async function launch(args) {
   }
   const { chromium } = createRequire(path.join(args.modules, 'x.js'))('playwright-core');
   // The browser renders WebGL in software (SwiftShader) and may take both cores of a small
-  // machine; at a lower priority it cannot starve the station's 1 kHz loop beside it.
+  // machine; at the lowest priority it starves the 1 kHz loops beside it as little as it can.
   const nice = path.join(args.out, 'chromium-nice.sh');
-  fs.writeFileSync(nice, `#!/bin/sh\nexec nice -n 15 "${args.chromium}" "$@"\n`, { mode: 0o755 });
+  fs.writeFileSync(nice, `#!/bin/sh\nexec nice -n 19 "${args.chromium}" "$@"\n`, { mode: 0o755 });
   return chromium.launch({
     executablePath: nice,
     args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-gpu-sandbox'],
@@ -163,3 +165,42 @@ export async function checkReviewPage(browser, url, analysis, scene, out, prefix
   await page.screenshot({ path: path.join(out, `${prefix}-page.png`) });
   await page.close();
 }
+
+export async function freePort() {
+  const s = net.createServer();
+  await new Promise((r) => s.listen(0, '127.0.0.1', r));
+  const { port } = s.address();
+  await new Promise((r) => s.close(r));
+  return port;
+}
+
+// A child process (DDS kept on loopback: no environment that changes discovery) whose output is
+// collected into OUT/NAME.log; `waitFor(re, ms)` resolves with the first match.
+export function run(argv, name, out) {
+  const env = { ...process.env, SKIP_DEFAULT_XML_FILE: '1' };
+  delete env.ROS_DISCOVERY_SERVER;
+  delete env.FASTRTPS_DEFAULT_PROFILES_FILE;
+  const child = spawn(argv[0], argv.slice(1), { env });
+  let text = '';
+  const log = fs.createWriteStream(path.join(out, `${name}.log`));
+  const listeners = [];
+  const feed = (d) => {
+    text += d;
+    log.write(d);
+    for (const l of listeners) l();
+  };
+  child.stdout.on('data', feed);
+  child.stderr.on('data', feed);
+  const exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve({ code, signal })));
+  const waitFor = (re, ms) => new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`${name}: no ${re} within ${ms} ms:\n${text}`)), ms);
+    const test = () => {
+      const m = text.match(re);
+      if (m) { clearTimeout(timer); resolve(m); }
+    };
+    listeners.push(test);
+    test();
+  });
+  return { child, exited, waitFor, text: () => text };
+}
+

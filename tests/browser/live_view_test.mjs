@@ -9,69 +9,35 @@
 //
 //   node live_view_test.mjs --virep BIN --server BIN --teach BIN --chromium BIN --modules DIR
 //        --scene F --demo F --out DIR
-import { execFileSync, spawn } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import net from 'node:net';
 import path from 'node:path';
-import { parseArgs, launch, check, finish, shot, isCable, isObject, classify } from './lib.mjs';
+import { parseArgs, launch, check, finish, shot, isCable, isObject, classify, freePort, run } from './lib.mjs';
 
 const args = parseArgs(['virep', 'server', 'teach', 'chromium', 'modules', 'scene', 'demo', 'out']);
 const domain = String(100 + (process.pid * 7 + 3) % 100);
-const env = { ...process.env, SKIP_DEFAULT_XML_FILE: '1' };
-delete env.ROS_DISCOVERY_SERVER;
-delete env.FASTRTPS_DEFAULT_PROFILES_FILE;
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const analysis = JSON.parse(execFileSync(args.virep, ['analyze', '--scene', args.scene, '--demo', args.demo, '--json'],
   { maxBuffer: 1 << 28 }).toString());
 
-async function freePort() {
-  const s = net.createServer();
-  await new Promise((r) => s.listen(0, '127.0.0.1', r));
-  const { port } = s.address();
-  await new Promise((r) => s.close(r));
-  return port;
-}
-
-// A child process whose output is collected; `waitFor(re)` resolves with the first match.
-function run(argv, name) {
-  const child = spawn(argv[0], argv.slice(1), { env });
-  let text = '';
-  const log = fs.createWriteStream(path.join(args.out, `${name}.log`));
-  const listeners = [];
-  const feed = (d) => {
-    text += d;
-    log.write(d);
-    for (const l of listeners) l();
-  };
-  child.stdout.on('data', feed);
-  child.stderr.on('data', feed);
-  const exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve({ code, signal })));
-  const waitFor = (re, ms) => new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error(`${name}: no ${re} within ${ms} ms:\n${text}`)), ms);
-    const test = () => {
-      const m = text.match(re);
-      if (m) { clearTimeout(timer); resolve(m); }
-    };
-    listeners.push(test);
-    test();
-  });
-  return { child, exited, waitFor, text: () => text };
-}
-
 const db = path.join(args.out, 'archive.db');
 fs.rmSync(db, { force: true });
-const server = run([args.server, '--db', db, '--domain', domain], 'server');
+// The view is under test here, not the silence detection (faults_test): software WebGL shares
+// the 2 cores with the 1 kHz loops, so a pose may come late.
+const server = run([args.server, '--db', db, '--domain', domain, '--silence-timeout', '0.5', '--view-port', '0'], 'server', args.out);
 await server.waitFor(/virep-server ready/, 30000);
+const archiveUrl = (await server.waitFor(/review pages at (http:\/\/\S+)/, 10000))[1];
 const port = await freePort();
 const station = (name) => run([args.teach, '--device', `replay:${args.demo}`, '--scene', args.scene, '--domain', domain,
-  '--operator', 'browser', '--view-port', String(port), '--wait-for-view', '30'], name);
+  '--operator', 'browser', '--view-port', String(port), '--wait-for-view', '30'], name, args.out);
 
 const browser = await launch(args);
 try {
   const first = station('station-1');
   const url = (await first.waitFor(/3D view at (http:\/\/\S+)/, 30000))[1];
   check(url === `http://127.0.0.1:${port}/`, `the station serves its view on loopback: ${url}`);
-  const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
+  const page = await browser.newPage({ viewport: { width: 960, height: 640 }, deviceScaleFactor: 1 });
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
   await page.goto(url);
@@ -154,6 +120,21 @@ try {
   await page.screenshot({ path: path.join(args.out, 'live-page.png') });
   second.child.kill('SIGKILL');
   await second.exited;
+
+  // The same review from the running server: its index lists the stored demonstration, whose
+  // link opens the review page.
+  const index = await browser.newPage({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
+  await index.goto(archiveUrl);
+  const link = index.locator('a[href^="review/1"]');
+  check(await link.count() === 1, `the server's index lists demonstration 1 (${archiveUrl})`);
+  await link.click();
+  await index.waitForFunction(() => window.virep && (window.virep.ready || window.virep.error), null, { timeout: 60000 });
+  const review = await index.evaluate(() => ({ mode: window.virep.mode, runs: window.virep.runs, error: window.virep.error }));
+  check(review.mode === 'review' && JSON.stringify(review.runs) === JSON.stringify(analysis.runs.map((r) => r.state)),
+    `its review page shows the paper's runs (${review.error || review.runs.length + ' runs'})`);
+  const missing = await fetch(new URL('review/999', archiveUrl));
+  check(missing.status === 404, `an unknown demonstration is 404 (${missing.status}: ${(await missing.text()).trim()})`);
+  await index.close();
 } finally {
   await browser.close();
   server.child.kill('SIGINT');

@@ -237,6 +237,8 @@ function showFrame(f) {
   }
   api.sample = f.sample;
   api.state = f.state;
+  api.gripper = f.gripper.p;
+  api.frameRecording = f.recording === true;
   $('sample').textContent = String(f.sample);
   $('time').textContent = `${f.t.toFixed(3)} s`;
   $('force').textContent = `${magnitude.toFixed(3)} N`;
@@ -301,7 +303,8 @@ function buildRuns() {
   $('plotwrap').appendChild(plotCursor);
 }
 
-function drawPlot() {
+// |F| over [t0, t1] into the force plot.
+function drawPlot(series, t0, t1) {
   const canvas = $('plot');
   const w = canvas.clientWidth, h = canvas.clientHeight;
   canvas.width = w * (window.devicePixelRatio || 1);
@@ -309,10 +312,9 @@ function drawPlot() {
   const g = canvas.getContext('2d');
   g.scale(canvas.width / w, canvas.height / h);
   g.clearRect(0, 0, w, h);
-  const series = review.force;
   if (!series.length) return;
-  const t0 = review.frames[0].t, t1 = review.frames[review.frames.length - 1].t;
-  const fmax = Math.max(1e-6, ...series.map((s) => s[1]));
+  let fmax = 1e-6;
+  for (const s of series) fmax = Math.max(fmax, s[1]);
   g.strokeStyle = '#d0312d';
   g.lineWidth = 1;
   g.beginPath();
@@ -324,6 +326,7 @@ function drawPlot() {
   g.fillStyle = '#5b6571';
   g.fillText(`|F| on the device, max ${fmax.toFixed(2)} N`, 6, 11);
 }
+const drawReviewPlot = () => drawPlot(review.force, review.frames[0].t, review.frames[review.frames.length - 1].t);
 
 function setFrame(i) {
   if (!review) return;
@@ -408,13 +411,13 @@ function startReview(doc) {
   resize();
   frameScene(box);
   buildRuns();
-  drawPlot();
+  drawReviewPlot();
   legend();
   const scrub = $('scrub');
   scrub.max = String(doc.frames.length - 1);
   scrub.addEventListener('input', () => setFrame(Number(scrub.value)));
   $('play').addEventListener('click', play);
-  window.addEventListener('resize', drawPlot);
+  window.addEventListener('resize', drawReviewPlot);
   setFrame(0);
   api.ready = true;
 }
@@ -440,12 +443,13 @@ function showStatus(s) {
 
 // The runs strip of a live demonstration grows with it (raw selected states of the recorded
 // frames; tremor is removed by the analysis at the end). A new recording starts it over.
-const live = { runs: [], recording: false, t0: 0, t: 0 };
+const live = { runs: [], force: [], recording: false, t0: 0, t: 0 };
 function addLive(f) {
   const starts = f.recording && !live.recording;
   live.recording = f.recording;
   if (!f.recording) return;
-  if (starts) { live.runs = []; live.t0 = f.t; }
+  if (starts) { live.runs = []; live.force = []; live.t0 = f.t; }
+  live.force.push([f.t, Math.hypot(...f.force)]);
   live.t = f.t;
   const last = live.runs[live.runs.length - 1];
   if (!last || last.state !== f.state) live.runs.push({ state: f.state, t0: f.t, t1: f.t });
@@ -466,6 +470,75 @@ function drawLiveRuns() {
     d.textContent = r.state || 'N';
     strip.appendChild(d);
   }
+}
+
+// ---- live controls: demonstrations and the virtual device ----------------------------------
+
+async function post(pathName, body) {
+  try {
+    const r = await fetch(`${pathName}${location.search}`, {
+      method: 'POST', headers: { 'Content-Type': 'application/json', 'X-Virep': '1' }, body: JSON.stringify(body) });
+    const j = await r.json().catch(() => ({}));
+    return { status: r.status, text: j.ok || j.error || '' };
+  } catch (e) {
+    return { status: 0, text: String(e) };
+  }
+}
+
+function updateButtons(controls) {
+  const phase = api.status ? api.status.phase : 'connecting';
+  const recording = phase === 'recording';
+  const idle = ['session open', 'stored', 'aborted', 'failed'].includes(phase);
+  $('btn-start').disabled = !(controls.start && idle && api.connection === 'connected');
+  $('btn-stop').disabled = !recording;
+  $('btn-abort').disabled = !recording;
+}
+
+function bindControls(controls) {
+  for (const command of ['start', 'stop', 'abort']) {
+    $(`btn-${command}`).addEventListener('click', async () => {
+      const r = await post('api/control', { command });
+      api.lastControl = r;
+      $('control-msg').textContent = `${command}: ${r.text || r.status}`;
+    });
+  }
+  if (!controls.virtual_device) return;
+  $('vdev').hidden = false;
+  const held = new Set();
+  let grip = true, moving = false;
+  const keys = 'wasdrfqe';
+  window.addEventListener('keydown', (e) => {
+    if (e.target instanceof HTMLInputElement) return;
+    const k = e.key.toLowerCase();
+    if (k === 'g' && !e.repeat) { grip = !grip; $('grip').textContent = grip ? 'closed' : 'open'; moving = true; }
+    if (keys.includes(k)) held.add(k);
+    if (e.shiftKey) held.add('shift');
+  });
+  window.addEventListener('keyup', (e) => {
+    held.delete(e.key.toLowerCase());
+    if (!e.shiftKey) held.delete('shift');
+  });
+  window.addEventListener('blur', () => held.clear());
+  // Camera-relative: forward is the view direction on the horizontal plane.
+  setInterval(async () => {
+    const on = (k) => (held.has(k) ? 1 : 0);
+    const any = [...keys].some((k) => held.has(k));
+    if (!any && !moving) return;
+    moving = any;
+    const forward = new THREE.Vector3();
+    camera.getWorldDirection(forward);
+    forward.z = 0;
+    if (forward.lengthSq() < 1e-9) forward.set(1, 0, 0);
+    forward.normalize();
+    const right = new THREE.Vector3().crossVectors(forward, new THREE.Vector3(0, 0, 1));
+    const speed = held.has('shift') ? 0.08 : 0.03;
+    const v = forward.multiplyScalar(speed * (on('w') - on('s')))
+      .addScaledVector(right, speed * (on('d') - on('a')))
+      .add(new THREE.Vector3(0, 0, speed * (on('r') - on('f'))));
+    const w = [0, 0, 0.8 * (on('q') - on('e'))];
+    const r = await post('api/device', { v: [v.x, v.y, v.z], w, grip });
+    api.lastDevice = r;
+  }, 50);
 }
 
 function startLive(doc) {
@@ -494,7 +567,10 @@ function startLive(doc) {
     if (JSON.parse(e.data).scene_sha256 !== doc.scene.sha256) location.reload();
   });
   events.addEventListener('ping', heard);
-  events.addEventListener('status', (e) => { heard(); showStatus(JSON.parse(e.data)); });
+  const controls = doc.controls || { start: false, virtual_device: false };
+  api.controls = controls;
+  bindControls(controls);
+  events.addEventListener('status', (e) => { heard(); showStatus(JSON.parse(e.data)); updateButtons(controls); });
   api.framesReceived = 0;
   // Every frame counts for the runs strip; only the newest is drawn (a slow screen drops frames).
   events.addEventListener('frame', (e) => {
@@ -516,7 +592,10 @@ function startLive(doc) {
     if (api.connection === 'connected' && performance.now() - lastEvent > STALE_AFTER * 1000) {
       setConnection('lost: no data');
     }
-    if (live.runs.length) drawLiveRuns();
+    if (live.runs.length) {
+      drawLiveRuns();
+      drawPlot(live.force, live.t0, live.t);
+    }
   }, 250);
   setConnection('connecting');
   api.ready = true;
