@@ -60,6 +60,16 @@ void VirtualDevice::ResetToHome() {
   started_ = false;
 }
 
+void VirtualDevice::SetHome(geometry::Pose home, Eigen::Vector3d lo, Eigen::Vector3d hi) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    home_ = home;
+    lo_ = lo;
+    hi_ = hi;
+  }
+  ResetToHome();
+}
+
 DeviceSample VirtualDevice::Home() {
   std::lock_guard<std::mutex> lock(mu_);
   return {X_WD_, grip_};

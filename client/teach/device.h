@@ -57,6 +57,8 @@ class VirtualDevice final : public Device {
   Result<bool> SetTwist(const Eigen::Vector3d& v, const Eigen::Vector3d& w, bool grip);
   /// Back to the home pose, at rest, gripping (before each demonstration).
   void ResetToHome();
+  /// Another scene: its initial gripper pose and workspace (then ResetToHome).
+  void SetHome(geometry::Pose home, Eigen::Vector3d lo, Eigen::Vector3d hi);
 
   bool Read(double t, DeviceSample* out) override;
   void Command(const Eigen::Vector3d&) override {}
@@ -65,8 +67,8 @@ class VirtualDevice final : public Device {
 
  private:
   using Clock = std::chrono::steady_clock;
-  const geometry::Pose home_;
-  const Eigen::Vector3d lo_, hi_;
+  geometry::Pose home_;
+  Eigen::Vector3d lo_, hi_;
   const Limits limits_;
   std::mutex mu_;  // Held only to copy a few numbers (page thread vs station loop).
   Eigen::Vector3d v_{Eigen::Vector3d::Zero()}, w_{Eigen::Vector3d::Zero()};

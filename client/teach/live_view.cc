@@ -34,9 +34,9 @@ const char* PhaseName(int phase) {
   }
 }
 
-std::string StatusJson(const StationStatus& s) {
+std::string StatusJson(StationStatus& s) {
   const auto safety = static_cast<SafetyState>(s.safety.load());
-  const Json j = {{"session", s.session.load()},
+  Json j = {{"session", s.session.load()},
                   {"demonstration", s.demonstration.load()},
                   {"phase", PhaseName(s.phase.load())},
                   {"recording", s.phase.load() == StationStatus::kRecording},
@@ -44,6 +44,10 @@ std::string StatusJson(const StationStatus& s) {
                   {"forces_enabled", safety != SafetyState::kTripped},
                   {"passivity_active", s.passivity_active.load()},
                   {"passivity_periods", s.passivity_periods.load()}};
+  {
+    std::lock_guard<std::mutex> lock(s.scene_mu);
+    j["message"] = s.message;
+  }
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
@@ -84,7 +88,40 @@ std::pair<int, std::string> Reply(int code, const std::string& what) {
   return {code, Json{{code == 200 ? "ok" : "error", what}}.dump(-1, ' ', false, Json::error_handler_t::replace)};
 }
 constexpr size_t kMaxControlBody = 4096;
+constexpr size_t kMaxSceneBody = viewer::ViewServer::kMaxRequestBody;
 }  // namespace
+
+// The body is a scene file (virep-scene/1); checked here, opened by the station's main thread.
+std::pair<int, std::string> LiveView::OpenScene(const std::string& body) {
+  if (!status_->page_starts) return Reply(409, "this station runs its one replay (start it with --control-from-view)");
+  if (body.size() > kMaxSceneBody) return Reply(413, "scene too large");
+  const int phase = status_->phase.load();
+  if (phase == StationStatus::kRecording || phase == StationStatus::kFinishing || phase == StationStatus::kConnecting) {
+    return Reply(409, std::string("cannot open a scene while ") + PhaseName(phase));
+  }
+  Result<io::LoadedScene> scene = io::ParseScene(body, "the scene");
+  if (!scene.ok()) return Reply(400, scene.status().message());
+  {
+    std::lock_guard<std::mutex> lock(status_->scene_mu);
+    status_->pending_scene = body;
+  }
+  int none = StationStatus::kNone;
+  if (!status_->command.compare_exchange_strong(none, StationStatus::kOpenScene)) {
+    return Reply(409, "another command is pending");
+  }
+  return Reply(200, "opening " + scene->scene.name());
+}
+
+std::string LiveView::Document(const io::LoadedScene& scene) const {
+  const Json controls = {{"start", status_->page_starts}, {"virtual_device", device_ != nullptr}};
+  return "{\"format\":\"virep-live/1\",\"station\":" + Json(station_name_).dump() +
+         ",\"controls\":" + controls.dump() + ",\"scene\":" + io::SceneViewToJson(scene.scene, scene.sha256) + "}";
+}
+
+void LiveView::SetScene(const io::LoadedScene& scene) {
+  server_->SetPage(viewer::ViewPage(Document(scene)));
+  hub_.Publish("hello", Json{{"scene_sha256", scene.sha256}}.dump());
+}
 
 // {"command": "start" | "stop" | "abort"}: accepted when it makes sense in the current phase.
 std::pair<int, std::string> LiveView::Control(const std::string& body) {
@@ -144,15 +181,14 @@ Result<std::unique_ptr<LiveView>> LiveView::Start(proto::Bus& bus, const io::Loa
   auto frames = bus.MakeReader<msg::SceneFrame>(proto::Topic::kSceneFrame);
   if (!frames.ok()) return frames.status();
   std::unique_ptr<LiveView> view(new LiveView(*std::move(frames), status, device));
-  const Json controls = {{"start", status->page_starts}, {"virtual_device", device != nullptr}};
-  const std::string doc = "{\"format\":\"virep-live/1\",\"station\":" + Json(station_name).dump() +
-                          ",\"controls\":" + controls.dump() +
-                          ",\"scene\":" + io::SceneViewToJson(scene.scene, scene.sha256) + "}";
+  view->station_name_ = station_name;
+  const std::string doc = view->Document(scene);
   view->hub_.Publish("hello", Json{{"scene_sha256", scene.sha256}}.dump());
   LiveView* v = view.get();
   std::vector<viewer::PostRoute> posts = {
       {"/api/control", [v](const std::string& body) { return v->Control(body); }},
-      {"/api/device", [v](const std::string& body) { return v->Twist(body); }}};
+      {"/api/device", [v](const std::string& body) { return v->Twist(body); }},
+      {"/api/scene", [v](const std::string& body) { return v->OpenScene(body); }}};
   auto server = viewer::ViewServer::Start(options, viewer::ViewPage(doc), &view->hub_, std::move(posts));
   if (!server.ok()) return server.status();
   view->server_ = *std::move(server);

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -24,7 +25,7 @@ namespace virep::client {
 /// What the station shows besides frames; written by the station, read by the view.
 struct StationStatus {
   enum Phase : int { kConnecting, kOpen, kRecording, kFinishing, kStored, kFailed, kAborted };
-  enum Command : int { kNone, kStart, kStop, kAbort };
+  enum Command : int { kNone, kStart, kStop, kAbort, kOpenScene };
   std::atomic<std::uint32_t> session{0};
   std::atomic<long long> demonstration{0};
   std::atomic<int> phase{kConnecting};
@@ -35,6 +36,10 @@ struct StationStatus {
   bool page_starts{false};
   /// A command from the page, taken (exchanged with kNone) by the station's main thread.
   std::atomic<int> command{kNone};
+  /// kOpenScene's scene (validated), and the outcome of the last one for the page.
+  std::mutex scene_mu;
+  std::string pending_scene;
+  std::string message;
 };
 
 class LiveView {
@@ -51,6 +56,8 @@ class LiveView {
   std::string url() const { return server_->url(); }
   /// Waits until a page is connected, at most `seconds`. @returns whether one is.
   bool WaitForViewer(double seconds) const;
+  /// The station opened another scene: a new page, and open pages reload.
+  void SetScene(const io::LoadedScene& scene);
   void Stop();
 
  private:
@@ -58,9 +65,12 @@ class LiveView {
   void Loop();
   std::pair<int, std::string> Control(const std::string& body);
   std::pair<int, std::string> Twist(const std::string& body);
+  std::pair<int, std::string> OpenScene(const std::string& body);
+  std::string Document(const io::LoadedScene& scene) const;
   std::unique_ptr<proto::Reader<msg::SceneFrame>> frames_;
   StationStatus* status_;
   VirtualDevice* device_;
+  std::string station_name_;
   viewer::EventHub hub_;
   std::unique_ptr<viewer::ViewServer> server_;
   std::atomic<bool> quit_{false};

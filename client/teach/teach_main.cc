@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -80,12 +82,13 @@ bool WaitForServer(Station* st, double timeout) {
 // Sends a request and waits for its reply (other clients' replies are skipped; a note for us
 // with correlation 0 is kept as the interruption).
 Result<msg::SessionReply> Call(Station* st, std::uint8_t kind, const std::string& scene_json,
-                               const std::string& operator_name, double timeout) {
+                               const std::string& operator_name, double timeout,
+                               std::optional<std::uint32_t> session = std::nullopt) {
   msg::SessionRequest req;
   req.client_id(st->client_id);
   req.correlation_id(++st->next_correlation);
   req.kind(kind);
-  req.session_id(st->session);
+  req.session_id(session.value_or(st->session.load()));
   req.scene_json(scene_json);
   req.operator_name(operator_name.substr(0, 64));
   if (!st->requests->Write(req)) return Status::Unavailable("the request could not be sent");
@@ -248,6 +251,38 @@ void InstallSignalHandlers() {
 int Fail(const std::string& what, const Result<msg::SessionReply>& r) {
   std::cerr << "virep-teach: " << what << ": " << (r.ok() ? r->error().to_string() : r.status().message()) << "\n";
   return kRuntime;
+}
+
+// Opens a session on the page's scene, then closes the old one (which stays if the server
+// refuses the new scene); the outcome is the page's message.
+void SwitchScene(Station* st, client::StationStatus* status, client::LiveView* view, client::VirtualDevice* device,
+                 const std::string& operator_name) {
+  std::string text;
+  {
+    std::lock_guard<std::mutex> lock(status->scene_mu);
+    text.swap(status->pending_scene);
+  }
+  auto set_message = [&](const std::string& m) {
+    std::lock_guard<std::mutex> lock(status->scene_mu);
+    status->message = m;
+    std::printf("virep-teach: %s\n", m.c_str());
+  };
+  Result<io::LoadedScene> scene = io::ParseScene(text, "the scene");
+  if (!scene.ok()) return set_message(scene.status().message());
+  const std::uint32_t old = st->session.load();
+  auto open = Call(st, msg::kOpen, text, operator_name, 10.0);
+  if (!open.ok() || !open->ok()) {
+    return set_message("the server refused the scene: " + (open.ok() ? open->error().to_string() : open.status().message()));
+  }
+  if (device != nullptr) {
+    device->SetHome(scene->scene.dlo().initial_gripper, scene->scene.workspace().lo, scene->scene.workspace().hi);
+  }
+  st->session = open->session_id();
+  status->session = open->session_id();
+  (void)Call(st, msg::kClose, "", operator_name, 5.0, old);
+  status->phase = client::StationStatus::kOpen;
+  if (view != nullptr) view->SetScene(*scene);
+  set_message("session " + std::to_string(open->session_id()) + " on scene " + scene->scene.name());
 }
 
 struct Demo {
@@ -439,9 +474,13 @@ int main(int argc, char** argv) {
   } else {
     std::printf("virep-teach: start, stop or abort demonstrations in the 3D view; Ctrl-C ends the session\n");
     while (code == kOk && !g_quit.load()) {
-      if (status.command.load() == client::StationStatus::kStart) {
+      const int command = status.command.load();
+      if (command == client::StationStatus::kStart) {
         status.command = client::StationStatus::kNone;
         code = RunDemonstration(demo);
+      } else if (command == client::StationStatus::kOpenScene) {
+        SwitchScene(&st, &status, live_view.get(), virtual_device, operator_name);
+        status.command = client::StationStatus::kNone;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }

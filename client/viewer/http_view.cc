@@ -10,7 +10,6 @@ namespace virep::viewer {
 namespace {
 
 constexpr size_t kMinTokenLength = 16;
-constexpr size_t kMaxRequestBody = 64 * 1024;  // The view takes no uploads; requests are small.
 
 // Compares without leaking the length of the matching prefix through timing.
 bool SameToken(const std::string& a, const std::string& b) {
@@ -92,6 +91,7 @@ Result<std::unique_ptr<ViewServer>> ViewServer::Start(const ServeOptions& option
     http.Get("/", [self](const httplib::Request&, httplib::Response& res) {
       res.set_header("Cache-Control", "no-store");
       res.set_header("X-Content-Type-Options", "nosniff");
+      std::lock_guard<std::mutex> lock(self->page_mu_);
       res.set_content(self->page_, "text/html; charset=utf-8");
     });
   }
@@ -135,6 +135,11 @@ std::string ViewServer::url() const {
   std::string url = "http://" + (v6 ? "[" + options_.bind + "]" : options_.bind) + ":" + std::to_string(port_) + "/";
   if (!options_.token.empty()) url += "?token=" + options_.token;
   return url;
+}
+
+void ViewServer::SetPage(std::string page) {
+  std::lock_guard<std::mutex> lock(page_mu_);
+  page_ = std::move(page);
 }
 
 void ViewServer::Stop() {

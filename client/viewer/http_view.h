@@ -6,6 +6,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <utility>
@@ -68,12 +69,17 @@ class ViewServer {
   int viewers() const { return viewers_.load(); }
   /// The address to open (with the token when one is needed).
   std::string url() const;
+  /// Replaces the page served at "/" (a station that opened another scene).
+  void SetPage(std::string page);
+  /// Bodies of POST requests are refused (413) above this size.
+  static constexpr size_t kMaxRequestBody = size_t{4} << 20;
   void Stop();
 
  private:
   ViewServer(ServeOptions options, std::string page, EventHub* events);
   void ServeEvents();
   ServeOptions options_;
+  mutable std::mutex page_mu_;
   std::string page_;
   EventHub* events_;
   std::atomic<int> viewers_{0};

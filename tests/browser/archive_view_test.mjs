@@ -42,7 +42,7 @@ try {
 
   const notFound = await fetch(new URL('/no/such/page', url));
   check(notFound.status === 404, `an unknown path is 404 (${notFound.status})`);
-  const big = await fetch(url, { method: 'POST', body: 'x'.repeat(1 << 20) }).catch((e) => ({ status: String(e) }));
+  const big = await fetch(url, { method: 'POST', body: 'x'.repeat(5 << 20) }).catch((e) => ({ status: String(e) }));
   check(big.status === 413, `an oversized request is refused (${big.status})`);
   const again = await fetch(url);
   check(again.status === 200, `the page is still served after bad requests (${again.status})`);

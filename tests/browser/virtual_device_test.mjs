@@ -95,6 +95,31 @@ try {
   await page.click('#btn-abort');
   check(await waitPhase(page, 'aborted', 30000), 'the abort button ends it as aborted');
   await station.waitFor(/demonstration \d+ aborted/, 10000);
+
+  // Another scene from the page: a broken file is refused with its error, the elastic paper
+  // scene opens (a new session) and the page reloads with it; a demonstration runs on it.
+  const broken = path.join(args.out, 'broken-scene.json');
+  fs.writeFileSync(broken, '{"format": "virep-scene/1", "objects": [');
+  await page.waitForFunction(() => !document.getElementById('btn-scene').disabled, null, { timeout: 10000 });
+  await page.setInputFiles('#scene-file', broken);
+  await page.click('#btn-scene');
+  await page.waitForFunction(() => window.virep.lastControl && window.virep.lastControl.status === 400, null, { timeout: 10000 })
+    .then(() => check(true, 'a broken scene file is refused (400) and named'), () => check(false, 'a broken scene file is refused (400)'));
+  const elastic = path.join(path.dirname(args.scene), 'paper-fig4-elastic.json');
+  const oldSession = await page.evaluate(() => window.virep.status.session);
+  await page.setInputFiles('#scene-file', elastic);
+  await Promise.all([page.waitForEvent('load', { timeout: 30000 }), page.click('#btn-scene')]);
+  await page.waitForFunction(() => window.virep && window.virep.ready && window.virep.status, null, { timeout: 30000 });
+  const opened = await page.evaluate(() => ({ title: document.getElementById('title').textContent,
+    session: window.virep.status.session, objects: window.virep.objects }));
+  check(/paper-fig4-elastic/.test(opened.title) && opened.session !== oldSession,
+    `the page reloads on the new scene in a new session (${opened.title}, session ${oldSession} -> ${opened.session})`);
+  await page.waitForFunction(() => !document.getElementById('btn-start').disabled, null, { timeout: 10000 });
+  await page.click('#btn-start');
+  check(await waitPhase(page, 'recording'), 'a demonstration starts on the new scene');
+  await sleep(1000);
+  await page.click('#btn-stop');
+  check(await waitPhase(page, 'stored', 60000), 'and is stored');
   check(errors.length === 0, `no page errors (${errors.join('; ') || 'none'})`);
   station.child.kill('SIGINT');
   const end = await station.exited;
@@ -107,7 +132,7 @@ try {
 }
 const list = JSON.parse(execFileSync(args.virep, ['archive', '--db', db, 'list', '--json']).toString());
 const demos = list.demonstrations || list;
-const statuses = demos.map((d) => d.status).sort();
-check(JSON.stringify(statuses) === JSON.stringify(['complete', 'interrupted']),
-  `the archive holds one complete and one interrupted demonstration (${statuses})`);
+const statuses = demos.map((d) => `${d.scene.name}:${d.status}`).sort();
+check(JSON.stringify(statuses) === JSON.stringify(['paper-fig4-elastic:complete', 'paper-fig4:complete', 'paper-fig4:interrupted']),
+  `the archive holds what the page did (${statuses})`);
 finish('virtual_device_test');

@@ -439,6 +439,8 @@ function showStatus(s) {
   $('forces').textContent = s.forces_enabled ? 'enabled' : 'off';
   $('watchdog').textContent = s.safety;
   $('passivity').textContent = s.passivity_active ? `active (${s.passivity_periods} periods)` : `idle (${s.passivity_periods} periods)`;
+  if (s.message && s.message !== api.stationMessage) $('control-msg').textContent = s.message;
+  api.stationMessage = s.message;
 }
 
 // The runs strip of a live demonstration grows with it (raw selected states of the recorded
@@ -477,7 +479,8 @@ function drawLiveRuns() {
 async function post(pathName, body) {
   try {
     const r = await fetch(`${pathName}${location.search}`, {
-      method: 'POST', headers: { 'Content-Type': 'application/json', 'X-Virep': '1' }, body: JSON.stringify(body) });
+      method: 'POST', headers: { 'Content-Type': 'application/json', 'X-Virep': '1' },
+      body: typeof body === 'string' ? body : JSON.stringify(body) });
     const j = await r.json().catch(() => ({}));
     return { status: r.status, text: j.ok || j.error || '' };
   } catch (e) {
@@ -490,6 +493,7 @@ function updateButtons(controls) {
   const recording = phase === 'recording';
   const idle = ['session open', 'stored', 'aborted', 'failed'].includes(phase);
   $('btn-start').disabled = !(controls.start && idle && api.connection === 'connected');
+  $('btn-scene').disabled = !(controls.start && idle && api.connection === 'connected');
   $('btn-stop').disabled = !recording;
   $('btn-abort').disabled = !recording;
 }
@@ -500,6 +504,17 @@ function bindControls(controls) {
       const r = await post('api/control', { command });
       api.lastControl = r;
       $('control-msg').textContent = `${command}: ${r.text || r.status}`;
+    });
+  }
+  if (controls.start) {
+    // Another scene for this station: a file of the operator's (virep-scene/1).
+    $('scene-open').hidden = false;
+    $('btn-scene').addEventListener('click', async () => {
+      const file = $('scene-file').files[0];
+      if (!file) { $('control-msg').textContent = 'choose a scene file first'; return; }
+      const r = await post('api/scene', await file.text());
+      api.lastControl = r;
+      $('control-msg').textContent = `open scene: ${r.text || r.status}`;
     });
   }
   if (!controls.virtual_device) return;
