@@ -306,9 +306,13 @@ int RunDemonstration(const Demo& d) {
   // Without force for this long the server is gone (the force is zero since the watchdog tripped).
   constexpr double kServerLost = 1.0;
   int command = client::StationStatus::kNone;
+  const auto started = Clock::now();
   while (!d.streamer->finished() && d.st->interruption.empty() && !g_quit.load() &&
          command == client::StationStatus::kNone) {
-    if (d.streamer->tripped_for() > kServerLost) {
+    // (Counted from the start at the earliest: between demonstrations, or on a session just
+    // opened, the force may have been off for a while.)
+    const double recording_for = std::chrono::duration<double>(Clock::now() - started).count();
+    if (std::min(d.streamer->tripped_for(), recording_for) > kServerLost) {
       std::cerr << "virep-teach: lost the server (no force feedback for " << kServerLost << " s); force is zero\n";
       d.status->phase = client::StationStatus::kFailed;
       return kRuntime;
@@ -474,13 +478,12 @@ int main(int argc, char** argv) {
   } else {
     std::printf("virep-teach: start, stop or abort demonstrations in the 3D view; Ctrl-C ends the session\n");
     while (code == kOk && !g_quit.load()) {
-      const int command = status.command.load();
+      // Taken before it is carried out: the page may send the next one meanwhile.
+      const int command = status.command.exchange(client::StationStatus::kNone);
       if (command == client::StationStatus::kStart) {
-        status.command = client::StationStatus::kNone;
         code = RunDemonstration(demo);
       } else if (command == client::StationStatus::kOpenScene) {
         SwitchScene(&st, &status, live_view.get(), virtual_device, operator_name);
-        status.command = client::StationStatus::kNone;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }

@@ -18,6 +18,9 @@ export function parseArgs(required) {
   return args;
 }
 
+/// Sanitized builds run 2-3x slower (.ci/run sets VIREP_TIMING_SLACK): time limits get it.
+export const slack = Math.max(1, Number(process.env.VIREP_TIMING_SLACK || 1));
+
 let failures = 0;
 export function check(ok, what) {
   console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);

@@ -13,7 +13,7 @@ import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import net from 'node:net';
 import path from 'node:path';
-import { parseArgs, launch, check, finish, shot, isCable, isObject, classify, freePort, run } from './lib.mjs';
+import { parseArgs, launch, check, finish, slack, shot, isCable, isObject, classify, freePort, run } from './lib.mjs';
 
 const args = parseArgs(['virep', 'server', 'teach', 'chromium', 'modules', 'scene', 'demo', 'out']);
 const domain = String(100 + (process.pid * 7 + 3) % 100);
@@ -25,7 +25,7 @@ const db = path.join(args.out, 'archive.db');
 fs.rmSync(db, { force: true });
 // The view is under test here, not the silence detection (faults_test): software WebGL shares
 // the 2 cores with the 1 kHz loops, so a pose may come late.
-const server = run([args.server, '--db', db, '--domain', domain, '--silence-timeout', '0.5', '--view-port', '0'], 'server', args.out);
+const server = run([args.server, '--db', db, '--domain', domain, '--silence-timeout', String(0.5 * slack), '--view-port', '0'], 'server', args.out);
 await server.waitFor(/virep-server ready/, 30000);
 const archiveUrl = (await server.waitFor(/review pages at (http:\/\/\S+)/, 10000))[1];
 const port = await freePort();
@@ -40,7 +40,7 @@ try {
   const page = await browser.newPage({ viewport: { width: 960, height: 640 }, deviceScaleFactor: 1 });
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
-  await page.goto(url);
+  await page.goto(`${url}?fps=15`);  // software WebGL on 2 cores: spare the 1 kHz loops
   await page.waitForFunction(() => window.virep && (window.virep.ready || window.virep.error), null, { timeout: 30000 });
   check(await page.evaluate(() => window.virep.mode) === 'live', 'the page is in live mode');
 
@@ -92,7 +92,7 @@ try {
   // The station sends at most 60 frames a second (about 850 in the demonstration); the page
   // draws the newest of them at the rate it can (software WebGL here, at a low priority).
   check(received > 600, `frames keep coming while a client never reads (${received} received, ${shown} drawn in about 15 s)`);
-  check(shown > 60, `the page draws the newest frames as fast as it can (${shown} drawn)`);
+  check(shown > 60, `the page draws the newest frames at its rate (${shown} drawn, at most 15/s asked)`);
   check(drawnStates.size >= 5, `the drawn state read-out changes with the demonstration (${[...drawnStates].join(' | ')})`);
   check(errors.length === 0, `no page errors (${errors.join('; ') || 'none'})`);
   check(sawRecording, 'the page shows the demonstration recording');

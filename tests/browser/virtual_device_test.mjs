@@ -8,7 +8,7 @@
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
-import { parseArgs, launch, check, finish, freePort, run } from './lib.mjs';
+import { parseArgs, launch, check, finish, slack, freePort, run } from './lib.mjs';
 
 const args = parseArgs(['virep', 'server', 'teach', 'chromium', 'modules', 'scene', 'out']);
 const domain = String(100 + (process.pid * 13 + 5) % 100);
@@ -17,7 +17,7 @@ const db = path.join(args.out, 'archive.db');
 fs.rmSync(db, { force: true });
 // The view is under test here, not the silence detection (faults_test): software WebGL shares
 // the 2 cores with the 1 kHz loops, so a pose may come late.
-const server = run([args.server, '--db', db, '--domain', domain, '--silence-timeout', '0.5'], 'server', args.out);
+const server = run([args.server, '--db', db, '--domain', domain, '--silence-timeout', String(0.5 * slack)], 'server', args.out);
 await server.waitFor(/virep-server ready/, 30000);
 const port = await freePort();
 const station = run([args.teach, '--device', 'virtual', '--scene', args.scene, '--domain', domain,
@@ -35,7 +35,7 @@ try {
   const page = await browser.newPage({ viewport: { width: 1024, height: 700 }, deviceScaleFactor: 1 });
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
-  await page.goto(url);
+  await page.goto(`${url}?fps=15`);  // software WebGL on 2 cores: spare the 1 kHz loops
   await page.waitForFunction(() => window.virep && (window.virep.ready || window.virep.error), null, { timeout: 30000 });
   check(await page.evaluate(() => window.virep.controls.virtual_device && window.virep.controls.start),
     'the page offers the demonstration controls and the virtual device');
@@ -88,8 +88,8 @@ try {
   await page.click('#btn-start');
   check(await waitPhase(page, 'recording'), 'a second demonstration starts in the same session');
   // Frames of the new recording drawn after the click.
-  await page.waitForFunction((n) => window.virep.framesShown > n + 5 && window.virep.frameRecording, shownBefore,
-    { timeout: 15000 });
+  await page.waitForFunction(([n, z0]) => window.virep.framesShown > n + 5 && window.virep.frameRecording
+    && Math.abs(window.virep.gripper[2] - z0) < 0.005, [shownBefore, p0[2]], { timeout: 10000 }).catch(() => {});
   const home = await gripper(page);
   check(Math.abs(home[2] - p0[2]) < 0.005, `the virtual device starts it from home again (${(1000 * (home[2] - p0[2])).toFixed(1)} mm from the first start)`);
   await page.click('#btn-abort');

@@ -572,7 +572,7 @@ function startLive(doc) {
   legend();
   api.framesShown = 0;
   let latest = null, lastEvent = performance.now();
-  const events = new EventSource(`events${location.search}`);
+  const events = new EventSource(`events${location.search}`);  // the token rides along
   const heard = () => { lastEvent = performance.now(); if (api.connection !== 'connected') setConnection('connected'); };
   events.onopen = heard;
   events.onerror = () => setConnection('lost: reconnecting');
@@ -594,10 +594,14 @@ function startLive(doc) {
     addLive(latest);
     api.framesReceived += 1;
   });
-  const draw = () => {
-    if (latest !== null) {
+  // ?fps=N caps the drawing rate (a machine that renders in software, or a slow link).
+  const fps = Math.min(120, Math.max(1, Number(new URLSearchParams(location.search).get('fps')) || 60));
+  let lastDraw = 0;
+  const draw = (now) => {
+    if (latest !== null && now - lastDraw >= 1000 / fps - 1) {
       showFrame(latest);
       latest = null;
+      lastDraw = now;
       api.framesShown += 1;
     }
     requestAnimationFrame(draw);
