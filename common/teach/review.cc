@@ -25,6 +25,9 @@ ViewFrame MakeFrame(long index, const TeachInput& in, const TeachOutput& out, co
   return f;
 }
 
+// The first time of the grid next + k * period (k >= 1) after t >= next.
+double NextAfter(double next, double t, double period) { return next + period * (std::floor((t - next) / period) + 1.0); }
+
 }  // namespace
 
 Result<Review> BuildReview(const world::Scene& scene, const std::string& scene_sha256, const Demonstration& demo,
@@ -45,12 +48,12 @@ Result<Review> BuildReview(const world::Scene& scene, const std::string& scene_s
   auto observe = [&](const TeachInput& in, const TeachOutput& out, const TeachingSession& session) {
     if (in.t >= next_frame || k == n - 1) {
       review.frames.push_back(MakeFrame(k, in, out, session));
-      next_frame += review.frame_period * std::max(1.0, std::floor((in.t - next_frame) / review.frame_period) + 1.0);
+      next_frame = NextAfter(next_frame, in.t, review.frame_period);
     }
     if (in.t >= next_force) {
       review.force_t.push_back(in.t);
       review.force_norm.push_back(out.dlo.device.force.norm());
-      next_force += force_period * std::max(1.0, std::floor((in.t - next_force) / force_period) + 1.0);
+      next_force = NextAfter(next_force, in.t, force_period);
     }
     ++k;
   };

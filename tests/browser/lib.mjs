@@ -52,8 +52,8 @@ export const isBackground = (r, g, b) => Math.abs(r - 244) + Math.abs(g - 245) +
 export const isObject = (r, g, b) => !isBackground(r, g, b) && !isCable(r, g, b) && Math.abs(r - b) < 80 && r > 60;
 
 // Pixel statistics of a PNG decoded by the page itself (no image library in the test).
-async function pixels(page, png, probes) {
-  return page.evaluate(async ({ b64, probes: points }) => {
+async function pixels(page, png) {
+  return page.evaluate(async ({ b64 }) => {
     const img = new Image();
     img.src = `data:image/png;base64,${b64}`;
     await img.decode();
@@ -62,8 +62,8 @@ async function pixels(page, png, probes) {
     const g = c.getContext('2d');
     g.drawImage(img, 0, 0);
     const d = g.getImageData(0, 0, c.width, c.height).data;
-    return { width: c.width, height: c.height, data: Array.from(d), probes: points };
-  }, { b64: png.toString('base64'), probes });
+    return { width: c.width, height: c.height, data: Array.from(d) };
+  }, { b64: png.toString('base64') });
 }
 
 export function classify(img, test) {
@@ -89,7 +89,7 @@ const settle = (page) => page.evaluate(() => new Promise((r) => requestAnimation
 export async function shot(page, out, name) {
   const png = await page.locator('#view canvas').screenshot();
   fs.writeFileSync(path.join(out, name), png);
-  return pixels(page, png, []);
+  return pixels(page, png);
 }
 
 // Screen position of a world point, relative to the canvas.

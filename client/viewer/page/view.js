@@ -251,11 +251,18 @@ function showFrame(f) {
 let review = null;
 let playing = false;
 
-function sampleTime(sample) {
-  // Frames carry their times; between frames, interpolate by sample index.
+// Index of the last frame at or before `sample` (the first frame for earlier samples).
+function frameAt(sample) {
   const frames = review.frames;
   let lo = 0, hi = frames.length - 1;
   while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (frames[mid].sample <= sample) lo = mid; else hi = mid - 1; }
+  return lo;
+}
+
+function sampleTime(sample) {
+  // Frames carry their times; between frames, interpolate by sample index.
+  const frames = review.frames;
+  const lo = frameAt(sample);
   const a = frames[lo], b = frames[Math.min(lo + 1, frames.length - 1)];
   if (b.sample === a.sample) return a.t;
   return a.t + (b.t - a.t) * (sample - a.sample) / (b.sample - a.sample);
@@ -348,12 +355,7 @@ api.objectCentres = () => review.scene.objects.map((o) => {
   return { id: o.id, centre: c };
 });
 /// The last frame at or before `sample`.
-api.setSample = (sample) => {
-  const frames = review.frames;
-  let lo = 0, hi = frames.length - 1;
-  while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (frames[mid].sample <= sample) lo = mid; else hi = mid - 1; }
-  setFrame(lo);
-};
+api.setSample = (sample) => setFrame(frameAt(sample));
 
 function play() {
   playing = !playing;
