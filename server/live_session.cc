@@ -80,7 +80,7 @@ void LiveSession::OfferPose(const proto::PoseIn& pose, std::uint64_t writer_id) 
     pose_time_ns_ = NowNs();
     writer_id_ = writer_id;
   }
-  pose_cv_.notify_one();
+  pose_cv_.notify_all();  // The loop, and a start request waiting for this pose.
 }
 
 void LiveSession::WaitForTick(Clock::time_point previous, bool may_pull_in) {
@@ -103,6 +103,12 @@ proto::PoseIn LiveSession::LatestPose(std::int64_t* age_ns) {
   std::lock_guard<std::mutex> lock(pose_mu_);
   *age_ns = have_pose_ ? NowNs() - pose_time_ns_ : 0;
   return pose_;
+}
+
+bool LiveSession::WaitForPose(std::uint64_t seq, double timeout) {
+  std::unique_lock<std::mutex> lock(pose_mu_);
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+  return pose_cv_.wait_until(lock, until, [&] { return seq == 0 || (have_pose_ && pose_.seq >= seq); });
 }
 
 void LiveSession::Start(storage::RecorderStream* stream) {
@@ -133,9 +139,14 @@ void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
   out.dlo.input_rejected = out.dlo.input_rejected || out.input != teach::PoseVerdict::kOk;
   proto::ForceToWire(id_, pose, k, out.dlo, stiffness, true, &force_msg_);
   out_.force->Write(force_msg_);
-  // The recording holds the pose the step used (the held one when the gate refused the
-  // device's), so that replaying it takes the very same steps.
+  // The recording holds the pose the step used (the held or caught-up one when the gate
+  // refused the device's), so that replaying it takes the very same steps.
   if (out.input == teach::PoseVerdict::kOk) used_ = pose;
+  if (out.caught_up) {
+    for (int i = 0; i < 3; ++i) used_.p[i] = out.X_WD_used.translation()[i];
+    used_.wxyz = out.used_wxyz;
+    used_.X_WD = out.X_WD_used;
+  }
   rec_.seq = k;
   rec_.t = t;
   for (int i = 0; i < 3; ++i) rec_.device[i] = used_.p[i];

@@ -52,6 +52,9 @@ class LiveSession {
   void CountRejectedPose() { ++stats_.poses_rejected; }
   /// From the request thread: starts recording into `stream` from the scene's initial state.
   void Start(storage::RecorderStream* stream);
+  /// From the request thread: waits until a pose with a seq >= `seq` has come (at once for 0).
+  /// @returns false after `timeout` s without one.
+  bool WaitForPose(std::uint64_t seq, double timeout);
   /// From the request thread: stops the loop's recording (waits for the tick to end).
   /// Afterwards the teaching session may be finished by the caller.
   void Stop();

@@ -230,6 +230,13 @@ msg::SessionReply Server::Open(const msg::SessionRequest& req) {
 msg::SessionReply Server::StartDemo(const msg::SessionRequest& req, LiveSession* s) {
   msg::SessionReply r = ReplyTo(req);
   if (recordings_.count(s->id())) return Error(r, "session " + std::to_string(s->id()) + " is already recording");
+  // The station reset its device before asking: a pose still in flight from before would
+  // start the demonstration elsewhere.
+  constexpr double kFirstPoseTimeout = 1.0;  // s
+  if (!s->WaitForPose(req.from_seq(), kFirstPoseTimeout)) {
+    return Error(r, "no pose " + std::to_string(req.from_seq()) + " from the station within " +
+                        std::to_string(kFirstPoseTimeout).substr(0, 3) + " s of its start request");
+  }
   Result<std::int64_t> scene_id = store_->PutScene(s->scene().scene.name(), s->scene().canonical_json, s->scene().sha256);
   if (!scene_id.ok()) return Error(r, scene_id.status().message());
   storage::NewDemonstration nd;

@@ -83,7 +83,7 @@ bool WaitForServer(Station* st, double timeout) {
 // with correlation 0 is kept as the interruption).
 Result<msg::SessionReply> Call(Station* st, std::uint8_t kind, const std::string& scene_json,
                                const std::string& operator_name, double timeout,
-                               std::optional<std::uint32_t> session = std::nullopt) {
+                               std::optional<std::uint32_t> session = std::nullopt, std::uint64_t from_seq = 0) {
   msg::SessionRequest req;
   req.client_id(st->client_id);
   req.correlation_id(++st->next_correlation);
@@ -91,6 +91,7 @@ Result<msg::SessionReply> Call(Station* st, std::uint8_t kind, const std::string
   req.session_id(session.value_or(st->session.load()));
   req.scene_json(scene_json);
   req.operator_name(operator_name.substr(0, 64));
+  req.from_seq(from_seq);
   if (!st->requests->Write(req)) return Status::Unavailable("the request could not be sent");
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
   msg::SessionReply reply;
@@ -134,7 +135,10 @@ class Streamer {
     if (thread_.joinable()) thread_.join();
   }
   ~Streamer() { Quit(); }
-  std::uint64_t sent() const { return seq_; }
+  /// A pose with a seq from this one on was read from the device after this call (the read of
+  /// seq_ + 1 may precede it; see Loop).
+  std::uint64_t next_fresh_seq() const { return seq_.load() + 2; }
+  std::uint64_t sent() const { return seq_.load(); }
 
  private:
   void Loop() {
@@ -233,7 +237,7 @@ class Streamer {
   static constexpr double kMaxReplayStep = 0.002;  // s of the replay per loop iteration at most
   std::atomic<double> longest_gap_{0.0};
   std::atomic<long> stalls_{0};
-  std::uint64_t seq_{0};
+  std::atomic<std::uint64_t> seq_{0};
   std::thread thread_;
 };
 
@@ -297,7 +301,8 @@ struct Demo {
 // the server interrupts it or the station is asked to quit (then it is stopped and stored).
 int RunDemonstration(const Demo& d) {
   if (d.virtual_device != nullptr) d.virtual_device->ResetToHome();
-  auto start = Call(d.st, msg::kStart, "", d.operator_name, 10.0);
+  // The server starts from a pose read after the reset, not from one still in flight.
+  auto start = Call(d.st, msg::kStart, "", d.operator_name, 10.0, std::nullopt, d.streamer->next_fresh_seq());
   if (!start.ok() || !start->ok()) return Fail("start demonstration", start);
   std::printf("virep-teach: demonstration %lld recording\n", static_cast<long long>(start->demonstration_id()));
   d.status->demonstration = start->demonstration_id();

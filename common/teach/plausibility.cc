@@ -28,7 +28,27 @@ Status ValidateMotionLimits(const MotionLimits& m) {
       !std::isfinite(m.max_step)) {
     return Status::InvalidArgument("motion limits: need 0 < min_nominal_step < max_nominal_step <= max_step");
   }
+  if (!(std::isfinite(m.hold_glitch) && m.hold_glitch >= 0) || !positive(m.catch_up_speed) || !positive(m.catch_up_rate) ||
+      !(m.catch_up_speed < m.max_speed) || !(m.catch_up_rate < m.max_angular_speed)) {
+    return Status::InvalidArgument(
+        "motion limits: need hold_glitch >= 0, 0 < catch_up_speed < max_speed, 0 < catch_up_rate < max_angular_speed");
+  }
   return Status::Ok();
+}
+
+geometry::Pose StepTowards(const geometry::Pose& from, const geometry::Pose& to, double max_distance,
+                           double max_angle, std::array<double, 4>* wxyz) {
+  const Eigen::Vector3d d = to.translation() - from.translation();
+  const double dist = d.norm();
+  const Eigen::Vector3d p = dist > max_distance ? Eigen::Vector3d(from.translation() + d * (max_distance / dist))
+                                                : Eigen::Vector3d(to.translation());
+  const Eigen::Quaterniond qa(from.linear()), qb(to.linear());
+  const double angle = qa.angularDistance(qb);
+  Eigen::Quaterniond q = angle > max_angle ? qa.slerp(max_angle / angle, qb) : qb;
+  q.normalize();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  *wxyz = {q.w(), q.x(), q.y(), q.z()};
+  return geometry::PoseFromPositionQuaternion(p, *wxyz).value();
 }
 
 const char* ToString(PoseVerdict v) {

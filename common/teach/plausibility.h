@@ -22,10 +22,22 @@ struct MotionLimits {
   double max_step{0.05};            ///< s; a longer step is a gap (device off or lost): refused
   double min_nominal_step{2.5e-4};  ///< s; steps outside [min, max] nominal are warned about:
   double max_nominal_step{4e-3};    ///< s  the simulation and the time windows depend on the step
+  /// Live: a pose refused as too fast is held this long (a glitch comes back within it); if
+  /// the device stays away (a stall, a stale pose at the start, a re-grip elsewhere), the used
+  /// pose then moves towards it at the catch-up speeds, so the gripper never stays stuck.
+  double hold_glitch{0.02};         ///< s
+  double catch_up_speed{0.5};       ///< m/s (a brisk hand motion, a tenth of max_speed)
+  double catch_up_rate{3.0};        ///< rad/s
 };
 
 /// Checks that the limits are positive and ordered. @returns InvalidArgument naming the field.
 Status ValidateMotionLimits(const MotionLimits& limits);
+
+/// The pose at most `max_distance` (m) and `max_angle` (rad) from `from` towards `to` (linear in
+/// position, slerp in rotation). `wxyz` receives its quaternion: the pose is built from it
+/// (PoseFromPositionQuaternion), so a recording of (position, wxyz) replays it exactly.
+geometry::Pose StepTowards(const geometry::Pose& from, const geometry::Pose& to, double max_distance,
+                           double max_angle, std::array<double, 4>* wxyz);
 
 enum class PoseVerdict { kOk, kNotFinite, kOutsideWorkspace, kTooFast, kTurnsTooFast };
 const char* ToString(PoseVerdict v);

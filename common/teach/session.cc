@@ -125,6 +125,27 @@ void TeachingSession::Reset() {
   gate_.Reset();
   sample_flags_.clear();
   last_t_ = 0.0;
+  holding_ = false;
+}
+
+void TeachingSession::UsePose(const TeachInput& in, double dt, TeachOutput* out) {
+  out->input = gate_.Check(in.t, in.X_WD);
+  if (out->input == PoseVerdict::kOk) {
+    out->X_WD_used = in.X_WD;
+    holding_ = false;
+  } else {
+    out->X_WD_used = gate_.has_reference() ? gate_.reference() : scene_.dlo().initial_gripper;
+    if (!holding_) held_since_ = in.t;
+    holding_ = true;
+    const bool away = out->input == PoseVerdict::kTooFast || out->input == PoseVerdict::kTurnsTooFast;
+    const MotionLimits& m = options_.motion;
+    if (away && in.t - held_since_ >= m.hold_glitch * (1 - 1e-9)) {  // (t is a sum of steps)
+      out->X_WD_used = StepTowards(out->X_WD_used, in.X_WD, m.catch_up_speed * dt, m.catch_up_rate * dt, &out->used_wxyz);
+      out->caught_up = true;
+      ++health_.caught_up;
+    }
+  }
+  gate_.Use(in.t, out->X_WD_used);
 }
 
 TeachOutput TeachingSession::Step(const TeachInput& in) {
@@ -133,11 +154,7 @@ TeachOutput TeachingSession::Step(const TeachInput& in) {
   const double dt = health_.steps == 0 ? options_.nominal_dt : in.t - last_t_;
   TeachOutput out;
   out.index = health_.steps;
-  out.input = gate_.Check(in.t, in.X_WD);
-  out.X_WD_used = out.input == PoseVerdict::kOk ? in.X_WD
-                  : gate_.has_reference()        ? gate_.reference()
-                                                 : scene_.dlo().initial_gripper;
-  gate_.Use(in.t, out.X_WD_used);
+  UsePose(in, dt, &out);
   out.dlo = dlo::Step(model_, dlo::StepInput{out.X_WD_used, in.grip, dt, &scene_}, &state_);
   out.state = &selector_.Update(state_.p_WN);
   out.overflow = !trace_.Append(in.t, state_.X_WG, out.dlo.clamp, *out.state);
@@ -216,7 +233,10 @@ Result<AnalysisResult> TeachingSession::Finish(const std::string& demo_name,
   if (health_.input_rejected > 0) {
     out.warnings.push_back(Plural(health_.input_rejected, "device pose") +
                            " not used (not finite, outside the workspace or faster than a hand); the last used "
-                           "pose was held");
+                           "pose was held" +
+                           (health_.caught_up > 0 ? ", then followed the device at the catch-up speed for " +
+                                                        Plural(health_.caught_up, "step")
+                                                  : std::string()));
   }
   for (const auto& t : out.transitions) {
     if (!t.valid) out.warnings.push_back("transition at sample " + std::to_string(t.first) + ": " + t.note);

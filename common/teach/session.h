@@ -68,15 +68,19 @@ struct TeachOutput {
   dlo::StepOutput dlo;  ///< Device wrench to render, clamp wrench, solver flags.
   const contact::ContactState* state{nullptr};
   bool overflow{false};  ///< The trace is full: this sample is not part of the analysis.
-  /// Not kOk: the device pose was not used; the previously used one (`X_WD_used`) was held.
+  /// Not kOk: the device pose was not used; the previously used one (`X_WD_used`) was held,
+  /// or (caught_up) the used pose stepped towards the device's (MotionLimits::hold_glitch).
   PoseVerdict input{PoseVerdict::kOk};
   geometry::Pose X_WD_used{geometry::Pose::Identity()};
+  bool caught_up{false};
+  std::array<double, 4> used_wxyz{1, 0, 0, 0};  ///< X_WD_used's quaternion, when caught_up.
 };
 
 /// Counters over a demonstration: a result built on rejected or undone frames says so.
 struct SessionHealth {
   long steps{0};
   long input_rejected{0};  ///< Device poses not used (PoseGate): the last used one was held.
+  long caught_up{0};       ///< Of those, steps that moved towards the device at catch-up speed.
   long recovered{0};       ///< Frames the solver undid after diverging.
   long unsettled{0};       ///< Frames whose contact set did not settle (degraded, not undone).
   long force_clamped{0};
@@ -108,7 +112,8 @@ class TeachingSession {
   /// One haptic step. @pre in.t finite and greater than the previous step's (throws
   /// otherwise); a pose the PoseGate refuses (non-finite, outside the scene's workspace, faster
   /// than options.motion) is not used: the previously used one is held, and the held pose is
-  /// the reference for the next (so the gripper waits until the device comes back to it).
+  /// the reference for the next. A glitch comes back within MotionLimits::hold_glitch; a
+  /// device that stays away is then followed at the catch-up speeds until it is reached.
   TeachOutput Step(const TeachInput& in);
 
   /// Ends the demonstration and derives runs, transitions and program. Warnings name the
@@ -128,6 +133,8 @@ class TeachingSession {
  private:
   TeachingSession(const world::Scene& scene, std::string sha, const SessionOptions& options,
                   dlo::DloModel model);
+  // The pose this step uses (PoseGate verdict, hold, catch-up); makes it the gate's reference.
+  void UsePose(const TeachInput& in, double dt, TeachOutput* out);
   const world::Scene& scene_;
   std::string scene_sha256_;
   SessionOptions options_;
@@ -139,6 +146,8 @@ class TeachingSession {
   PoseGate gate_;
   std::vector<std::uint8_t> sample_flags_;  // Per traced sample: kUndone | kRejected.
   double last_t_{0.0};
+  bool holding_{false};      // The previous pose was refused too:
+  double held_since_{0.0};   // s, since this step.
 };
 
 /// Folds short intermediate states of straight approaches (see PipelineParams::fold_distance):

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <fstream>
 #include <cstdlib>
@@ -63,7 +64,11 @@ struct RawClient {
     }
   }
   msg::SessionReply Call(std::uint8_t kind, std::uint32_t session, const std::string& json = "") {
+    return CallFrom(kind, session, 0, json);
+  }
+  msg::SessionReply CallFrom(std::uint8_t kind, std::uint32_t session, std::uint64_t from_seq, const std::string& json = "") {
     msg::SessionRequest r;
+    r.from_seq(from_seq);
     r.client_id(id);
     r.correlation_id(++corr);
     r.kind(kind);
@@ -170,6 +175,59 @@ GTEST_TEST(FaultsTest, MalformedMessagesAreRejectedCountedAndTheSessionContinues
   const auto info = store->GetDemonstration(stop.demonstration_id()).value();
   EXPECT_EQ(info.status, storage::DemoStatus::kComplete);
   EXPECT_NEAR(static_cast<double>(info.num_samples), 1500, 300);
+}
+
+// A station resets its device and asks to start from the first pose read after the reset
+// (from_seq): the server waits for that pose, so a pose still in flight from before cannot start
+// the demonstration elsewhere (it did: the gate then held the gripper there for good). A pose
+// that never comes gets a clear error, and the session still starts afterwards.
+GTEST_TEST(FaultsTest, StartBeginsAtThePoseTheStationAskedFor) {
+  const std::string db = testing::FreshTempDb("faults-from-seq");
+  const int domain = Domain(6);
+  auto server = StartServer(db, domain);
+  RawClient c(domain);
+  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
+  msg::SessionReply open = c.Call(msg::kOpen, 0, scene);
+  ASSERT_TRUE(open.ok()) << open.error().to_string();
+  const std::uint32_t id = open.session_id();
+  const geometry::Pose home = io::ParseScene(scene, "s").value().scene.dlo().initial_gripper;
+  geometry::Pose up = home;
+  up.translation().z() += 0.03;
+  std::atomic<std::uint64_t> seq{0};
+  for (int i = 0; i < 50; ++i) c.pose->Write(proto::PoseToWire(id, ++seq, 0, up, true));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // Nothing comes from 10^9 on: refused, named, within about a second.
+  const auto t0 = Clock::now();
+  msg::SessionReply never = c.CallFrom(msg::kStart, id, 1'000'000'000ull);
+  EXPECT_FALSE(never.ok());
+  EXPECT_NE(never.error().to_string().find("no pose 1000000000"), std::string::npos) << never.error().to_string();
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 5.0 * Slack());
+  // The reset: from the next seq on the device is home, sent only 100 ms after the request.
+  const std::uint64_t from = seq.load() + 1;
+  std::atomic<bool> done{false};
+  std::thread station([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    auto next = Clock::now();
+    while (!done.load()) {
+      c.pose->Write(proto::PoseToWire(id, ++seq, 0, home, true));
+      next += std::chrono::milliseconds(1);
+      std::this_thread::sleep_until(next);
+    }
+  });
+  msg::SessionReply start = c.CallFrom(msg::kStart, id, from);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  msg::SessionReply stop = c.Call(msg::kStop, id);
+  done = true;
+  station.join();
+  ASSERT_TRUE(start.ok()) << start.error().to_string();
+  ASSERT_TRUE(stop.ok()) << stop.error().to_string();
+  auto store = storage::OpenSqliteStore(db).value();
+  const auto samples = store->GetSamples(stop.demonstration_id()).value();
+  ASSERT_FALSE(samples.empty());
+  EXPECT_NEAR(samples.front().device[2], home.translation().z(), 1e-9) << "the first sample is the pose from before the reset";
+  for (const auto& row : samples) ASSERT_NEAR(row.device[2], home.translation().z(), 1e-9);
+  server->Signal(SIGTERM);
+  EXPECT_EQ(server->Wait(20), 0);
 }
 
 // A client killed mid-demonstration: the server notices within 100 ms of its last pose, marks

@@ -246,6 +246,76 @@ GTEST_TEST(SessionTest, ImplausiblePosesAreHeldAndTheGripperWaitsForTheDevice) {
   EXPECT_EQ(r.health.recovered, 0);
 }
 
+// A glitch shorter than hold_glitch is held and never followed; a device that stays away (a
+// stale pose at the start, a stall, a re-grip elsewhere) is followed after hold_glitch at the
+// catch-up speeds, never faster, until it is reached; then poses are used again. The gripper
+// never stays stuck where the device is not.
+GTEST_TEST(SessionTest, ADeviceThatStaysAwayIsFollowedAtTheCatchUpSpeedAfterTheGlitchHold) {
+  const world::Scene scene = SeamScene(true);
+  const MotionLimits m;
+  auto session = TeachingSession::Create(scene, "", SessionOptions{}).value();
+  const geometry::Pose home = scene.dlo().initial_gripper;
+  geometry::Pose away = home;
+  away.translation().z() += 0.03;  // 30 m/s over 1 ms
+  away.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()).toRotationMatrix() * home.linear();
+  const int glitch = static_cast<int>(m.hold_glitch / kDt) - 2;
+  long k = 0;
+  auto step = [&](const geometry::Pose& X) { return session->Step(TeachInput{static_cast<double>(k++) * kDt, X, true}); };
+  step(home);
+  for (int i = 0; i < glitch; ++i) {
+    const TeachOutput out = step(away);
+    ASSERT_EQ(out.input, PoseVerdict::kTooFast);
+    ASSERT_FALSE(out.caught_up);
+    ASSERT_TRUE(out.X_WD_used.isApprox(home)) << i;
+  }
+  EXPECT_EQ(step(home).input, PoseVerdict::kOk);  // The glitch came back: nothing followed it.
+  geometry::Pose prev = home;
+  int held = 0, followed = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const TeachOutput out = step(away);
+    if (out.input == PoseVerdict::kOk) break;
+    const double moved = (out.X_WD_used.translation() - prev.translation()).norm();
+    const double turned = Eigen::AngleAxisd(prev.linear().transpose() * out.X_WD_used.linear()).angle();
+    ASSERT_LE(moved, m.catch_up_speed * kDt * (1 + 1e-9)) << i;
+    ASSERT_LE(turned, m.catch_up_rate * kDt * (1 + 1e-6)) << i;
+    if (out.caught_up) {
+      ++followed;
+      // Built from the quaternion it reports, so a recording of (p, wxyz) replays it exactly.
+      ASSERT_TRUE(geometry::PoseFromPositionQuaternion(out.X_WD_used.translation(), out.used_wxyz)->matrix() ==
+                  out.X_WD_used.matrix());
+    } else {
+      ASSERT_EQ(followed, 0) << "held again after following began";
+      ++held;
+    }
+    prev = out.X_WD_used;
+  }
+  EXPECT_EQ(held, static_cast<int>(std::lround(m.hold_glitch / kDt)));
+  EXPECT_GT(followed, 0);
+  EXPECT_EQ(step(away).input, PoseVerdict::kOk) << "the device was reached";
+  // Followed until the rest is within one step of the gate's limits: the turn dominates here,
+  // (0.2 - 30 rad/s * 1 ms) / (3 rad/s * 1 ms) = 57 steps (the 30 mm need 50).
+  const double by_distance = (0.03 - m.max_speed * kDt) / (m.catch_up_speed * kDt);
+  const double by_turn = (0.2 - m.max_angular_speed * kDt) / (m.catch_up_rate * kDt);
+  EXPECT_NEAR(followed, std::ceil(std::max(by_distance, by_turn)), 1.0);
+  const AnalysisResult r = session->Finish("", "").value();
+  EXPECT_EQ(r.health.caught_up, followed);
+  bool said = false;
+  for (const std::string& w : r.warnings) said = said || w.find("catch-up speed for " + std::to_string(followed)) != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+GTEST_TEST(SessionTest, MotionLimitsForTheCatchUpAreChecked) {
+  const world::Scene scene = SeamScene(false);
+  for (int i = 0; i < 4; ++i) {
+    SessionOptions o;
+    if (i == 0) o.motion.catch_up_speed = o.motion.max_speed;
+    if (i == 1) o.motion.catch_up_rate = 0;
+    if (i == 2) o.motion.hold_glitch = -1e-3;
+    if (i == 3) o.motion.catch_up_speed = NAN;
+    EXPECT_FALSE(TeachingSession::Create(scene, "", o).ok()) << i;
+  }
+}
+
 GTEST_TEST(SessionTest, OverflowIsReportedNotGrown) {
   const world::Scene scene = SeamScene(false);
   SessionOptions o;
