@@ -10,86 +10,16 @@
 
 #include <Eigen/Geometry>
 
+#include "common/exec/cell.h"
 #include "common/program/emit.h"
 
 namespace virep::exec {
 
 namespace {
 
-using Vec6 = Eigen::Matrix<double, 6, 1>;
 using geometry::Pose;
 
-constexpr double kTick = 1e-3;  // s: the robot's interpolation cycle and the simulation step.
-
-// The robot, its gripper with the DLO (the teaching session's physics) and the wrist sensor.
-class Cell {
- public:
-  Cell(std::unique_ptr<teach::TeachingSession> session, const ExecOptions& options)
-      : session_(std::move(session)), o_(options), rng_(options.seed), window_(std::max(1, options.sensor.average)) {
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (int i = 0; i < 3; ++i) bias_[i] = o_.sensor.force_bias * u(rng_);
-    for (int i = 3; i < 6; ++i) bias_[i] = o_.sensor.torque_bias * u(rng_);
-    X_ = session_->scene().dlo().initial_gripper;
-    const auto& m = session_->model();
-    com_T_ = Eigen::Vector3d(0.5 * m.length() - m.grasp(), 0, 0);
-    mass_ = m.mass();
-  }
-
-  // One robot cycle at the commanded tool pose X.
-  void Tick(const Pose& X) {
-    t_ += kTick;
-    X_ = X;
-    const teach::TeachOutput out = session_->Step({t_, X, true});
-    state_ = out.state;
-    if (out.dlo.recovered) ++undone_;
-    const Vec6 r = Read(out.dlo.device);
-    sum_ += r - (filled_ == window_.size() ? window_[next_] : Vec6::Zero());
-    window_[next_] = r;
-    next_ = (next_ + 1) % window_.size();
-    filled_ = std::min(filled_ + 1, window_.size());
-  }
-  void Hold(double seconds) {
-    for (double end = t_ + seconds; t_ < end - 0.5 * kTick;) Tick(X_);
-  }
-  // The moving average of the sensor (tool frame: F, M).
-  Vec6 Average() const { return filled_ ? Vec6(sum_ / static_cast<double>(filled_)) : Vec6::Zero(); }
-  std::string State() const { return state_ ? state_->ToString() : "N"; }
-  const Pose& pose() const { return X_; }
-  double time() const { return t_; }
-  long undone() const { return undone_; }
-  bool over_time() const { return t_ > o_.max_time; }
-  const ExecOptions& options() const { return o_; }
-
- private:
-  // What the sensor reads: the wrench on the flange, payload-compensated (the DLO taken as
-  // straight, as a payload is identified), in the tool frame, plus bias and noise.
-  Vec6 Read(const dlo::Wrench& device) {
-    const Eigen::Matrix3d R = X_.linear();
-    const Eigen::Vector3d Fp = mass_ * session_->scene().gravity();
-    const Eigen::Vector3d Mp = (R * com_T_).cross(Fp);
-    std::normal_distribution<double> nf(0.0, o_.sensor.force_noise), nm(0.0, o_.sensor.torque_noise);
-    Vec6 r;
-    r.head<3>() = R.transpose() * (device.force - Fp);
-    r.tail<3>() = R.transpose() * (device.torque - Mp);
-    for (int i = 0; i < 3; ++i) r[i] += bias_[i] + nf(rng_);
-    for (int i = 3; i < 6; ++i) r[i] += bias_[i] + nm(rng_);
-    return r;
-  }
-
-  std::unique_ptr<teach::TeachingSession> session_;
-  ExecOptions o_;
-  std::mt19937_64 rng_;
-  Vec6 bias_{Vec6::Zero()};
-  std::vector<Vec6> window_;
-  Vec6 sum_{Vec6::Zero()};
-  size_t next_{0}, filled_{0};
-  Pose X_{Pose::Identity()};
-  const contact::ContactState* state_{nullptr};
-  Eigen::Vector3d com_T_{Eigen::Vector3d::Zero()};
-  double mass_{0.0};
-  double t_{0.0};
-  long undone_{0};
-};
+constexpr double kTick = SimCell::kTick;
 
 // S = alpha . (F, M / lever) (tool frame).
 double Signal(const program::DetectSpec& d, const Vec6& w) {
@@ -131,7 +61,7 @@ struct MoveResult {
 // Along `path` (length m) at speed v, accelerating at the robot's acceleration; with `arrive`
 // it slows down to arrive at rest. When `stop` returns true the robot decelerates at
 // stop_deceleration (and may overshoot).
-MoveResult Move(Cell& cell, const Path& path, double length, double v, double timeout, bool arrive,
+MoveResult Move(SimCell& cell, const Path& path, double length, double v, double timeout, bool arrive,
                 const std::function<bool()>& stop) {
   const ExecOptions& o = cell.options();
   MoveResult r;
@@ -160,7 +90,7 @@ MoveResult Move(Cell& cell, const Path& path, double length, double v, double ti
 }
 
 // A straight move by `rel` (tool frame), arriving at rest.
-void MoveBy(Cell& cell, const Pose& rel, double v) {
+void MoveBy(SimCell& cell, const Pose& rel, double v) {
   const double length = std::max(rel.translation().norm(), 1e-6);
   Move(cell, Line(cell.pose(), cell.pose() * rel), length, v, 1e9, true, {});
 }
@@ -169,7 +99,7 @@ void MoveBy(Cell& cell, const Pose& rel, double v) {
 // touches by its end, the contact force points along the face's normal (object to DLO), so the
 // turn that brought the DLO to its demonstrated angle against the demonstrated face brings it
 // to the same angle against the face that is there (a cell set up again, a turned part).
-Eigen::Matrix3d AdaptedTurnEnd(const Cell& cell, const program::Step& step) {
+Eigen::Matrix3d AdaptedTurnEnd(const SimCell& cell, const program::Step& step) {
   const Eigen::Matrix3d R_end = step.approach.linear();  // The demonstrated orientation at the transition.
   const Eigen::Vector3d f_W = cell.pose().linear() * cell.Average().head<3>();
   const Eigen::Vector3d n_demo = step.X_WF.linear().col(2);
@@ -179,7 +109,7 @@ Eigen::Matrix3d AdaptedTurnEnd(const Cell& cell, const program::Step& step) {
   return Eigen::Quaterniond::FromTwoVectors(n_demo, n).toRotationMatrix() * R_end;
 }
 
-SkillReport Guarded(Cell& cell, const program::Step& step) {
+SkillReport Guarded(SimCell& cell, const program::Step& step) {
   SkillReport rep;
   const double t0 = cell.time();
   const Pose rel = program::internal::SearchRelative(step);
@@ -248,7 +178,7 @@ SkillReport Guarded(Cell& cell, const program::Step& step) {
 }
 
 // One segment of a transfer; true when it arrived without an unexpected contact.
-bool Segment(Cell& cell, const Pose& goal, const program::Step& step, const Vec6& tare, SkillReport* rep) {
+bool Segment(SimCell& cell, const Pose& goal, const program::Step& step, const Vec6& tare, SkillReport* rep) {
   const Pose start = cell.pose();
   const double angle = Eigen::AngleAxisd(start.linear().transpose() * goal.linear()).angle();
   // The DLO's far end moves no faster than the tool: 0.2 m of path per radian of turn.
@@ -265,7 +195,7 @@ bool Segment(Cell& cell, const Pose& goal, const program::Step& step, const Vec6
 
 // Through the waypoints to the goal, watched for an unexpected contact (|F| change above the
 // threshold, the sensor tared at the start).
-SkillReport Transfer(Cell& cell, const program::Step& step) {
+SkillReport Transfer(SimCell& cell, const program::Step& step) {
   SkillReport rep;
   const double t0 = cell.time();
   const Vec6 tare = cell.Average();
@@ -281,18 +211,6 @@ SkillReport Transfer(Cell& cell, const program::Step& step) {
                               : (rep.reached == step.to_state ? Outcome::kOk : Outcome::kWrongState);
   rep.time = cell.time() - t0;
   return rep;
-}
-
-Result<std::unique_ptr<Cell>> MakeCell(const world::Scene& scene, const ExecOptions& options) {
-  if (!(options.max_time > 0) || !std::isfinite(options.max_time) || options.max_time > 3600) {
-    return Status::InvalidArgument("max_time must be in (0, 3600] s");
-  }
-  teach::SessionOptions so = options.session;
-  so.per_sample_output = false;
-  so.limits.max_samples = static_cast<long>(options.max_time / kTick) + 10;
-  auto session = teach::TeachingSession::Create(scene, "", so);
-  if (!session.ok()) return session.status();
-  return std::make_unique<Cell>(*std::move(session), options);
 }
 
 }  // namespace
@@ -323,9 +241,9 @@ const char* ToString(Outcome outcome) {
 Result<ExecResult> Execute(const world::Scene& scene, const program::Program& program, const ExecOptions& options) {
   VIREP_RETURN_IF_ERROR(program::ValidateProgram(program));
   if (program.steps.empty()) return Status::InvalidArgument("the program has no steps");
-  auto cell = MakeCell(scene, options);
+  auto cell = SimCell::Create(scene, options);
   if (!cell.ok()) return cell.status();
-  Cell& c = **cell;
+  SimCell& c = **cell;
   c.Hold(options.initial_settle);  // The DLO comes to rest in the gripper at the scene's initial pose.
   ExecResult r;
   r.expected_final = program.steps.back().to_state;

@@ -66,4 +66,12 @@ geometry::Pose ArbitraryPose_AW() {
   return geometry::MakePose({1.3, -0.7, 0.45}, R);
 }
 
+world::Scene WithoutObject(const world::Scene& scene, int id, const std::string& name) {
+  std::vector<world::SceneObject> objects;
+  for (const auto& o : scene.objects()) {
+    if (o.id != id) objects.push_back(o);
+  }
+  return world::Scene::Make(name, scene.gravity(), objects, scene.dlo()).value();
+}
+
 }  // namespace virep::testing

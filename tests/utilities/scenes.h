@@ -27,6 +27,9 @@ const world::Scene& EmptyScene();
 /// objects in +x (far from anything the DLO reaches); ids after the scene's.
 world::Scene WithFarBoxes(const world::Scene& scene, int count);
 
+/// `scene` with object `id` removed (a transition that cannot happen), named `name`.
+world::Scene WithoutObject(const world::Scene& scene, int id, const std::string& name);
+
 /// A deliberately non-trivial pose for "rotated and off-origin copies".
 geometry::Pose ArbitraryPose_AW();
 

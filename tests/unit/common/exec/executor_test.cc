@@ -13,6 +13,7 @@
 #include "common/io/scene_io.h"
 #include "common/teach/pipeline.h"
 #include "tests/utilities/paper_demo.h"
+#include "tests/utilities/scenes.h"
 
 namespace virep::exec {
 namespace {
@@ -62,11 +63,7 @@ GTEST_TEST(ExecuteTest, PaperProgramReachesEveryDemonstratedState) {
 // travel, retracts and retries, then aborts; the rest is skipped and the report says why.
 GTEST_TEST(ExecuteTest, BlockedTransitionRunsTheFailureRoutineAndSaysSo) {
   const Paper& p = PaperRigid();
-  std::vector<world::SceneObject> objects;
-  for (const auto& o : p.scene.scene.objects()) {
-    if (o.id != 4) objects.push_back(o);
-  }
-  const world::Scene s = world::Scene::Make("no front post", p.scene.scene.gravity(), objects, p.scene.scene.dlo()).value();
+  const world::Scene s = testing::WithoutObject(p.scene.scene, 4, "no front post");
   const ExecResult r = Execute(s, p.program, {}).value();
   EXPECT_FALSE(r.success);
   ASSERT_GE(r.skills.size(), 3u);
