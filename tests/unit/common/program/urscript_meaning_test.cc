@@ -118,6 +118,27 @@ GTEST_TEST(UrscriptMeaningTest, PaperProgramReachesWhatTheExecutorReachesSkillBy
   }
 }
 
+// The cell set up again (objects shifted up to 5 mm and turned up to 3 degrees, the study's
+// perturbation): the file and the IR run reach the same states skill by skill and succeed or
+// fail together.
+GTEST_TEST(UrscriptMeaningTest, PerturbedCellsGiveTheFileAndTheIrTheSameOutcome) {
+  const Paper& p = PaperRigid();
+  const std::string script = Urscript(p.program);
+  int succeeded = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const world::Scene s = exec::Perturb(p.scene.scene, {seed, 0.005, 3.0 * M_PI / 180.0}).value();
+    const exec::ExecResult ir = exec::Execute(s, p.program, {}).value();
+    const UrRun ur = RunOn(s, script);
+    EXPECT_EQ(ur.completed, ir.success) << "seed " << seed << ": " << ir.failure;
+    succeeded += ir.success;
+    for (size_t i = 0; i < ur.steps.size() && i < ir.skills.size(); ++i) {
+      if (!ur.steps[i].returned || ir.skills[i].outcome == exec::Outcome::kSkipped) break;
+      EXPECT_EQ(ur.steps[i].state, ir.skills[i].reached) << "seed " << seed << ", " << ur.steps[i].name;
+    }
+  }
+  EXPECT_GE(succeeded, 5);  // The study's figure on the paper scene (>= 95 %), on these seeds.
+}
+
 // The front post removed: the file's failure routine retracts and retries as often as the IR
 // says, then aborts at the step where the executor failed, naming it.
 GTEST_TEST(UrscriptMeaningTest, BlockedTransitionAbortsAtTheSameStepAfterTheRetries) {
