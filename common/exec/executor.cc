@@ -159,7 +159,7 @@ SkillReport Guarded(SimCell& cell, const program::Step& step) {
       rep.detected = true;
       if (step.detect.rule == "unload") {
         Pose clear = Pose::Identity();
-        clear.translation() = rel.translation().normalized() * program::kReleaseClearance;
+        clear.translation() = rel.translation().normalized() * step.detect.release_travel;
         MoveBy(cell, clear, step.speed);
       }
       break;

@@ -55,6 +55,7 @@ Json StepToJson(const program::Step& s) {
   j["detect"] = {{"alpha", s.detect.alpha},       {"lever_length", s.detect.lever_length},
                  {"shape", s.detect.shape},       {"threshold", s.detect.threshold}, {"rule", s.detect.rule},
                  {"abscissa", "travelled_distance"}, {"source", s.detect.source}};
+  if (s.detect.rule == "unload") j["detect"]["release_travel"] = s.detect.release_travel;
   j["on_fail"] = {{"on_no_transition", s.on_fail.on_no_transition},
                   {"on_unexpected_state", s.on_fail.on_unexpected_state},
                   {"retract_distance", s.on_fail.retract_distance},

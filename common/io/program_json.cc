@@ -107,7 +107,8 @@ Status FeatureFrame(const Json& j, const std::string& path, program::Step* s) {
 }
 
 Status Detect(const Json& j, const std::string& path, program::DetectSpec* d) {
-  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"alpha", "lever_length", "shape", "threshold", "rule", "abscissa", "source"}));
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"alpha", "lever_length", "shape", "threshold", "rule", "abscissa", "source",
+                                                 "release_travel"}));
   const std::string ap = path + ".alpha";
   if (!j.contains("alpha") || !j["alpha"].is_array() || j["alpha"].size() != 6) return PathError(ap, "expected 6 numbers");
   for (size_t i = 0; i < 6; ++i) {
@@ -130,6 +131,9 @@ Status Detect(const Json& j, const std::string& path, program::DetectSpec* d) {
     // Programs written before rules existed: what the generator of that time meant.
     d->rule = d->shape == "none" ? "none" : "rise";
   }
+  // Written for "unload" rules since release travels were learned; before, the clearance.
+  d->release_travel = program::kReleaseClearance;
+  if (j.contains("release_travel")) VIREP_RETURN_IF_ERROR(Number(j, path, "release_travel", &d->release_travel));
   return String(j, path, "source", &d->source);
 }
 

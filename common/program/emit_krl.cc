@@ -179,7 +179,7 @@ std::string Call(const Step& s) {
   arm += Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " +
          (s.detect.rule == "unload" ? "2" : "1") + ")\n";
   geometry::Pose clear = geometry::Pose::Identity();
-  if (s.detect.rule == "unload") clear.translation() = rel.translation().normalized() * kReleaseClearance;
+  if (s.detect.rule == "unload") clear.translation() = rel.translation().normalized() * s.detect.release_travel;
   return arm + "  vr_guarded(" + step + ", " + Frame(rel) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " +
          Frame(clear) + ", " + Frame(back) + ", " + std::to_string(s.on_fail.retries) + ")\n";
 }

@@ -199,7 +199,7 @@ std::string Call(const Step& s, bool fc) {
   geometry::Pose back = geometry::Pose::Identity();
   back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
   geometry::Pose clear = geometry::Pose::Identity();
-  clear.translation() = rel.translation().normalized() * kReleaseClearance;
+  clear.translation() = rel.translation().normalized() * s.detect.release_travel;
   const std::string common = Alpha(s.detect) + ", " + Fixed(s.detect.lever_length, 4) + ", " +
                              Fixed(s.detect.threshold, 3) + ", " + (s.detect.rule == "unload" ? "TRUE" : "FALSE") +
                              ", " + (fc ? "" : RapidPose(clear) + ", ") + RapidPose(back) + ", " +

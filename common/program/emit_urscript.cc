@@ -119,13 +119,13 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
     return 0
   end
   # A guarded move with its failure routine: retract along -M and retry, then abort.
-  def vr_guarded(name, rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload, back, retries):
+  def vr_guarded(name, rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload, clear, back, retries):
     local attempt = 0
     while attempt <= retries:
       if vr_search(rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload) == 1:
-        # After an unload: clear of the surface it left, not just touching it.
+        # After an unload: clear of the surface it left (`clear` m on), not just touching it.
         if unload:
-          local c = 0.002 / dist
+          local c = clear / dist
           movel(pose_trans(get_actual_tcp_pose(), p[c * rel[0], c * rel[1], c * rel[2], 0, 0, 0]), a=0.5, v=v)
         end
         return True
@@ -217,7 +217,7 @@ std::string Call(const Step& s) {
   return "  vr_guarded(" + name + ", " + UrPose(rel) + ", " + Fixed(dist, 6) + ", " + Fixed(over, 6) + ", " + Fixed(s.speed, 4) +
          ", [" + Vec(omega_T, 6) + "], " + Fixed(s.timeout, 3) + ", " + Alpha(s.detect) + ", " +
          Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " +
-         (s.detect.rule == "unload" ? "True" : "False") + ", " + UrPose(back) + ", " +
+         (s.detect.rule == "unload" ? "True" : "False") + ", " + Fixed(s.detect.release_travel, 4) + ", " + UrPose(back) + ", " +
          std::to_string(s.on_fail.retries) + ")\n";
 }
 

@@ -49,6 +49,11 @@ struct DetectSpec {
   /// contact stops it).
   std::string rule{"rise"};
   std::string source{"geometric"};  ///< What alpha was derived from.
+  /// "unload": m the move goes on along M after the detection, so the DLO is clear of the
+  /// surface it left: kReleaseClearance for a rigid DLO; for an elastic one also the travel
+  /// its contact stayed on in the demonstration after the load was gone (a propped cable tip
+  /// stays down until the gripper has lifted by the cable's sag).
+  double release_travel{0.002};
 };
 
 /// Waypoints per TransferTo at most (a controller's program size is limited).
@@ -64,8 +69,9 @@ inline constexpr double kTurnMargin = 4.0 * M_PI / 180.0;
 
 /// "unload": the share of the load along alpha at the start of the move that must be gone.
 inline constexpr double kUnloadFraction = 0.8;
-/// m: after an unload is detected the move goes on this far along M, so the DLO is clear of
-/// the surface it left (twice the contact-release distance delta_off), not just touching it.
+/// m: after an unload is detected the move goes on at least this far along M, so the DLO is
+/// clear of the surface it left (twice the contact-release distance delta_off), not just
+/// touching it (DetectSpec::release_travel).
 inline constexpr double kReleaseClearance = 0.002;
 
 /// What to do when a skill does not reach its expected state.

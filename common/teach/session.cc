@@ -84,6 +84,7 @@ std::map<std::string, double> ParameterMap(const PipelineParams& p) {
           {"transfer_distance", p.skill.transfer_distance},
           {"force_threshold", p.skill.force_threshold},
           {"release_threshold", p.skill.release_threshold},
+          {"buckling_share", p.skill.buckling_share},
           {"settle_time", p.skill.settle_time},
           {"transfer_tolerance", p.skill.transfer_tolerance}};
 }
@@ -104,6 +105,14 @@ Result<std::unique_ptr<TeachingSession>> TeachingSession::Create(const world::Sc
       new TeachingSession(scene, std::move(scene_sha256), options, *std::move(model)));
 }
 
+namespace {
+// An elastic DLO's skills read the demonstrated wrench (release travels): its trace keeps it.
+TraceLimits WithClampForElastic(const world::Scene& scene, TraceLimits limits) {
+  limits.keep_clamp = limits.keep_clamp || scene.dlo().model == "elastic";
+  return limits;
+}
+}  // namespace
+
 TeachingSession::TeachingSession(const world::Scene& scene, std::string sha,
                                  const SessionOptions& options, dlo::DloModel model)
     : scene_(scene),
@@ -112,7 +121,7 @@ TeachingSession::TeachingSession(const world::Scene& scene, std::string sha,
       model_(std::move(model)),
       state_(dlo::MakeInitialState(model_, scene.dlo().initial_gripper)),
       selector_(scene, model_, options.params.contact),
-      trace_(options.limits),
+      trace_(WithClampForElastic(scene, options.limits)),
       gate_(scene.workspace(), options.motion) {
   sample_flags_.reserve(static_cast<size_t>(options.limits.max_samples));
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 #include "common/base/check.h"
 
@@ -49,6 +51,50 @@ geometry::Pose FeatureFrame(const world::Scene& scene, const contact::SingleCont
   R.col(1) = z.cross(x);
   R.col(2) = z;
   return geometry::MakePose(c.p_WY, R);
+}
+
+// The force a held elastic DLO carries against a contact before it buckles: Euler's clamped-
+// free column over its longer free length. Infinite for a rigid DLO.
+double BucklingLoad(const world::DloSpec& d) {
+  if (d.model != "elastic") return std::numeric_limits<double>::infinity();
+  const double EI = d.youngs_modulus * M_PI * std::pow(d.radius, 4) / 4.0;
+  const double free = std::max(d.grasp, d.length - d.grasp);
+  return M_PI * M_PI * EI / (4.0 * free * free);
+}
+
+// S = alpha . (F, M / ell) of what the DLO exerts on the gripper at sample k, in the tool frame
+// and payload-compensated, as the robot's wrist sensor reads it (common/exec/cell.h).
+double SensedSignal(const world::Scene& scene, const DemoTrace& trace, long k, const program::DetectSpec& d) {
+  const world::DloSpec& spec = scene.dlo();
+  const double mass = spec.density * M_PI * spec.radius * spec.radius * spec.length;
+  const Vector3d Fp = mass * scene.gravity();
+  const geometry::Pose X = trace.X_WG(k);
+  const Eigen::Matrix3d R = X.linear();
+  const Vector3d com_T(0.5 * spec.length - spec.grasp, 0, 0);
+  const Vector3d F = R.transpose() * (trace.clamp()[k].force - Fp);
+  const Vector3d M = R.transpose() * (trace.clamp()[k].torque - (R * com_T).cross(Fp));
+  double s = 0;
+  for (int i = 0; i < 3; ++i) s += d.alpha[i] * F[i] + d.alpha[3 + i] * M[i] / d.lever_length;
+  return s;
+}
+
+// An unload's travel after its detection, from the demonstration: along M from where the load
+// along alpha was kUnloadFraction gone to the release (sample ti), the move starting at the
+// lowest point along M of the from run. 0 when the model computes no forces or nothing unloads.
+double DemonstratedReleaseTravel(const world::Scene& scene, const DemoTrace& trace, long run_start, long ti,
+                                 const program::Step& s) {
+  if (scene.dlo().model != "elastic" || ti <= run_start || trace.clamp().size() <= static_cast<size_t>(ti)) return 0.0;
+  const Vector3d& M = s.direction_W;
+  long k0 = ti;
+  for (long k = ti; k >= run_start; --k) {
+    if (M.dot(trace.position(k)) < M.dot(trace.position(k0)) - 1e-7) k0 = k;
+  }
+  const double s0 = SensedSignal(scene, trace, k0, s.detect);
+  const double load = SensedSignal(scene, trace, ti, s.detect) - s0;
+  if (!(load > s.detect.threshold)) return 0.0;
+  long k80 = k0;
+  while (k80 < ti && SensedSignal(scene, trace, k80, s.detect) - s0 < program::kUnloadFraction * load) ++k80;
+  return std::max(0.0, M.dot(trace.position(ti) - trace.position(k80)));
 }
 
 }  // namespace
@@ -168,7 +214,7 @@ void SetRotation(const DemoTrace& trace, long ti, long run_start, program::Step*
 // Stage 4: feature frame, features and detection, from the changing contact after (or before)
 // the transition.
 void SetFeaturesAndDetection(const world::Scene& scene, const DemoTrace& trace, const Transition& t,
-                             const SkillParams& params, program::Step* s) {
+                             long run_start, const SkillParams& params, program::Step* s) {
   const double ell = scene.dlo().length;
   const long ti = t.first;
   const ContactChange& first_change = t.changes.front();
@@ -207,6 +253,17 @@ void SetFeaturesAndDetection(const world::Scene& scene, const DemoTrace& trace, 
   s->detect.threshold = unload ? params.release_threshold : params.force_threshold;
   s->detect.shape = (t.via && !last_change.after) ? "step" : "kink";
   s->detect.source = "geometric: unit contact-wrench change (the rigid RLO computes no forces)";
+  if (scene.dlo().model == "elastic") {
+    // A soft cable buckles before it pushes 2 N; what it leaves stays touched until its sag is
+    // lifted (both measured on the paper's elastic cable: 0.62 N, 12 mm).
+    const double carry = BucklingLoad(scene.dlo());
+    if (!unload) s->detect.threshold = std::min(s->detect.threshold, params.buckling_share * carry);
+    if (unload) s->detect.release_travel += DemonstratedReleaseTravel(scene, trace, run_start, t.first, *s);
+    char note[160];
+    std::snprintf(note, sizeof note, "geometric alpha; elastic DLO: threshold within %.0f %% of its buckling load %.3g N, release travel %.1f mm from the demonstration",
+                  100 * params.buckling_share, carry, 1000 * s->detect.release_travel);
+    s->detect.source = note;
+  }
   s->on_fail.retract_distance = params.approach_distance;
 }
 
@@ -334,7 +391,7 @@ program::Program GenerateProgram(const world::Scene& scene, const DemoTrace& tra
     program::Step s = StepHeader(trace, t);
     SetMotion(trace, t, run_start, params, &s);
     SetRotation(trace, t.first, run_start, &s);
-    SetFeaturesAndDetection(scene, trace, t, params, &s);
+    SetFeaturesAndDetection(scene, trace, t, run_start, params, &s);
     steps.push_back(std::move(s));
   }
   prog.steps = WithTransfers(trace, runs, *transitions, std::move(steps), params);

@@ -24,6 +24,9 @@ struct SkillParams {
   /// Least load change (N) that counts as a contact going (about 5 sigma of an 8 ms average of
   /// a 0.01 N sensor noise).
   double release_threshold{0.02};
+  /// Elastic DLOs: a coming contact's threshold is at most this share of the DLO's buckling
+  /// load (beyond it the cable bends away instead of pushing).
+  double buckling_share{0.3};
   double min_speed{0.005};         ///< Guarded-move speed clamp (m/s).
   double max_speed{0.05};
   double settle_time{1.0};         ///< s added to every skill's timeout.

@@ -1,9 +1,15 @@
 #include "tests/utilities/paper_demo.h"
 
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include <Eigen/Geometry>
+
+#include "common/io/demo_csv.h"
+#include "common/teach/pipeline.h"
 
 #ifndef VIREP_SOURCE_DIR
 #define VIREP_SOURCE_DIR "."
@@ -102,6 +108,19 @@ teach::Demonstration MakePaperDemo(double rate) {
 
 std::string SourcePath(const std::string& relative) {
   return std::string(VIREP_SOURCE_DIR) + "/" + relative;
+}
+
+const TaughtPaper& TaughtOn(const std::string& scene_file) {
+  static std::mutex mu;
+  static std::map<std::string, std::unique_ptr<TaughtPaper>> cache;
+  std::lock_guard<std::mutex> lock(mu);
+  std::unique_ptr<TaughtPaper>& p = cache[scene_file];
+  if (!p) {
+    p.reset(new TaughtPaper{io::ReadSceneFile(SourcePath(scene_file)).value(), {}});
+    const teach::Demonstration demo = io::ReadDemoFile(SourcePath("deploy/demos/paper-fig4.csv")).value();
+    p->program = teach::Analyze(p->scene.scene, p->scene.sha256, demo, {}).value().program;
+  }
+  return *p;
 }
 
 }  // namespace virep::testing

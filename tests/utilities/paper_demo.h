@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "common/io/scene_io.h"
+#include "common/program/program.h"
 #include "common/teach/demonstration.h"
 
 namespace virep::testing {
@@ -14,5 +16,13 @@ teach::Demonstration MakePaperDemo(double rate = 1000.0);
 
 /// Absolute path of a file under the source tree (tests are built with VIREP_SOURCE_DIR).
 std::string SourcePath(const std::string& relative);
+
+/// A shipped scene and the program `virep analyze` teaches on it from the shipped paper
+/// demonstration (deploy/demos/paper-fig4.csv), computed once per scene file.
+struct TaughtPaper {
+  io::LoadedScene scene;
+  program::Program program;
+};
+const TaughtPaper& TaughtOn(const std::string& scene_file);
 
 }  // namespace virep::testing

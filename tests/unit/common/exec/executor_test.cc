@@ -4,6 +4,7 @@
 // composed objects as one.
 #include "common/exec/executor.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -156,6 +157,69 @@ GTEST_TEST(ExecuteTest, BadProgramsAndOptionsAreRefused) {
   ExecOptions o;
   o.max_time = -1;
   EXPECT_FALSE(Execute(p.scene.scene, p.program, o).ok());
+}
+
+}  // namespace
+}  // namespace virep::exec
+
+namespace virep::exec {
+namespace {
+
+const testing::TaughtPaper& Elastic() { return testing::TaughtOn("deploy/scenes/paper-fig4-elastic.json"); }
+
+// The rules for a soft cable, against the physics: a coming contact's threshold is 30 % of the
+// cable's Euler buckling load (clamped-free, pi^2 EI / 4 L^2 = 0.62 N: 2 N could never be
+// pushed); a release goes on after its detection by the travel the demonstration needed
+// from 80 % unloaded to released (the propped tip stays down until the cable's sag, w L^4 / 8 EI
+// = 10.8 mm, is lifted), plus the clearance. The rigid RLO keeps 2 N and the clearance.
+GTEST_TEST(ExecuteElasticTest, SoftCableThresholdsAndReleaseTravelFollowItsPhysics) {
+  const world::DloSpec& d = Elastic().scene.scene.dlo();
+  const double EI = d.youngs_modulus * M_PI * std::pow(d.radius, 4) / 4;
+  const double buckling = M_PI * M_PI * EI / (4 * d.length * d.length);
+  const double w = d.density * M_PI * d.radius * d.radius * 9.81;
+  const double sag = w * std::pow(d.length, 4) / (8 * EI);
+  EXPECT_NEAR(buckling, 0.62, 0.01);
+  EXPECT_NEAR(sag, 0.0108, 0.0005);
+  int releases = 0;
+  for (const program::Step& s : Elastic().program.steps) {
+    if (s.detect.rule == "rise" || s.detect.rule == "turn") {
+      EXPECT_NEAR(s.detect.threshold, 0.3 * buckling, 1e-6) << s.index;
+    }
+    if (s.detect.rule != "unload") continue;
+    EXPECT_GE(s.detect.release_travel, program::kReleaseClearance) << s.index;
+    EXPECT_LE(s.detect.release_travel, s.max_travel) << s.index;
+    if (s.from_state == "E/F,7") {  // Lifted off the block along gravity: the sag.
+      ++releases;
+      EXPECT_GT(s.detect.release_travel, sag) << s.index;
+      EXPECT_LT(s.detect.release_travel, 2 * sag + program::kReleaseClearance) << s.index;
+    }
+    EXPECT_NE(s.detect.source.find("buckling load"), std::string::npos) << s.detect.source;
+  }
+  EXPECT_EQ(releases, 1);
+  for (const program::Step& s : PaperRigid().program.steps) {
+    if (s.detect.rule == "rise") {
+      EXPECT_EQ(s.detect.threshold, 2.0) << s.index;
+    }
+    if (s.detect.rule == "unload") {
+      EXPECT_EQ(s.detect.release_travel, program::kReleaseClearance) << s.index;
+    }
+  }
+}
+
+// On the elastic cable the program's first release and transfer execute (with the 2 mm
+// clearance the tip stayed on the block: reached E/F,7), and the contact after them is detected
+// by force. (The whole program does not execute yet; docs/decisions.md.)
+GTEST_TEST(ExecuteElasticTest, TheFirstReleaseAndTransferExecuteOnTheSoftCable) {
+  const ExecResult r = Execute(Elastic().scene.scene, Elastic().program, {}).value();
+  ASSERT_GE(r.skills.size(), 3u);
+  EXPECT_EQ(r.skills[0].outcome, Outcome::kOk) << r.skills[0].reached;
+  EXPECT_EQ(r.skills[1].outcome, Outcome::kOk) << r.skills[1].reached;
+  EXPECT_TRUE(r.skills[2].detected);
+  program::Program clearance_only = Elastic().program;
+  clearance_only.steps[0].detect.release_travel = program::kReleaseClearance;
+  const ExecResult c = Execute(Elastic().scene.scene, clearance_only, {}).value();
+  EXPECT_EQ(c.skills[0].outcome, Outcome::kWrongState);
+  EXPECT_EQ(c.skills[0].reached, "E/F,7");
 }
 
 }  // namespace

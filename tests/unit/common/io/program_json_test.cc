@@ -71,6 +71,19 @@ std::string EditValue(const std::string& key, const std::string& to) {
   return s.replace(begin, end - begin, to);
 }
 
+// An unload's release travel is written with it; a program written before it existed reads the
+// clearance every release then had.
+GTEST_TEST(ProgramJsonTest, ReleaseTravelIsWrittenForUnloadsAndDefaultsToTheClearance) {
+  const program::Program p = ProgramFromJson(PaperProgramJson(), "paper.json").value();
+  ASSERT_EQ(p.steps[0].detect.rule, "unload");
+  EXPECT_NE(PaperProgramJson().find("\"release_travel\": 0.002"), std::string::npos);
+  const std::string old = Edit("\"release_travel\": 0.002,", "");
+  const program::Program q = ProgramFromJson(old, "old.json").value();
+  EXPECT_EQ(q.steps[0].detect.release_travel, program::kReleaseClearance);
+  const program::Program r = ProgramFromJson(EditValue("release_travel", "0.0125"), "edited.json").value();
+  EXPECT_EQ(r.steps[0].detect.release_travel, 0.0125);
+}
+
 // A malformed, truncated or hand-edited program is refused with the JSON path of the fault.
 GTEST_TEST(ProgramJsonTest, BadProgramsAreRefusedWithTheirPath) {
   struct Case {
@@ -92,6 +105,9 @@ GTEST_TEST(ProgramJsonTest, BadProgramsAreRefusedWithTheirPath) {
       {Edit("\"shape\": \"kink\"", "\"shape\": \"wobble\""), "$.steps[0].detect.shape"},
       {Edit("\"valid\": true", "\"valid\": \"yes\""), "$.steps[0].valid: expected true or false"},
       {Edit("\"kind\": \"face\"", "\"kind\": \"blob\""), "kind: expected face, edge or vertex"},
+      {EditValue("release_travel", "-0.001"), "steps[0].detect.release_travel must be in [0, max_travel]"},
+      {EditValue("release_travel", "0.5"), "release_travel must be in [0, max_travel]"},
+      {EditValue("release_travel", "\"far\""), "$.steps[0].detect.release_travel: expected a number"},
   };
   for (const Case& c : cases) {
     const Result<program::Program> p = ProgramFromJson(c.text, "bad.json");

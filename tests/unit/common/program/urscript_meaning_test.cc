@@ -21,20 +21,7 @@
 namespace virep::testing {
 namespace {
 
-struct Paper {
-  io::LoadedScene scene;
-  program::Program program;
-};
-
-const Paper& PaperRigid() {
-  static const Paper p = [] {
-    Paper out{io::ReadSceneFile(SourcePath("deploy/scenes/paper-fig4.json")).value(), {}};
-    const teach::Demonstration demo = io::ReadDemoFile(SourcePath("deploy/demos/paper-fig4.csv")).value();
-    out.program = teach::Analyze(out.scene.scene, out.scene.sha256, demo, {}).value().program;
-    return out;
-  }();
-  return p;
-}
+const TaughtPaper& PaperRigid() { return TaughtOn("deploy/scenes/paper-fig4.json"); }
 
 std::string Urscript(const program::Program& p) {
   return program::Emit(p, program::Target::kUrscript, {"paper", 1, "paper-fig4.csv", ""}).value().files[0].text;
@@ -97,7 +84,7 @@ GTEST_TEST(UrscriptSimTest, ErrorsNameTheLine) {
 // The meaning of the generated file: every skill reaches the state the executor's run of the IR
 // reaches, in the same order, and the program completes.
 GTEST_TEST(UrscriptMeaningTest, PaperProgramReachesWhatTheExecutorReachesSkillBySkill) {
-  const Paper& p = PaperRigid();
+  const TaughtPaper& p = PaperRigid();
   const exec::ExecResult ir = exec::Execute(p.scene.scene, p.program, {}).value();
   ASSERT_TRUE(ir.success) << ir.failure;
   const UrRun ur = RunOn(p.scene.scene, Urscript(p.program));
@@ -122,7 +109,7 @@ GTEST_TEST(UrscriptMeaningTest, PaperProgramReachesWhatTheExecutorReachesSkillBy
 // perturbation): the file and the IR run reach the same states skill by skill and succeed or
 // fail together.
 GTEST_TEST(UrscriptMeaningTest, PerturbedCellsGiveTheFileAndTheIrTheSameOutcome) {
-  const Paper& p = PaperRigid();
+  const TaughtPaper& p = PaperRigid();
   const std::string script = Urscript(p.program);
   int succeeded = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
@@ -139,10 +126,24 @@ GTEST_TEST(UrscriptMeaningTest, PerturbedCellsGiveTheFileAndTheIrTheSameOutcome)
   EXPECT_GE(succeeded, 5);  // The study's figure on the paper scene (>= 95 %), on these seeds.
 }
 
+// On the elastic cable the file does what the IR run does as far as that goes (its first release
+// with the learned release travel, and the transfer).
+GTEST_TEST(UrscriptMeaningTest, OnTheElasticCableTheFirstReleaseAndTransferMatchTheIrRun) {
+  const TaughtPaper& elastic = TaughtOn("deploy/scenes/paper-fig4-elastic.json");
+  const exec::ExecResult ir = exec::Execute(elastic.scene.scene, elastic.program, {}).value();
+  const UrRun ur = RunOn(elastic.scene.scene, Urscript(elastic.program));
+  ASSERT_GE(ur.steps.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(ir.skills[i].outcome, exec::Outcome::kOk) << i;
+    EXPECT_TRUE(ur.steps[i].returned) << i;
+    EXPECT_EQ(ur.steps[i].state, ir.skills[i].reached) << ur.steps[i].name;
+  }
+}
+
 // The front post removed: the file's failure routine retracts and retries as often as the IR
 // says, then aborts at the step where the executor failed, naming it.
 GTEST_TEST(UrscriptMeaningTest, BlockedTransitionAbortsAtTheSameStepAfterTheRetries) {
-  const Paper& p = PaperRigid();
+  const TaughtPaper& p = PaperRigid();
   const world::Scene s = WithoutObject(p.scene.scene, 4, "no front post");
   const exec::ExecResult ir = exec::Execute(s, p.program, {}).value();
   ASSERT_FALSE(ir.success);
@@ -167,14 +168,15 @@ GTEST_TEST(UrscriptMeaningTest, BlockedTransitionAbortsAtTheSameStepAfterTheRetr
 
 namespace virep::testing {
 namespace {
-// For developing the emitter: VIREP_UR_SCRIPT=FILE runs that file on the paper scene and prints
-// what it said (--gtest_also_run_disabled_tests).
+// For developing the emitter: VIREP_UR_SCRIPT=FILE runs that file on the paper scene (or
+// VIREP_UR_SCENE) and prints what it said (--gtest_also_run_disabled_tests).
 GTEST_TEST(UrscriptMeaningTest, DISABLED_RunAFile) {
   const char* file = std::getenv("VIREP_UR_SCRIPT");
   ASSERT_NE(file, nullptr);
   std::ifstream in(file);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const UrRun ur = RunOn(PaperRigid().scene.scene, text);
+  const char* scene = std::getenv("VIREP_UR_SCENE");
+  const UrRun ur = scene ? RunOn(io::ReadSceneFile(scene).value().scene, text) : RunOn(PaperRigid().scene.scene, text);
   for (const std::string& m : ur.messages) std::printf("%s\n", m.c_str());
   for (const UrStepCall& c : ur.steps) std::printf("%s -> %s (%s)\n", c.name.c_str(), c.state.c_str(), c.returned ? "returned" : "stopped");
 }
