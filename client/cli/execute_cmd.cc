@@ -50,7 +50,8 @@ Json SkillJson(const exec::SkillReport& s) {
   return {{"step", s.step},          {"skill", s.skill},       {"expected", s.expected},
           {"reached", s.reached},    {"detected", s.detected}, {"attempts", s.attempts},
           {"travel", s.travel},      {"time", s.time},         {"signal", std::isfinite(s.signal) ? s.signal : 0.0},
-          {"needed", s.needed},      {"peak_force", s.peak_force}, {"outcome", exec::ToString(s.outcome)}};
+          {"needed", s.needed},      {"peak_force", s.peak_force}, {"outcome", exec::ToString(s.outcome)},
+          {"sensed", s.sensed}};
 }
 
 Json ResultJson(const exec::ExecResult& r) {
@@ -67,7 +68,8 @@ void PrintExecutionTable(const exec::ExecResult& r) {
   std::printf("%4s  %-17s %-8s %-8s %5s %9s %7s  %s\n", "step", "skill", "detected", "outcome", "tries", "travel/mm",
               "time/s", "expected -> reached");
   for (const auto& s : r.skills) {
-    std::printf("%4d  %-17s %-8s %-8s %5d %9.1f %7.2f  %s -> %s\n", s.step, s.skill.c_str(), s.detected ? "yes" : "no",
+    std::printf("%4d  %-17s %-8s %-8s %5d %9.1f %7.2f  %s -> %s\n", s.step, s.skill.c_str(),
+                !s.sensed ? "unsensed" : (s.detected ? "yes" : "no"),
                 exec::ToString(s.outcome), s.attempts, 1000 * s.travel, s.time, s.expected.c_str(),
                 s.outcome == exec::Outcome::kSkipped ? "-" : s.reached.c_str());
   }

@@ -126,7 +126,18 @@ SkillReport Guarded(SimCell& cell, const program::Step& step) {
     const Vec6 tare = cell.Average();
     rep.needed = step.detect.threshold;
     if (step.detect.rule == "unload") {
-      rep.needed = std::max(rep.needed, -program::kUnloadFraction * Signal(step.detect, tare));
+      const double load = -Signal(step.detect, tare);
+      if (!program::UnloadSensed(load, step.detect.threshold)) {  // Too little to sense: the demonstrated way.
+        rep.signal = load;
+        rep.sensed = false;
+        rep.detected = true;
+        Pose away = Pose::Identity();
+        rep.travel = program::UnsensedReleaseTravel(step);
+        away.translation() = rel.translation().normalized() * rep.travel;
+        MoveBy(cell, away, step.speed);
+        break;
+      }
+      rep.needed = std::max(rep.needed, program::kUnloadFraction * load);
     }
     Path path = step.has_rotation ? Arc(cell.pose(), turn, pivot) : Line(cell.pose(), cell.pose() * rel);
     double path_length = length;
@@ -139,16 +150,42 @@ SkillReport Guarded(SimCell& cell, const program::Step& step) {
     }
     // While the robot accelerates, the sensor also reads the gripper's inertia (a 0.1 kg
     // gripper at 0.5 m/s^2: 0.05 N, half a light cable's weight): a load change then is not a
-    // transition. The emitted code waits the same ramp (v^2 / 2a of travel).
+    // transition, nor while the gripper and the sensor's average settle after it (a soft
+    // cable's threshold is 0.02 N). The emitted code waits the same ramp.
+    // A coming contact is tared again at the end of the ramp, in motion: the friction of the
+    // contacts the DLO slides on is then part of the baseline (it rose above a soft cable's
+    // threshold lowering it past a post). An unload keeps the tare at rest (it is mostly done
+    // by then).
     const Eigen::Vector3d p0 = cell.pose().translation();
-    const double ramp = 0.5 * step.speed * step.speed / cell.options().acceleration;
+    const double ramp = 0.5 * step.speed * step.speed / cell.options().acceleration + step.speed * program::kRampSettle;
+    Vec6 moving_tare = tare;
+    bool retared = step.detect.rule != "rise";
+    double confirm_from = -1.0, confirm_s = 0.0;  // Travel and S where S first exceeded the need.
     const MoveResult m = Move(cell, path, path_length, step.speed, step.timeout, turn_rule, [&] {
-      const Vec6 w = cell.Average() - tare;
+      const double done = (cell.pose().translation() - p0).norm();
+      if (!turn_rule && done < ramp) return false;
+      if (!retared) {
+        moving_tare = cell.Average();
+        retared = true;
+      }
+      const Vec6 w = cell.Average() - moving_tare;
       rep.peak_force = std::max(rep.peak_force, w.head<3>().norm());
-      if (!turn_rule && (cell.pose().translation() - p0).norm() < ramp) return false;
       const double s = turn_rule ? w.head<3>().norm() : Signal(step.detect, w);
       rep.signal = std::max(rep.signal, s);
-      return s > rep.needed;
+      if (!(s > rep.needed)) {
+        confirm_from = -1.0;
+        return false;
+      }
+      if (step.detect.confirm_travel <= 0) return true;
+      if (confirm_from < 0) {
+        confirm_from = done;
+        confirm_s = s;
+      } else if (done - confirm_from >= step.detect.confirm_travel) {
+        if (s >= confirm_s + 0.5 * rep.needed) return true;  // Still rising: the contact.
+        moving_tare = cell.Average();  // Level: friction; it is the baseline from here.
+        confirm_from = -1.0;
+      }
+      return false;
     });
     rep.travel = m.travel;
     if (turn_rule) {  // Complete: done; stopped by the supervision or the timeout: abort, as vr_turn does.

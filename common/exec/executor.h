@@ -58,6 +58,9 @@ struct SkillReport {
   std::string expected;  ///< The step's to_state.
   std::string reached;   ///< The selected state after the skill (judged from the geometry).
   bool detected{false};  ///< The transition was seen in the F/T signal (transfers: arrived).
+  /// False for a release with no load to lose (below the threshold at its start): the move went
+  /// the demonstrated release travel, unsensed (detected is then true).
+  bool sensed{true};
   int attempts{0};
   double travel{0.0};    ///< m travelled in the last attempt (before stopping).
   double time{0.0};      ///< s the step took, retries included.

@@ -56,6 +56,7 @@ Json StepToJson(const program::Step& s) {
                  {"shape", s.detect.shape},       {"threshold", s.detect.threshold}, {"rule", s.detect.rule},
                  {"abscissa", "travelled_distance"}, {"source", s.detect.source}};
   if (s.detect.rule == "unload") j["detect"]["release_travel"] = s.detect.release_travel;
+  if (s.detect.confirm_travel > 0) j["detect"]["confirm_travel"] = s.detect.confirm_travel;
   j["on_fail"] = {{"on_no_transition", s.on_fail.on_no_transition},
                   {"on_unexpected_state", s.on_fail.on_unexpected_state},
                   {"retract_distance", s.on_fail.retract_distance},

@@ -108,7 +108,7 @@ Status FeatureFrame(const Json& j, const std::string& path, program::Step* s) {
 
 Status Detect(const Json& j, const std::string& path, program::DetectSpec* d) {
   VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"alpha", "lever_length", "shape", "threshold", "rule", "abscissa", "source",
-                                                 "release_travel"}));
+                                                 "release_travel", "confirm_travel"}));
   const std::string ap = path + ".alpha";
   if (!j.contains("alpha") || !j["alpha"].is_array() || j["alpha"].size() != 6) return PathError(ap, "expected 6 numbers");
   for (size_t i = 0; i < 6; ++i) {
@@ -134,6 +134,8 @@ Status Detect(const Json& j, const std::string& path, program::DetectSpec* d) {
   // Written for "unload" rules since release travels were learned; before, the clearance.
   d->release_travel = program::kReleaseClearance;
   if (j.contains("release_travel")) VIREP_RETURN_IF_ERROR(Number(j, path, "release_travel", &d->release_travel));
+  d->confirm_travel = 0.0;
+  if (j.contains("confirm_travel")) VIREP_RETURN_IF_ERROR(Number(j, path, "confirm_travel", &d->confirm_travel));
   return String(j, path, "source", &d->source);
 }
 

@@ -31,6 +31,7 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
   global vr_W = p[0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # set below: the scene frame W in the base frame
   global vr_watch_th = 0.0
   global vr_watching = False
+  global vr_settle = 0.05  # s at rest before a tare: a stop's deceleration still shows in the sensor
   # v (3 numbers) from tool axes to base axes (pose's rotation), and back.
   def vr_rot(pose, v):
     local r = pose_trans(p[0, 0, 0, pose[3], pose[4], pose[5]], p[v[0], v[1], v[2], 0, 0, 0])
@@ -84,7 +85,8 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
   # needs, 0 at the end of the travel or the timeout. "rise" (unload False): f_th; "unload": the
   # load along alpha at the start (untared, payload-compensated) is 80 % gone, and at least
   # f_th. speedl is re-issued every cycle (its short time is the loop's clock).
-  def vr_search(rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload):
+  def vr_search(rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload, confirm):
+    sleep(vr_settle)  # the gripper on its mount and the sensor settle after the last motion
     local p0 = get_actual_tcp_pose()
     local need = f_th
     if unload:
@@ -98,13 +100,44 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
     local w = vr_rot(p0, omega_T)
     local xd = [v * d[0], v * d[1], v * d[2], w[0], w[1], w[2]]
     local t = 0.0
-    # While accelerating (a = 0.5) the sensor reads the gripper's inertia too: no detection.
-    local ramp = v * v
+    # While accelerating (a = 0.5: v^2 / 2a of travel) and 50 ms after, the sensor reads the
+    # gripper's inertia too: no detection.
+    local ramp = v * v + 0.05 * v
+    # A coming contact is tared again at the end of the ramp, in motion: the friction of the
+    # contacts the DLO slides on is then part of the baseline.
+    local retared = unload
+    # With `confirm` > 0 a rise must go on rising by half the need over that travel (a contact);
+    # level, it is the friction of contacts the DLO slides on: tared away, the search goes on.
+    local confirm_from = -1.0
+    local confirm_s = 0.0
     while True:
       local done = point_dist(get_actual_tcp_pose(), p0)
-      if done >= ramp and vr_signal(alpha, lever, w0) > need:
-        stopl(2.0)
-        return 1
+      if done >= ramp and not retared:
+        w0 = get_tcp_force()
+        retared = True
+      end
+      local s = 0.0
+      if done >= ramp:
+        s = vr_signal(alpha, lever, w0)
+      end
+      if done >= ramp and s > need:
+        if confirm <= 0:
+          stopl(2.0)
+          return 1
+        end
+        if confirm_from < 0:
+          confirm_from = done
+          confirm_s = s
+        elif done - confirm_from >= confirm:
+          if s >= confirm_s + 0.5 * need:
+            stopl(2.0)
+            return 1
+          end
+          w0 = get_tcp_force()
+          confirm_from = -1.0
+        end
+      else:
+        confirm_from = -1.0
       end
       if done >= dist or t > timeout:
         stopl(2.0)
@@ -119,10 +152,21 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
     return 0
   end
   # A guarded move with its failure routine: retract along -M and retry, then abort.
-  def vr_guarded(name, rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload, clear, back, retries):
+  def vr_guarded(name, rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload, clear, unsensed, confirm, back, retries):
     local attempt = 0
     while attempt <= retries:
-      if vr_search(rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload) == 1:
+      # A release too small to sense (80 % of the load under twice the threshold): the
+      # demonstrated release travel, unsensed.
+      if unload:
+        sleep(vr_settle)
+        if -0.8 * vr_signal(alpha, lever, [0, 0, 0, 0, 0, 0]) < 2 * f_th:
+          textmsg(str_cat(name, ": too little load to sense the release, moving the demonstrated travel"))
+          local c0 = unsensed / dist
+          movel(pose_trans(get_actual_tcp_pose(), p[c0 * rel[0], c0 * rel[1], c0 * rel[2], 0, 0, 0]), a=0.5, v=v)
+          return True
+        end
+      end
+      if vr_search(rel, dist, over, v, omega_T, timeout, alpha, lever, f_th, unload, confirm) == 1:
         # After an unload: clear of the surface it left (`clear` m on), not just touching it.
         if unload:
           local c = clear / dist
@@ -142,6 +186,7 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
   # sensor sees: the contact force points along the face normal, n_W when demonstrated. A force
   # change above f_sup stops it and aborts the program.
   def vr_turn(name, pivot, end_W, n_W, margin, v, timeout, f_th, f_sup):
+    sleep(vr_settle)
     local p0 = get_actual_tcp_pose()
     local w0 = get_tcp_force()
     local r_end = pose_trans(vr_W, end_W)
@@ -217,7 +262,8 @@ std::string Call(const Step& s) {
   return "  vr_guarded(" + name + ", " + UrPose(rel) + ", " + Fixed(dist, 6) + ", " + Fixed(over, 6) + ", " + Fixed(s.speed, 4) +
          ", [" + Vec(omega_T, 6) + "], " + Fixed(s.timeout, 3) + ", " + Alpha(s.detect) + ", " +
          Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " +
-         (s.detect.rule == "unload" ? "True" : "False") + ", " + Fixed(s.detect.release_travel, 4) + ", " + UrPose(back) + ", " +
+         (s.detect.rule == "unload" ? "True" : "False") + ", " + Fixed(s.detect.release_travel, 4) + ", " +
+         Fixed(UnsensedReleaseTravel(s), 4) + ", " + Fixed(s.detect.confirm_travel, 4) + ", " + UrPose(back) + ", " +
          std::to_string(s.on_fail.retries) + ")\n";
 }
 

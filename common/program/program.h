@@ -54,6 +54,11 @@ struct DetectSpec {
   /// its contact stayed on in the demonstration after the load was gone (a propped cable tip
   /// stays down until the gripper has lifted by the cable's sag).
   double release_travel{0.002};
+  /// "rise": m the move goes on after S first exceeds the threshold to confirm it: still
+  /// rising by half the threshold, a contact; level, the friction of contacts the DLO slides
+  /// on (tared away, the search goes on). 0: no confirmation (rigid DLOs: a stiff contact
+  /// loads by newtons per millimetre).
+  double confirm_travel{0.0};
 };
 
 /// Waypoints per TransferTo at most (a controller's program size is limited).
@@ -67,8 +72,18 @@ inline constexpr double kSupervisionFactor = 5.0;
 /// face turned 3 degrees the other way.
 inline constexpr double kTurnMargin = 4.0 * M_PI / 180.0;
 
+/// s: a guarded move reads no transition while it accelerates (v^2 / 2a of travel) nor for
+/// this long after (the gripper on its mount and the sensor's moving average settle: measured
+/// 0.05 N for 30 ms at 0.5 m/s^2 with a 0.1 kg gripper).
+inline constexpr double kRampSettle = 0.05;
+
 /// "unload": the share of the load along alpha at the start of the move that must be gone.
 inline constexpr double kUnloadFraction = 0.8;
+/// "unload": a release is sensed when the change it must see, kUnloadFraction of the load at
+/// its start, is at least twice the threshold (the payload compensation of a bent cable leaves
+/// residuals of that size); otherwise the move goes its release_travel unsensed.
+inline bool UnloadSensed(double load, double threshold) { return kUnloadFraction * load >= 2.0 * threshold; }
+
 /// m: after an unload is detected the move goes on at least this far along M, so the DLO is
 /// clear of the surface it left (twice the contact-release distance delta_off), not just
 /// touching it (DetectSpec::release_travel).
@@ -123,6 +138,13 @@ struct Step {
   bool valid{true};
   std::string note;  ///< Validation remarks (inserted intermediate, split, invalid).
 };
+
+/// m an unsensed release moves along M: its release travel, and at least the distance its
+/// failure routine would retract anyway (a demonstrated few mm are not enough when the part
+/// that held the DLO stands a few mm elsewhere).
+inline double UnsensedReleaseTravel(const Step& s) {
+  return std::min(s.max_travel, std::max(s.detect.release_travel, s.on_fail.retract_distance));
+}
 
 /// Where a program came from.
 struct Provenance {

@@ -84,7 +84,8 @@ std::map<std::string, double> ParameterMap(const PipelineParams& p) {
           {"transfer_distance", p.skill.transfer_distance},
           {"force_threshold", p.skill.force_threshold},
           {"release_threshold", p.skill.release_threshold},
-          {"buckling_share", p.skill.buckling_share},
+          {"carry_share", p.skill.carry_share},
+          {"confirm_travel", p.skill.confirm_travel},
           {"settle_time", p.skill.settle_time},
           {"transfer_tolerance", p.skill.transfer_tolerance}};
 }

@@ -53,13 +53,17 @@ geometry::Pose FeatureFrame(const world::Scene& scene, const contact::SingleCont
   return geometry::MakePose(c.p_WY, R);
 }
 
-// The force a held elastic DLO carries against a contact before it buckles: Euler's clamped-
-// free column over its longer free length. Infinite for a rigid DLO.
-double BucklingLoad(const world::DloSpec& d) {
-  if (d.model != "elastic") return std::numeric_limits<double>::infinity();
+// The force a held elastic DLO carries at a contact `a` (m) from the gripper along unit n at
+// angle phi to the chord: along it until it buckles (Euler's clamped-free column,
+// pi^2 EI / 4 a^2), across it until its end turns by kCarryTurn (a cantilever's end slope,
+// P a^2 / 2 EI), combined as compliances: 1 / P = |cos phi| / P_along + |sin phi| / P_across.
+constexpr double kCarryTurn = 5.0 * M_PI / 180.0;  // rad: well inside a contact class (theta_n 10 deg)
+double CarriedForce(const world::DloSpec& d, double a, double cos_phi) {
   const double EI = d.youngs_modulus * M_PI * std::pow(d.radius, 4) / 4.0;
-  const double free = std::max(d.grasp, d.length - d.grasp);
-  return M_PI * M_PI * EI / (4.0 * free * free);
+  a = std::max(a, d.radius);
+  const double along = M_PI * M_PI * EI / (4.0 * a * a), across = 2.0 * EI * kCarryTurn / (a * a);
+  const double c = std::min(1.0, std::abs(cos_phi)), s = std::sqrt(1.0 - c * c);
+  return 1.0 / (c / along + s / across);
 }
 
 // S = alpha . (F, M / ell) of what the DLO exerts on the gripper at sample k, in the tool frame
@@ -80,7 +84,9 @@ double SensedSignal(const world::Scene& scene, const DemoTrace& trace, long k, c
 
 // An unload's travel after its detection, from the demonstration: along M from where the load
 // along alpha was kUnloadFraction gone to the release (sample ti), the move starting at the
-// lowest point along M of the from run. 0 when the model computes no forces or nothing unloads.
+// lowest point along M of the from run. When no load above the threshold unloads (a cable
+// lying against a face with next to no force), nothing can be sensed: the whole demonstrated
+// travel to the release. 0 when the model computes no forces.
 double DemonstratedReleaseTravel(const world::Scene& scene, const DemoTrace& trace, long run_start, long ti,
                                  const program::Step& s) {
   if (scene.dlo().model != "elastic" || ti <= run_start || trace.clamp().size() <= static_cast<size_t>(ti)) return 0.0;
@@ -91,7 +97,7 @@ double DemonstratedReleaseTravel(const world::Scene& scene, const DemoTrace& tra
   }
   const double s0 = SensedSignal(scene, trace, k0, s.detect);
   const double load = SensedSignal(scene, trace, ti, s.detect) - s0;
-  if (!(load > s.detect.threshold)) return 0.0;
+  if (!(load > s.detect.threshold)) return std::max(0.0, M.dot(trace.position(ti) - trace.position(k0)));
   long k80 = k0;
   while (k80 < ti && SensedSignal(scene, trace, k80, s.detect) - s0 < program::kUnloadFraction * load) ++k80;
   return std::max(0.0, M.dot(trace.position(ti) - trace.position(k80)));
@@ -254,14 +260,23 @@ void SetFeaturesAndDetection(const world::Scene& scene, const DemoTrace& trace, 
   s->detect.shape = (t.via && !last_change.after) ? "step" : "kink";
   s->detect.source = "geometric: unit contact-wrench change (the rigid RLO computes no forces)";
   if (scene.dlo().model == "elastic") {
-    // A soft cable buckles before it pushes 2 N; what it leaves stays touched until its sag is
-    // lifted (both measured on the paper's elastic cable: 0.62 N, 12 mm).
-    const double carry = BucklingLoad(scene.dlo());
-    if (!unload) s->detect.threshold = std::min(s->detect.threshold, params.buckling_share * carry);
-    if (unload) s->detect.release_travel += DemonstratedReleaseTravel(scene, trace, run_start, t.first, *s);
-    char note[160];
-    std::snprintf(note, sizeof note, "geometric alpha; elastic DLO: threshold within %.0f %% of its buckling load %.3g N, release travel %.1f mm from the demonstration",
-                  100 * params.buckling_share, carry, 1000 * s->detect.release_travel);
+    // A soft cable bends away before it pushes 2 N; what it leaves stays touched until its sag
+    // is lifted (the paper's elastic cable: 0.045 N across at its end, 12 mm).
+    char note[200];
+    if (unload) {
+      s->detect.release_travel += DemonstratedReleaseTravel(scene, trace, run_start, t.first, *s);
+      std::snprintf(note, sizeof note, "geometric alpha; elastic DLO: release travel %.1f mm from the demonstration",
+                    1000 * s->detect.release_travel);
+    } else if (after) {
+      const geometry::Pose X = trace.X_WG(t.to_first);
+      const Vector3d chord = after->p_WX - X.translation();
+      const double carried = CarriedForce(scene.dlo(), chord.norm(), chord.normalized().dot(after->n_W.normalized()));
+      s->detect.threshold = std::clamp(params.carry_share * carried, params.release_threshold, s->detect.threshold);
+      // Kept contacts slide while it moves: their friction can rise like the coming contact.
+      if (!turning && trace.ContactsAt(t.to_first).size() > 1) s->detect.confirm_travel = params.confirm_travel;
+      std::snprintf(note, sizeof note, "geometric alpha; elastic DLO: threshold %.0f %% of the %.3g N it carries at the contact (noise floor %.3g N)",
+                    100 * params.carry_share, carried, params.release_threshold);
+    }
     s->detect.source = note;
   }
   s->on_fail.retract_distance = params.approach_distance;

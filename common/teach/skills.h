@@ -24,9 +24,13 @@ struct SkillParams {
   /// Least load change (N) that counts as a contact going (about 5 sigma of an 8 ms average of
   /// a 0.01 N sensor noise).
   double release_threshold{0.02};
-  /// Elastic DLOs: a coming contact's threshold is at most this share of the DLO's buckling
-  /// load (beyond it the cable bends away instead of pushing).
-  double buckling_share{0.3};
+  /// Elastic DLOs: a coming contact's threshold is this share of the force the cable carries
+  /// at the contact (it buckles along its chord, bends away across it), at least
+  /// release_threshold (the noise floor), at most force_threshold.
+  double carry_share{0.5};
+  /// m: elastic DLOs keeping other contacts confirm a coming contact over this travel
+  /// (DetectSpec::confirm_travel).
+  double confirm_travel{0.001};
   double min_speed{0.005};         ///< Guarded-move speed clamp (m/s).
   double max_speed{0.05};
   double settle_time{1.0};         ///< s added to every skill's timeout.

@@ -799,6 +799,13 @@ class Controller {
       return {};
     }
     if (f == "sync") return need(0), Yield(me), Value{};
+    if (f == "sleep") {
+      need(1);
+      const double t = Number(a[0], line);
+      if (!(t >= 0) || !std::isfinite(t)) throw ScriptError(line, "sleep needs a time >= 0");
+      for (long i = 0, n = std::lround(t / o_.cycle); i < n; ++i) Yield(me);
+      return {};
+    }
     if (f == "speedl") {
       need(3);
       const auto& xd = Numbers(a[0], 6, line);

@@ -10,7 +10,7 @@
 // The subset: def/thread/end, if/elif/else, while, return, local/global, assignment, run/join,
 // halt; numbers, True/False, strings, lists, p[...] poses, indexing; + - * / comparisons and/or/
 // not; builtins pose_trans, pose_inv, get_actual_tcp_pose, get_tcp_force, point_dist, norm,
-// speedl, stopl, movel (a=, v=), sync, get_steptime, textmsg, popup (title=, error=,
+// speedl, stopl, movel (a=, v=), sync, sleep, get_steptime, textmsg, popup (title=, error=,
 // blocking=), str_cat, cos, sin, atan2, sqrt, d2r. Anything else is an error naming the line.
 #pragma once
 

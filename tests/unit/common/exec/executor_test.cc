@@ -167,15 +167,17 @@ namespace {
 
 const testing::TaughtPaper& Elastic() { return testing::TaughtOn("deploy/scenes/paper-fig4-elastic.json"); }
 
-// The rules for a soft cable, against the physics: a coming contact's threshold is 30 % of the
-// cable's Euler buckling load (clamped-free, pi^2 EI / 4 L^2 = 0.62 N: 2 N could never be
-// pushed); a release goes on after its detection by the travel the demonstration needed
-// from 80 % unloaded to released (the propped tip stays down until the cable's sag, w L^4 / 8 EI
-// = 10.8 mm, is lifted), plus the clearance. The rigid RLO keeps 2 N and the clearance.
+// The rules for a soft cable, against the physics: a coming contact's threshold is half the
+// force the cable carries at that contact (it buckles along its chord at pi^2 EI / 4 L^2 =
+// 0.62 N, and bends its end 5 degrees across it at 2 EI theta / L^2 = 0.044 N), never below the
+// noise floor; a release goes on after its detection by the travel the demonstration needed
+// from 80 % unloaded to released (the propped tip stays down until the cable's sag,
+// w L^4 / 8 EI = 10.8 mm, is lifted), plus the clearance. The rigid RLO keeps 2 N and 2 mm.
 GTEST_TEST(ExecuteElasticTest, SoftCableThresholdsAndReleaseTravelFollowItsPhysics) {
   const world::DloSpec& d = Elastic().scene.scene.dlo();
   const double EI = d.youngs_modulus * M_PI * std::pow(d.radius, 4) / 4;
   const double buckling = M_PI * M_PI * EI / (4 * d.length * d.length);
+  const double across = 2 * EI * (5 * M_PI / 180) / (d.length * d.length);
   const double w = d.density * M_PI * d.radius * d.radius * 9.81;
   const double sag = w * std::pow(d.length, 4) / (8 * EI);
   EXPECT_NEAR(buckling, 0.62, 0.01);
@@ -183,7 +185,13 @@ GTEST_TEST(ExecuteElasticTest, SoftCableThresholdsAndReleaseTravelFollowItsPhysi
   int releases = 0;
   for (const program::Step& s : Elastic().program.steps) {
     if (s.detect.rule == "rise" || s.detect.rule == "turn") {
-      EXPECT_NEAR(s.detect.threshold, 0.3 * buckling, 1e-6) << s.index;
+      EXPECT_GE(s.detect.threshold, 0.02) << s.index;  // The noise floor.
+      EXPECT_LT(s.detect.threshold, 0.5 * buckling) << s.index;
+      EXPECT_NE(s.detect.source.find("it carries at the contact"), std::string::npos) << s.detect.source;
+    }
+    if (s.to_state == "V/F,4") {  // The cable's end against the post, mostly across the cable.
+      EXPECT_LT(s.detect.threshold, 0.5 * across * 1.2) << s.index;
+      EXPECT_GT(s.detect.threshold, 0.5 * across * 0.9) << s.index;
     }
     if (s.detect.rule != "unload") continue;
     EXPECT_GE(s.detect.release_travel, program::kReleaseClearance) << s.index;
@@ -193,7 +201,6 @@ GTEST_TEST(ExecuteElasticTest, SoftCableThresholdsAndReleaseTravelFollowItsPhysi
       EXPECT_GT(s.detect.release_travel, sag) << s.index;
       EXPECT_LT(s.detect.release_travel, 2 * sag + program::kReleaseClearance) << s.index;
     }
-    EXPECT_NE(s.detect.source.find("buckling load"), std::string::npos) << s.detect.source;
   }
   EXPECT_EQ(releases, 1);
   for (const program::Step& s : PaperRigid().program.steps) {
@@ -206,20 +213,64 @@ GTEST_TEST(ExecuteElasticTest, SoftCableThresholdsAndReleaseTravelFollowItsPhysi
   }
 }
 
-// On the elastic cable the program's first release and transfer execute (with the 2 mm
-// clearance the tip stayed on the block: reached E/F,7), and the contact after them is detected
-// by force. (The whole program does not execute yet; docs/decisions.md.)
-GTEST_TEST(ExecuteElasticTest, TheFirstReleaseAndTransferExecuteOnTheSoftCable) {
+// The paper's program taught on the elastic cable executes: every skill reaches its state; the
+// release from the post, which carries next to no load, goes its demonstrated travel unsensed
+// and says so. Each rule is needed: with the rigid threshold (2 N) the cable bends away from
+// the post and the contact is never detected; with the clearance alone the first release
+// leaves the tip on the block; without confirming the last contact, the friction of the post
+// and the block the cable slides past while lowered is taken for it.
+GTEST_TEST(ExecuteElasticTest, ThePaperProgramExecutesOnTheSoftCable) {
   const ExecResult r = Execute(Elastic().scene.scene, Elastic().program, {}).value();
-  ASSERT_GE(r.skills.size(), 3u);
-  EXPECT_EQ(r.skills[0].outcome, Outcome::kOk) << r.skills[0].reached;
-  EXPECT_EQ(r.skills[1].outcome, Outcome::kOk) << r.skills[1].reached;
-  EXPECT_TRUE(r.skills[2].detected);
+  EXPECT_TRUE(r.success) << r.failure;
+  for (const SkillReport& s : r.skills) {
+    EXPECT_EQ(s.outcome, Outcome::kOk) << s.step << " " << s.skill << ": reached " << s.reached;
+    EXPECT_EQ(s.sensed, s.step != 4) << s.step;
+  }
+  program::Program rigid_threshold = Elastic().program;
+  rigid_threshold.steps[2].detect.threshold = 2.0;
+  const ExecResult t = Execute(Elastic().scene.scene, rigid_threshold, {}).value();
+  ASSERT_GE(t.skills.size(), 3u);
+  EXPECT_EQ(t.skills[2].outcome, Outcome::kNotDetected);
   program::Program clearance_only = Elastic().program;
   clearance_only.steps[0].detect.release_travel = program::kReleaseClearance;
   const ExecResult c = Execute(Elastic().scene.scene, clearance_only, {}).value();
   EXPECT_EQ(c.skills[0].outcome, Outcome::kWrongState);
   EXPECT_EQ(c.skills[0].reached, "E/F,7");
+  program::Program unconfirmed = Elastic().program;
+  int confirmed = 0;
+  for (program::Step& s : unconfirmed.steps) {
+    confirmed += s.detect.confirm_travel > 0;
+    s.detect.confirm_travel = 0;
+  }
+  EXPECT_EQ(confirmed, 2);  // The two contacts that come while others are kept.
+  // Targets that do not implement the confirmation refuse the program instead of dropping it.
+  for (program::Target target : {program::Target::kRapid, program::Target::kRapidFc, program::Target::kKrl}) {
+    const auto a = program::Emit(Elastic().program, target, {"elastic", 1, "paper-fig4.csv", ""});
+    ASSERT_FALSE(a.ok()) << program::TargetName(target);
+    EXPECT_NE(a.status().message().find("step 7 (EstablishContact) confirms its contact over 1.0 mm"), std::string::npos)
+        << a.status().message();
+  }
+  EXPECT_TRUE(program::Emit(Elastic().program, program::Target::kUrscript, {"elastic", 1, "paper-fig4.csv", ""}).ok());
+  const ExecResult u = Execute(Elastic().scene.scene, unconfirmed, {}).value();
+  EXPECT_FALSE(u.success);
+  EXPECT_EQ(u.skills.back().outcome, Outcome::kWrongState);
+}
+
+// The paper's claim on the soft cable: over perturbed cells the skill program reaches the final
+// state far more often than a replay of the demonstrated poses (measured: 80 % vs 10 % on seeds
+// 1-20; the program's failures are LayDowns that turn the cable onto the next block).
+GTEST_TEST(ExecuteElasticTest, SkillProgramIsMoreRobustThanAPoseReplayOnTheSoftCable) {
+  const teach::Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
+  int program_ok = 0, replay_ok = 0;
+  const int n = 10;
+  for (int seed = 1; seed <= n; ++seed) {
+    const world::Scene s = Perturb(Elastic().scene.scene, {static_cast<std::uint64_t>(seed), 0.005, 3 * M_PI / 180}).value();
+    program_ok += Execute(s, Elastic().program, {}).value().success;
+    replay_ok += ReplayPoses(s, demo, Elastic().program.steps.back().to_state, {}).value().success;
+  }
+  std::printf("perturbed elastic paper scene, seeds 1-%d: skill program %d/%d, pose replay %d/%d\n", n, program_ok, n, replay_ok, n);
+  EXPECT_GE(program_ok, 6);
+  EXPECT_GE(program_ok, 2 * replay_ok);
 }
 
 }  // namespace

@@ -108,6 +108,7 @@ GTEST_TEST(ProgramJsonTest, BadProgramsAreRefusedWithTheirPath) {
       {EditValue("release_travel", "-0.001"), "steps[0].detect.release_travel must be in [0, max_travel]"},
       {EditValue("release_travel", "0.5"), "release_travel must be in [0, max_travel]"},
       {EditValue("release_travel", "\"far\""), "$.steps[0].detect.release_travel: expected a number"},
+      {Edit("\"release_travel\": 0.002,", "\"release_travel\": 0.002, \"confirm_travel\": -1,"), "detect.confirm_travel must be in [0, max_travel]"},
   };
   for (const Case& c : cases) {
     const Result<program::Program> p = ProgramFromJson(c.text, "bad.json");

@@ -210,7 +210,7 @@ void CheckUrscript(const Program& p, const std::string& text) {
       EXPECT_NE(s.detect.rule, "turn") << l;
       ++calls;
       ASSERT_TRUE(internal::Guarded(s)) << l;
-      ASSERT_EQ(n.size(), 1u + 6 + 1 + 1 + 1 + 3 + 1 + 6 + 1 + 1 + 1 + 6 + 1) << l;
+      ASSERT_EQ(n.size(), 1u + 6 + 1 + 1 + 1 + 3 + 1 + 6 + 1 + 1 + 1 + 1 + 1 + 6 + 1) << l;
       const Eigen::Vector3d rel(n[1], n[2], n[3]);
       EXPECT_NEAR(rel.norm(), s.max_travel, 2e-6) << l;
       EXPECT_NEAR(((s.approach.linear() * rel).normalized() - s.direction_W).norm(), 0, 1e-4) << l;
@@ -225,9 +225,12 @@ void CheckUrscript(const Program& p, const std::string& text) {
       EXPECT_NEAR(n[21], s.detect.threshold, 1e-3);
       EXPECT_GT(n[21], 0);
       EXPECT_NEAR(n[22], s.detect.release_travel, 1e-4);  // After an unload: on by this much.
-      EXPECT_NEAR(Eigen::Vector3d(n[23], n[24], n[25]).norm(), s.on_fail.retract_distance, 2e-6);
-      EXPECT_LT(Eigen::Vector3d(n[23], n[24], n[25]).dot(rel), 0);  // Retract along -M.
-      EXPECT_EQ(n[29], s.on_fail.retries);
+      EXPECT_NEAR(n[23], std::max(s.detect.release_travel, s.on_fail.retract_distance), 1e-4);  // Unsensed.
+      EXPECT_LE(n[23], s.max_travel + 1e-4);
+      EXPECT_NEAR(n[24], s.detect.confirm_travel, 1e-4);
+      EXPECT_NEAR(Eigen::Vector3d(n[25], n[26], n[27]).norm(), s.on_fail.retract_distance, 2e-6);
+      EXPECT_LT(Eigen::Vector3d(n[25], n[26], n[27]).dot(rel), 0);  // Retract along -M.
+      EXPECT_EQ(n[31], s.on_fail.retries);
       EXPECT_NE(l.find(s.detect.rule == "unload" ? ", True, " : ", False, "), std::string::npos) << l;
       // The whole turn, made at omega over the turn travel.
       const double turn = Eigen::Vector3d(n[4], n[5], n[6]).norm();

@@ -126,18 +126,22 @@ GTEST_TEST(UrscriptMeaningTest, PerturbedCellsGiveTheFileAndTheIrTheSameOutcome)
   EXPECT_GE(succeeded, 5);  // The study's figure on the paper scene (>= 95 %), on these seeds.
 }
 
-// On the elastic cable the file does what the IR run does as far as that goes (its first release
-// with the learned release travel, and the transfer).
-GTEST_TEST(UrscriptMeaningTest, OnTheElasticCableTheFirstReleaseAndTransferMatchTheIrRun) {
+// On the elastic cable too the file reaches per skill what the IR run reaches (the learned
+// release travels, the thresholds within what the cable carries, the unsensed release).
+GTEST_TEST(UrscriptMeaningTest, OnTheElasticCableTheFileReachesWhatTheIrRunReaches) {
   const TaughtPaper& elastic = TaughtOn("deploy/scenes/paper-fig4-elastic.json");
   const exec::ExecResult ir = exec::Execute(elastic.scene.scene, elastic.program, {}).value();
+  ASSERT_TRUE(ir.success) << ir.failure;
   const UrRun ur = RunOn(elastic.scene.scene, Urscript(elastic.program));
-  ASSERT_GE(ur.steps.size(), 2u);
-  for (size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(ir.skills[i].outcome, exec::Outcome::kOk) << i;
+  EXPECT_TRUE(ur.completed);
+  ASSERT_EQ(ur.steps.size(), ir.skills.size());
+  for (size_t i = 0; i < ur.steps.size(); ++i) {
     EXPECT_TRUE(ur.steps[i].returned) << i;
     EXPECT_EQ(ur.steps[i].state, ir.skills[i].reached) << ur.steps[i].name;
   }
+  int unsensed = 0;
+  for (const std::string& m : ur.messages) unsensed += m.find("too little load to sense") != std::string::npos;
+  EXPECT_EQ(unsensed, 1);
 }
 
 // The front post removed: the file's failure routine retracts and retries as often as the IR
