@@ -96,6 +96,13 @@ StepOutput Step(const DloModel& model, const StepInput& input, DloState* state) 
   return out;
 }
 
+Wrench PayloadCompensated(const geometry::Pose& X_WG, const Wrench& w, double mass, const Eigen::Vector3d& com_G,
+                          const Eigen::Vector3d& gravity) {
+  const Eigen::Matrix3d R = X_WG.linear();
+  const Eigen::Vector3d Fp = mass * gravity;
+  return {R.transpose() * (w.force - Fp), R.transpose() * (w.torque - (R * com_G).cross(Fp))};
+}
+
 }  // namespace virep::dlo
 
 namespace virep::dlo {

@@ -158,6 +158,13 @@ struct Wrench {
   Eigen::Vector3d torque{Eigen::Vector3d::Zero()};
 };
 
+/// What a commissioned wrist sensor reads of `w` (world frame, about the gripper), the wrench
+/// a DLO of `mass` exerts on the gripper at X_WG: payload-compensated with the DLO taken as
+/// straight (as a payload is identified, its centre at com_G in the gripper frame), in the
+/// gripper frame. The executor's sensor and the skills derived from a demonstration both read it.
+Wrench PayloadCompensated(const geometry::Pose& X_WG, const Wrench& w, double mass, const Eigen::Vector3d& com_G,
+                          const Eigen::Vector3d& gravity);
+
 /// A contact the simulation resolved (rod edge against an object).
 struct SimContact {
   int object_index{-1};

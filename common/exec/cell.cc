@@ -45,16 +45,13 @@ void SimCell::Hold(double seconds) {
   for (double end = t_ + seconds; t_ < end - 0.5 * kTick;) Tick(X_);
 }
 
-// What the sensor reads: the wrench on the flange, payload-compensated (the DLO taken as
-// straight, as a payload is identified), in the tool frame, plus bias and noise.
+// What the sensor reads: the wrench on the flange, payload-compensated, plus bias and noise.
 Vec6 SimCell::Read(const dlo::Wrench& device) {
-  const Eigen::Matrix3d R = X_.linear();
-  const Eigen::Vector3d Fp = mass_ * session_->scene().gravity();
-  const Eigen::Vector3d Mp = (R * com_T_).cross(Fp);
+  const dlo::Wrench c = dlo::PayloadCompensated(X_, device, mass_, com_T_, session_->scene().gravity());
   std::normal_distribution<double> nf(0.0, o_.sensor.force_noise), nm(0.0, o_.sensor.torque_noise);
   Vec6 r;
-  r.head<3>() = R.transpose() * (device.force - Fp);
-  r.tail<3>() = R.transpose() * (device.torque - Mp);
+  r.head<3>() = c.force;
+  r.tail<3>() = c.torque;
   for (int i = 0; i < 3; ++i) r[i] += bias_[i] + nf(rng_);
   for (int i = 3; i < 6; ++i) r[i] += bias_[i] + nm(rng_);
   return r;

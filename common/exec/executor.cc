@@ -22,12 +22,7 @@ using geometry::Pose;
 constexpr double kTick = SimCell::kTick;
 
 // S = alpha . (F, M / lever) (tool frame).
-double Signal(const program::DetectSpec& d, const Vec6& w) {
-  double s = 0;
-  for (int i = 0; i < 3; ++i) s += d.alpha[i] * w[i];
-  for (int i = 3; i < 6; ++i) s += d.alpha[i] * w[i] / d.lever_length;
-  return s;
-}
+double Signal(const program::DetectSpec& d, const Vec6& w) { return program::DetectSignal(d, w.head<3>(), w.tail<3>()); }
 
 // A tool path, u in [0, 1].
 using Path = std::function<Pose(double)>;
@@ -109,6 +104,50 @@ Eigen::Matrix3d AdaptedTurnEnd(const SimCell& cell, const program::Step& step) {
   return Eigen::Quaterniond::FromTwoVectors(n_demo, n).toRotationMatrix() * R_end;
 }
 
+// The detection of a guarded move, read once per cycle at `done` m of travel: nothing before
+// the ramp's end; a coming contact ("rise") tared again there; with confirm_travel a rise above
+// the need must go on rising by half the need over that travel (the contact), else it is
+// friction and becomes the baseline. A turn watches |F| against its supervision.
+class Detector {
+ public:
+  Detector(const program::Step& step, const Vec6& tare, double ramp, bool turn_rule, SkillReport* rep)
+      : step_(step), tare_(tare), ramp_(ramp), turn_(turn_rule), retared_(step.detect.rule != "rise"), rep_(rep) {}
+
+  bool operator()(double done, const Vec6& average) {
+    if (done < ramp_) return false;
+    if (!retared_) {
+      tare_ = average;
+      retared_ = true;
+    }
+    const Vec6 w = average - tare_;
+    rep_->peak_force = std::max(rep_->peak_force, w.head<3>().norm());
+    const double s = turn_ ? w.head<3>().norm() : Signal(step_.detect, w);
+    rep_->signal = std::max(rep_->signal, s);
+    if (!(s > rep_->needed)) {
+      confirm_from_ = -1.0;
+      return false;
+    }
+    if (step_.detect.confirm_travel <= 0) return true;
+    if (confirm_from_ < 0) {
+      confirm_from_ = done;
+      confirm_s_ = s;
+    } else if (done - confirm_from_ >= step_.detect.confirm_travel) {
+      if (s >= confirm_s_ + 0.5 * rep_->needed) return true;  // Still rising: the contact.
+      tare_ = average;  // Level: friction; it is the baseline from here.
+      confirm_from_ = -1.0;
+    }
+    return false;
+  }
+
+ private:
+  const program::Step& step_;
+  Vec6 tare_;
+  double ramp_;
+  bool turn_, retared_;
+  SkillReport* rep_;
+  double confirm_from_{-1.0}, confirm_s_{0.0};  // Travel and S where S first exceeded the need.
+};
+
 SkillReport Guarded(SimCell& cell, const program::Step& step) {
   SkillReport rep;
   const double t0 = cell.time();
@@ -158,35 +197,9 @@ SkillReport Guarded(SimCell& cell, const program::Step& step) {
     // by then).
     const Eigen::Vector3d p0 = cell.pose().translation();
     const double ramp = 0.5 * step.speed * step.speed / cell.options().acceleration + step.speed * program::kRampSettle;
-    Vec6 moving_tare = tare;
-    bool retared = step.detect.rule != "rise";
-    double confirm_from = -1.0, confirm_s = 0.0;  // Travel and S where S first exceeded the need.
-    const MoveResult m = Move(cell, path, path_length, step.speed, step.timeout, turn_rule, [&] {
-      const double done = (cell.pose().translation() - p0).norm();
-      if (!turn_rule && done < ramp) return false;
-      if (!retared) {
-        moving_tare = cell.Average();
-        retared = true;
-      }
-      const Vec6 w = cell.Average() - moving_tare;
-      rep.peak_force = std::max(rep.peak_force, w.head<3>().norm());
-      const double s = turn_rule ? w.head<3>().norm() : Signal(step.detect, w);
-      rep.signal = std::max(rep.signal, s);
-      if (!(s > rep.needed)) {
-        confirm_from = -1.0;
-        return false;
-      }
-      if (step.detect.confirm_travel <= 0) return true;
-      if (confirm_from < 0) {
-        confirm_from = done;
-        confirm_s = s;
-      } else if (done - confirm_from >= step.detect.confirm_travel) {
-        if (s >= confirm_s + 0.5 * rep.needed) return true;  // Still rising: the contact.
-        moving_tare = cell.Average();  // Level: friction; it is the baseline from here.
-        confirm_from = -1.0;
-      }
-      return false;
-    });
+    Detector detect(step, tare, turn_rule ? 0.0 : ramp, turn_rule, &rep);
+    const MoveResult m = Move(cell, path, path_length, step.speed, step.timeout, turn_rule,
+                              [&] { return detect((cell.pose().translation() - p0).norm(), cell.Average()); });
     rep.travel = m.travel;
     if (turn_rule) {  // Complete: done; stopped by the supervision or the timeout: abort, as vr_turn does.
       rep.detected = !m.stopped && !m.timed_out;

@@ -61,6 +61,13 @@ struct DetectSpec {
   double confirm_travel{0.0};
 };
 
+/// S = alpha . (F, M / lever_length) of a tool-frame reading.
+inline double DetectSignal(const DetectSpec& d, const Eigen::Vector3d& F, const Eigen::Vector3d& M) {
+  double s = 0;
+  for (int i = 0; i < 3; ++i) s += d.alpha[i] * F[i] + d.alpha[3 + i] * M[i] / d.lever_length;
+  return s;
+}
+
 /// Waypoints per TransferTo at most (a controller's program size is limited).
 inline constexpr size_t kMaxWaypoints = 200;
 

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 
 #include "common/base/check.h"
+#include "common/dlo/dlo.h"
 
 namespace virep::teach {
 
@@ -70,16 +70,10 @@ double CarriedForce(const world::DloSpec& d, double a, double cos_phi) {
 // and payload-compensated, as the robot's wrist sensor reads it (common/exec/cell.h).
 double SensedSignal(const world::Scene& scene, const DemoTrace& trace, long k, const program::DetectSpec& d) {
   const world::DloSpec& spec = scene.dlo();
-  const double mass = spec.density * M_PI * spec.radius * spec.radius * spec.length;
-  const Vector3d Fp = mass * scene.gravity();
-  const geometry::Pose X = trace.X_WG(k);
-  const Eigen::Matrix3d R = X.linear();
-  const Vector3d com_T(0.5 * spec.length - spec.grasp, 0, 0);
-  const Vector3d F = R.transpose() * (trace.clamp()[k].force - Fp);
-  const Vector3d M = R.transpose() * (trace.clamp()[k].torque - (R * com_T).cross(Fp));
-  double s = 0;
-  for (int i = 0; i < 3; ++i) s += d.alpha[i] * F[i] + d.alpha[3 + i] * M[i] / d.lever_length;
-  return s;
+  const double mass = spec.density * M_PI * spec.radius * spec.radius * spec.length;  // as DloModel's
+  const dlo::Wrench w = dlo::PayloadCompensated(trace.X_WG(k), trace.clamp()[k], mass,
+                                                Vector3d(0.5 * spec.length - spec.grasp, 0, 0), scene.gravity());
+  return program::DetectSignal(d, w.force, w.torque);
 }
 
 // An unload's travel after its detection, from the demonstration: along M from where the load
