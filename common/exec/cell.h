@@ -32,8 +32,12 @@ class SimCell {
   /// Cycles at the current pose for `seconds`.
   void Hold(double seconds);
   /// The moving average of the sensor in the tool frame (F, M): payload-compensated, with bias
-  /// and noise.
-  Vec6 Average() const { return filled_ ? Vec6(sum_ / static_cast<double>(filled_)) : Vec6::Zero(); }
+  /// and noise, less the reading at the last ZeroSensor.
+  Vec6 Average() const { return Mean() - zero_; }
+  /// Subtracts the current reading from those that follow (URScript zero_ftsensor): at rest in
+  /// free space it removes the sensor's bias and what the payload compensation leaves of a
+  /// cable that sags (both comparable to a soft cable's contact forces).
+  void ZeroSensor() { zero_ = Mean(); }
   /// The selected contact state (judged from the geometry the sensor never sees).
   std::string State() const { return state_ ? state_->ToString() : "N"; }
   const geometry::Pose& pose() const { return X_; }
@@ -45,6 +49,7 @@ class SimCell {
  private:
   SimCell(std::unique_ptr<teach::TeachingSession> session, const ExecOptions& options);
   Vec6 Read(const dlo::Wrench& device);
+  Vec6 Mean() const { return filled_ ? Vec6(sum_ / static_cast<double>(filled_)) : Vec6::Zero(); }
 
   std::unique_ptr<teach::TeachingSession> session_;
   ExecOptions o_;
@@ -52,6 +57,7 @@ class SimCell {
   Vec6 bias_{Vec6::Zero()};
   std::vector<Vec6> window_;
   Vec6 sum_{Vec6::Zero()};
+  Vec6 zero_{Vec6::Zero()};
   size_t next_{0}, filled_{0};
   geometry::Pose X_{geometry::Pose::Identity()};
   const contact::ContactState* state_{nullptr};

@@ -98,7 +98,7 @@ Eigen::Matrix3d AdaptedTurnEnd(const SimCell& cell, const program::Step& step) {
   const Eigen::Matrix3d R_end = step.approach.linear();  // The demonstrated orientation at the transition.
   const Eigen::Vector3d f_W = cell.pose().linear() * cell.Average().head<3>();
   const Eigen::Vector3d n_demo = step.X_WF.linear().col(2);
-  if (f_W.norm() < 0.5 * step.detect.threshold) return R_end;  // Too little load to tell the normal.
+  if (!(f_W.norm() > program::TurnAdaptForce(step.detect))) return R_end;  // Too little load to tell the normal.
   const Eigen::Vector3d n = f_W.normalized();
   if (n.dot(n_demo) < std::cos(20.0 * M_PI / 180.0)) return R_end;  // Not that face (friction, another contact).
   return Eigen::Quaterniond::FromTwoVectors(n_demo, n).toRotationMatrix() * R_end;
@@ -183,7 +183,7 @@ SkillReport Guarded(SimCell& cell, const program::Step& step) {
     if (turn_rule) {
       rep.needed = program::kSupervisionFactor * step.detect.threshold;
       Eigen::AngleAxisd adapted(cell.pose().linear().transpose() * AdaptedTurnEnd(cell, step));
-      adapted.angle() += program::kTurnMargin;  // As TurnRelative: well inside the new state.
+      adapted.angle() += step.turn_margin;  // As TurnRelative: inside the new state.
       path = Arc(cell.pose(), adapted, pivot);
       path_length = std::max(std::abs(adapted.angle()) * (pivot - pivot.dot(adapted.axis()) * adapted.axis()).norm(), 1e-6);
     }
@@ -256,6 +256,7 @@ SkillReport Transfer(SimCell& cell, const program::Step& step) {
     rep.detected = Segment(cell, i < step.waypoints.size() ? step.waypoints[i] : step.goal, step, tare, &rep);
   }
   cell.Hold(cell.options().settle);
+  if (rep.detected) cell.ZeroSensor();  // At rest in free space (vr_transfer's zero_ftsensor).
   rep.reached = cell.State();
   rep.outcome = !rep.detected ? Outcome::kUnexpectedContact
                               : (rep.reached == step.to_state ? Outcome::kOk : Outcome::kWrongState);

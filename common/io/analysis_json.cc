@@ -36,7 +36,8 @@ Json StepToJson(const program::Step& s) {
   j["rotation"] = s.has_rotation ? Json{{"axis_world", Vector3ToJson(s.rotation_axis_W)},
                                         {"angle", s.rotation_angle},
                                         {"travel", s.rotation_travel},
-                                        {"pivot_tool", Vector3ToJson(s.rotation_pivot_T)}}
+                                        {"pivot_tool", Vector3ToJson(s.rotation_pivot_T)},
+                                        {"margin", s.turn_margin}}
                                  : Json(nullptr);
   if (s.frame_feature) {
     j["feature_frame"] = {{"feature", FeatureToJson(*s.frame_feature)},

@@ -78,8 +78,9 @@ Status Direction(const Json& j, const std::string& path, program::Step* s) {
 
 Status Rotation(const Json& j, const std::string& path, program::Step* s) {
   if (j.is_null()) return Status::Ok();
-  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"axis_world", "angle", "travel", "pivot_tool"}));
+  VIREP_RETURN_IF_ERROR(CheckKeys(j, path, {"axis_world", "angle", "travel", "pivot_tool", "margin"}));
   if (j.contains("pivot_tool")) VIREP_RETURN_IF_ERROR(Vector(j, path, "pivot_tool", &s->rotation_pivot_T));
+  if (j.contains("margin")) VIREP_RETURN_IF_ERROR(Number(j, path, "margin", &s->turn_margin));
   s->has_rotation = true;
   VIREP_RETURN_IF_ERROR(Vector(j, path, "axis_world", &s->rotation_axis_W));
   if (j.contains("travel")) VIREP_RETURN_IF_ERROR(Number(j, path, "travel", &s->rotation_travel));

@@ -178,7 +178,7 @@ std::vector<geometry::Pose> WithGoal(const Step& step) {
 
 geometry::Pose TurnRelative(const Step& step, double fraction) {
   const Eigen::Matrix3d R_WT = step.approach.linear();
-  const double angle = step.rotation_angle + std::copysign(kTurnMargin, step.rotation_angle);
+  const double angle = step.rotation_angle + std::copysign(step.turn_margin, step.rotation_angle);
   const Eigen::Vector3d& p = step.rotation_pivot_T;
   geometry::Pose rel = geometry::Pose::Identity();
   rel.linear() = Eigen::AngleAxisd(fraction * angle, R_WT.transpose() * step.rotation_axis_W).toRotationMatrix();

@@ -81,6 +81,12 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
     vr_watching = False
     join th
   end
+  # At rest in free space after a transfer: the sensor is zeroed (its bias, and what the payload
+  # compensation leaves of a cable that sags, are as large as a soft cable's contact forces).
+  def vr_zero():
+    sleep(vr_settle)
+    zero_ftsensor()
+  end
   # One search relative to the tool: 1 when S (tared at the start) rose above what the rule
   # needs, 0 at the end of the travel or the timeout. "rise" (unload False): f_th; "unload": the
   # load along alpha at the start (untared, payload-compensated) is 80 % gone, and at least
@@ -183,16 +189,16 @@ constexpr const char* kLibrary = R"(  # ---- ViRep skill library urscript 1.0.0 
   end
   # A turn (LayDown/LiftUp) about where the DLO touches (pivot, tool frame) to the
   # demonstrated end orientation end_W (scene frame) and `margin` on, adapted to the face the
-  # sensor sees: the contact force points along the face normal, n_W when demonstrated. A force
-  # change above f_sup stops it and aborts the program.
-  def vr_turn(name, pivot, end_W, n_W, margin, v, timeout, f_th, f_sup):
+  # sensor sees when it reads more than f_adapt: the contact force points along the face normal,
+  # n_W when demonstrated. A force change above f_sup stops it and aborts the program.
+  def vr_turn(name, pivot, end_W, n_W, margin, v, timeout, f_adapt, f_sup):
     sleep(vr_settle)
     local p0 = get_actual_tcp_pose()
     local w0 = get_tcp_force()
     local r_end = pose_trans(vr_W, end_W)
     local n_d = vr_rot(vr_W, n_W)
     local fn = norm([w0[0], w0[1], w0[2]])
-    if fn > 0.5 * f_th:
+    if fn > f_adapt:
       local n = [w0[0] / fn, w0[1] / fn, w0[2] / fn]
       local c = n_d[0] * n[0] + n_d[1] * n[1] + n_d[2] * n[2]
       local ax = [n_d[1] * n[2] - n_d[2] * n[1], n_d[2] * n[0] - n_d[0] * n[2], n_d[0] * n[1] - n_d[1] * n[0]]
@@ -242,14 +248,14 @@ std::string Call(const Step& s) {
     for (const geometry::Pose& X : WithGoal(s)) {
       out += "  vr_transfer(" + name + ", " + UrPose(X) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.detect.threshold, 3) + ")\n";
     }
-    return out;
+    return out + "  vr_zero()\n";
   }
   if (s.detect.rule == "turn") {
     geometry::Pose end = geometry::Pose::Identity();
     end.linear() = s.approach.linear();  // The demonstrated orientation at the transition.
     return "  vr_turn(" + name + ", [" + Vec(s.rotation_pivot_T, 6) + "], " + UrPose(end) + ", [" +
-           Vec(s.X_WF.linear().col(2), 6) + "], " + Fixed(kTurnMargin, 6) + ", " + Fixed(s.speed, 4) + ", " +
-           Fixed(s.timeout, 3) + ", " + Fixed(s.detect.threshold, 3) + ", " +
+           Vec(s.X_WF.linear().col(2), 6) + "], " + Fixed(s.turn_margin, 6) + ", " + Fixed(s.speed, 4) + ", " +
+           Fixed(s.timeout, 3) + ", " + Fixed(TurnAdaptForce(s.detect), 3) + ", " +
            Fixed(kSupervisionFactor * s.detect.threshold, 3) + ")\n";
   }
   const geometry::Pose rel = SearchRelative(s);

@@ -48,6 +48,9 @@ Status ValidateProgram(const Program& program) {
     if (!s.rotation_pivot_T.allFinite() || s.rotation_pivot_T.norm() > 100.0) {
       return Status::InvalidArgument(where + ".rotation.pivot_tool must be finite, within 100 m");
     }
+    if (!(s.turn_margin >= 0) || s.turn_margin > kMaxTurnMargin) {
+      return Status::InvalidArgument(where + ".rotation.margin must be in [0, 10] degrees");
+    }
     if (!(s.detect.confirm_travel >= 0) || s.detect.confirm_travel > s.max_travel) {
       return Status::InvalidArgument(where + ".detect.confirm_travel must be in [0, max_travel]");
     }

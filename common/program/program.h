@@ -7,6 +7,7 @@
 // directions in F as well as W keeps a program valid when the cell is re-placed.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -73,11 +74,20 @@ inline constexpr size_t kMaxWaypoints = 200;
 
 /// "turn": the force change that stops a turn, as a multiple of its threshold.
 inline constexpr double kSupervisionFactor = 5.0;
-/// "turn": rad turned beyond the demonstrated end, which lies just inside the new state (a
-/// contact's class changes at an angle, theta_n): twice the label hysteresis mu. Measured:
-/// without it the demonstrated end (8 degrees off the face, theta_n 10) is left on V/F by a
-/// face turned 3 degrees the other way.
+/// "turn": rad turned beyond the demonstrated transition, which lies just inside the new state
+/// (a contact's class changes at an angle, theta_n), when a program does not say
+/// (Step::turn_margin): twice the label hysteresis mu. Measured: without it the demonstrated
+/// end (8 degrees off the face, theta_n 10) is left on V/F by a face turned 3 degrees the other
+/// way.
 inline constexpr double kTurnMargin = 4.0 * M_PI / 180.0;
+/// rad: the largest turn margin a program may ask for (a margin is a few degrees; more is a turn).
+inline constexpr double kMaxTurnMargin = 10.0 * M_PI / 180.0;
+
+/// "turn": N the contact force must reach before the turn's end is adapted to the face normal
+/// it points along: half the threshold, and at least a force whose direction an 8 ms average of
+/// 0.01 N noise tells to about 2 degrees (a soft cable pushes its end with a hundredth of a
+/// newton: its direction says nothing about the face).
+inline double TurnAdaptForce(const DetectSpec& d) { return std::max(0.5 * d.threshold, 0.1); }
 
 /// s: a guarded move reads no transition while it accelerates (v^2 / 2a of travel) nor for
 /// this long after (the gripper on its mount and the sensor's moving average settle: measured
@@ -131,6 +141,9 @@ struct Step {
   /// The point the turn is about, in the tool frame: where the DLO touched when the turn began
   /// (a LayDown turns a DLO about its touching end). Zero: the TCP.
   Eigen::Vector3d rotation_pivot_T{Eigen::Vector3d::Zero()};
+  /// rad the turn goes on beyond the demonstrated transition, into the new state: as far as the
+  /// demonstration turned on while it stayed in that state (within SkillParams' bounds).
+  double turn_margin{kTurnMargin};
   std::optional<FeatureRef> frame_feature;       ///< Feature that defines frame F.
   geometry::Pose X_WF{geometry::Pose::Identity()};  ///< Feature frame (at the contact point).
   std::array<double, 4> orientation_F{1, 0, 0, 0};  ///< Gripper orientation in F, [w,x,y,z].

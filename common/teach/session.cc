@@ -86,6 +86,8 @@ std::map<std::string, double> ParameterMap(const PipelineParams& p) {
           {"release_threshold", p.skill.release_threshold},
           {"carry_share", p.skill.carry_share},
           {"confirm_travel", p.skill.confirm_travel},
+          {"min_turn_margin", p.skill.min_turn_margin},
+          {"max_turn_margin", p.skill.max_turn_margin},
           {"settle_time", p.skill.settle_time},
           {"transfer_tolerance", p.skill.transfer_tolerance}};
 }

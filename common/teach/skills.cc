@@ -211,6 +211,28 @@ void SetRotation(const DemoTrace& trace, long ti, long run_start, program::Step*
   s->rotation_angle = rot.angle();
 }
 
+// The last sample of the run that starts at `first` (`first` itself if none does).
+long RunEnding(const std::vector<Run>& runs, long first) {
+  for (const Run& r : runs) {
+    if (r.first == first) return r.last;
+  }
+  return first;
+}
+
+// The turn the demonstration made on about the skill's axis, beyond the transition, while it
+// stayed in the new state (samples from .. to), bounded by params.
+double DemonstratedTurnMargin(const DemoTrace& trace, long from, long to, const program::Step& s,
+                              const SkillParams& params) {
+  const Eigen::Matrix3d R0 = trace.X_WG(from).linear();
+  const Vector3d axis = std::copysign(1.0, s.rotation_angle) * s.rotation_axis_W;
+  double most = 0;
+  for (long i = from; i <= to; ++i) {
+    const Eigen::AngleAxisd on(trace.X_WG(i).linear() * R0.transpose());
+    most = std::max(most, on.angle() * on.axis().dot(axis));
+  }
+  return std::clamp(most, params.min_turn_margin, params.max_turn_margin);
+}
+
 // Stage 4: feature frame, features and detection, from the changing contact after (or before)
 // the transition.
 void SetFeaturesAndDetection(const world::Scene& scene, const DemoTrace& trace, const Transition& t,
@@ -400,6 +422,7 @@ program::Program GenerateProgram(const world::Scene& scene, const DemoTrace& tra
     program::Step s = StepHeader(trace, t);
     SetMotion(trace, t, run_start, params, &s);
     SetRotation(trace, t.first, run_start, &s);
+    if (s.has_rotation) s.turn_margin = DemonstratedTurnMargin(trace, t.first, RunEnding(runs, t.to_first), s, params);
     SetFeaturesAndDetection(scene, trace, t, run_start, params, &s);
     steps.push_back(std::move(s));
   }

@@ -31,6 +31,11 @@ struct SkillParams {
   /// m: elastic DLOs keeping other contacts confirm a coming contact over this travel
   /// (DetectSpec::confirm_travel).
   double confirm_travel{0.001};
+  /// rad: a turn goes on beyond the demonstrated transition as far as the demonstration turned
+  /// on in the new state, at least the label hysteresis mu (so the state holds), at most twice
+  /// it (kTurnMargin: an elastic cable pressed flat onto a face touches its coplanar neighbours).
+  double min_turn_margin{2.0 * M_PI / 180.0};
+  double max_turn_margin{program::kTurnMargin};
   double min_speed{0.005};         ///< Guarded-move speed clamp (m/s).
   double max_speed{0.05};
   double settle_time{1.0};         ///< s added to every skill's timeout.

@@ -767,6 +767,7 @@ class Controller {
       const Eigen::Vector3d F = R * w.head<3>(), M = R * w.tail<3>();
       return Value{Value::kList, 0, {}, {F.x(), F.y(), F.z(), M.x(), M.y(), M.z()}};
     }
+    if (f == "zero_ftsensor") return need(0), cell_->ZeroSensor(), Value{};
     if (f == "point_dist") {
       need(2);
       const auto& p = Numbers(PoseArg(a[0], line), 6, line);

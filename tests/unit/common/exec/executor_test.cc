@@ -4,11 +4,14 @@
 // composed objects as one.
 #include "common/exec/executor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "common/exec/cell.h"
 #include "common/io/demo_csv.h"
 #include "common/program/emit.h"
 #include "common/io/scene_io.h"
@@ -237,12 +240,12 @@ GTEST_TEST(ExecuteElasticTest, ThePaperProgramExecutesOnTheSoftCable) {
   EXPECT_EQ(c.skills[0].outcome, Outcome::kWrongState);
   EXPECT_EQ(c.skills[0].reached, "E/F,7");
   program::Program unconfirmed = Elastic().program;
-  int confirmed = 0;
+  std::vector<int> confirmed;
   for (program::Step& s : unconfirmed.steps) {
-    confirmed += s.detect.confirm_travel > 0;
+    if (s.detect.confirm_travel > 0) confirmed.push_back(s.index);
     s.detect.confirm_travel = 0;
   }
-  EXPECT_EQ(confirmed, 2);  // The two contacts that come while others are kept.
+  EXPECT_EQ(confirmed, (std::vector<int>{7, 8}));  // The two contacts that come while others are kept.
   // Targets that do not implement the confirmation refuse the program instead of dropping it.
   for (program::Target target : {program::Target::kRapid, program::Target::kRapidFc, program::Target::kKrl}) {
     const auto a = program::Emit(Elastic().program, target, {"elastic", 1, "paper-fig4.csv", ""});
@@ -253,12 +256,39 @@ GTEST_TEST(ExecuteElasticTest, ThePaperProgramExecutesOnTheSoftCable) {
   EXPECT_TRUE(program::Emit(Elastic().program, program::Target::kUrscript, {"elastic", 1, "paper-fig4.csv", ""}).ok());
   const ExecResult u = Execute(Elastic().scene.scene, unconfirmed, {}).value();
   EXPECT_FALSE(u.success);
-  EXPECT_EQ(u.skills.back().outcome, Outcome::kWrongState);
+  const auto failed = std::find_if(u.skills.begin(), u.skills.end(), [](const SkillReport& s) { return s.outcome != Outcome::kOk; });
+  ASSERT_NE(failed, u.skills.end());
+  EXPECT_TRUE(failed->step == 7 || failed->step == 8) << failed->step;
+  EXPECT_EQ(failed->outcome, Outcome::kWrongState) << failed->step << " reached " << failed->reached;
+}
+
+// The sensor zeroed at rest in free space reads the contacts only: its bias (0.05 N per axis)
+// and the payload compensation's residual of a sagging cable are as large as a soft cable's
+// contact forces, so the executor zeroes it after each transfer, as vr_transfer does.
+GTEST_TEST(SimCellTest, ZeroingAtRestInFreeSpaceLeavesOnlyTheNoise) {
+  auto cell = SimCell::Create(Elastic().scene.scene, {}).value();
+  geometry::Pose X = cell->pose();
+  for (int i = 0; i < 500; ++i) {  // 50 mm up, off the block, at 0.1 m/s.
+    X.translation().z() += 1e-4;
+    cell->Tick(X);
+  }
+  cell->Hold(1.0);
+  ASSERT_EQ(cell->State(), "N");
+  const double before = cell->Average().head<3>().norm();
+  cell->ZeroSensor();
+  cell->Hold(0.05);
+  const double after = cell->Average().head<3>().norm();
+  EXPECT_GT(before, 0.02);  // The bias of this run and the sagging cable's residual.
+  EXPECT_LT(after, 0.015);  // 4 sigma of an 8-sample average of 0.01 N noise, three axes.
+  cell->Hold(0.5);
+  EXPECT_LT(cell->Average().head<3>().norm(), 0.015);  // It stays zeroed.
 }
 
 // The paper's claim on the soft cable: over perturbed cells the skill program reaches the final
-// state far more often than a replay of the demonstrated poses (measured: 80 % vs 10 % on seeds
-// 1-20; the program's failures are LayDowns that turn the cable onto the next block).
+// state far more often than a replay of the demonstrated poses (measured: 99 % vs 6 % on seeds
+// 1-100 with `virep execute --study 100`; 83 % while the turn's end was adapted to the biased,
+// unzeroed force of the cable's end and went on by the fixed 4 degrees, which pressed the
+// cable onto the coplanar next post).
 GTEST_TEST(ExecuteElasticTest, SkillProgramIsMoreRobustThanAPoseReplayOnTheSoftCable) {
   const teach::Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
   int program_ok = 0, replay_ok = 0;
@@ -269,7 +299,7 @@ GTEST_TEST(ExecuteElasticTest, SkillProgramIsMoreRobustThanAPoseReplayOnTheSoftC
     replay_ok += ReplayPoses(s, demo, Elastic().program.steps.back().to_state, {}).value().success;
   }
   std::printf("perturbed elastic paper scene, seeds 1-%d: skill program %d/%d, pose replay %d/%d\n", n, program_ok, n, replay_ok, n);
-  EXPECT_GE(program_ok, 6);
+  EXPECT_GE(program_ok, 9);
   EXPECT_GE(program_ok, 2 * replay_ok);
 }
 

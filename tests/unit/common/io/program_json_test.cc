@@ -84,6 +84,21 @@ GTEST_TEST(ProgramJsonTest, ReleaseTravelIsWrittenForUnloadsAndDefaultsToTheClea
   EXPECT_EQ(r.steps[0].detect.release_travel, 0.0125);
 }
 
+// A turn's margin is written with its rotation; a program written before it existed reads the
+// margin every turn then had.
+GTEST_TEST(ProgramJsonTest, TurnMarginIsWrittenWithTheRotationAndDefaultsToTheFixedOne) {
+  const program::Program p = ProgramFromJson(PaperProgramJson(), "paper.json").value();
+  ASSERT_EQ(p.steps[3].skill, "LayDown");
+  EXPECT_GT(p.steps[3].turn_margin, 0.02);
+  EXPECT_LT(p.steps[3].turn_margin, program::kTurnMargin);
+  const size_t at = PaperProgramJson().find("\"margin\": ");
+  ASSERT_NE(at, std::string::npos);
+  std::string old = PaperProgramJson();
+  old.erase(at, old.find('\n', at) + 1 - at);  // "margin": x, (pivot_tool follows)
+  const program::Program q = ProgramFromJson(old, "old.json").value();
+  EXPECT_EQ(q.steps[3].turn_margin, program::kTurnMargin);
+}
+
 // A malformed, truncated or hand-edited program is refused with the JSON path of the fault.
 GTEST_TEST(ProgramJsonTest, BadProgramsAreRefusedWithTheirPath) {
   struct Case {
@@ -109,6 +124,9 @@ GTEST_TEST(ProgramJsonTest, BadProgramsAreRefusedWithTheirPath) {
       {EditValue("release_travel", "0.5"), "release_travel must be in [0, max_travel]"},
       {EditValue("release_travel", "\"far\""), "$.steps[0].detect.release_travel: expected a number"},
       {Edit("\"release_travel\": 0.002,", "\"release_travel\": 0.002, \"confirm_travel\": -1,"), "detect.confirm_travel must be in [0, max_travel]"},
+      {EditValue("margin", "0.2"), "steps[3].rotation.margin must be in [0, 10] degrees"},
+      {EditValue("margin", "-0.01"), "rotation.margin must be in [0, 10] degrees"},
+      {EditValue("margin", "null"), "$.steps[3].rotation.margin: expected a number"},
   };
   for (const Case& c : cases) {
     const Result<program::Program> p = ProgramFromJson(c.text, "bad.json");

@@ -175,7 +175,7 @@ void CheckUrscript(const Program& p, const std::string& text) {
     if (l == "end") --depth;
     ASSERT_GE(depth, 0) << raw;
     EXPECT_EQ(l.find("nan"), std::string::npos) << raw;
-    if (l.rfind("vr_turn(\"step ", 0) == 0) {  // name, pivot[3], end pose[6], n_W[3], margin, v, timeout, f_th, f_sup
+    if (l.rfind("vr_turn(\"step ", 0) == 0) {  // name, pivot[3], end pose[6], n_W[3], margin, v, timeout, f_adapt, f_sup
       const std::vector<double> n = Numbers(l);
       ASSERT_EQ(n.size(), 1u + 3 + 6 + 3 + 5) << l;
       const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
@@ -183,10 +183,10 @@ void CheckUrscript(const Program& p, const std::string& text) {
       EXPECT_EQ(s.detect.rule, "turn");
       EXPECT_NEAR((Eigen::Vector3d(n[1], n[2], n[3]) - s.rotation_pivot_T).norm(), 0, 2e-6) << l;
       EXPECT_NEAR(Eigen::Vector3d(n[10], n[11], n[12]).norm(), 1.0, 1e-5) << l;  // The face normal.
-      EXPECT_NEAR(n[13], kTurnMargin, 1e-6);
+      EXPECT_NEAR(n[13], s.turn_margin, 1e-6);
       EXPECT_NEAR(n[14], s.speed, 1e-4);
       EXPECT_NEAR(n[15], s.timeout, 1e-3);
-      EXPECT_NEAR(n[16], s.detect.threshold, 1e-3);
+      EXPECT_NEAR(n[16], TurnAdaptForce(s.detect), 1e-3);
       EXPECT_NEAR(n[17], kSupervisionFactor * s.detect.threshold, 1e-3);  // Supervised.
       continue;
     }

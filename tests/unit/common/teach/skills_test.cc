@@ -1,6 +1,13 @@
 #include "common/teach/skills.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
+
+#include "common/io/demo_csv.h"
+#include "common/io/scene_io.h"
+#include "common/teach/pipeline.h"
+#include "tests/utilities/paper_demo.h"
 
 namespace virep::teach {
 namespace {
@@ -58,6 +65,35 @@ GTEST_TEST(SkillForTest, GroupEvents) {
   EXPECT_EQ(SkillFor(T({Ch(N, C::kEF, 3), Ch(N, C::kEF, 4)})), "EstablishContact");
   EXPECT_EQ(SkillFor(T({Ch(C::kEF, N, 3), Ch(C::kEF, N, 4)})), "ReleaseContact");
   EXPECT_EQ(SkillFor(T({Ch(C::kEF, N, 3), Ch(N, C::kEF, 4)})), "ChangeContact");
+}
+
+// The LayDown's turn margin of the paper's program under the given parameters.
+double PaperTurnMargin(const PipelineParams& params) {
+  const io::LoadedScene scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
+  const Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
+  const AnalysisResult r = Analyze(scene.scene, "", demo, params).value();
+  for (const program::Step& s : r.program.steps) {
+    if (s.skill == "LayDown") return s.turn_margin;
+  }
+  ADD_FAILURE() << "no LayDown";
+  return 0;
+}
+
+// A turn goes on beyond the demonstrated transition as far as the demonstration turned on in
+// the new state: the paper's operator turned 3.12 degrees on inside E/F,4 (device quaternions
+// of samples 4975 and 5100 of the shipped demonstration; the gripper follows within 0.2
+// degrees), within the bounds of the parameters.
+GTEST_TEST(SkillParamsTest, ATurnGoesOnAsFarAsTheDemonstrationTurnedInTheNewState) {
+  constexpr double kDeg = M_PI / 180.0;
+  EXPECT_NEAR(PaperTurnMargin({}) / kDeg, 3.12, 0.2);
+  PipelineParams at_least;
+  at_least.skill.min_turn_margin = 5.0 * kDeg;
+  at_least.skill.max_turn_margin = 8.0 * kDeg;
+  EXPECT_NEAR(PaperTurnMargin(at_least) / kDeg, 5.0, 1e-9);
+  PipelineParams at_most;
+  at_most.skill.min_turn_margin = 0.5 * kDeg;
+  at_most.skill.max_turn_margin = 1.0 * kDeg;
+  EXPECT_NEAR(PaperTurnMargin(at_most) / kDeg, 1.0, 1e-9);
 }
 
 }  // namespace
