@@ -86,17 +86,6 @@ std::string Artifact::Joined() const {
 
 Result<Artifact> Emit(const Program& program, Target target, const ExportInfo& info, const std::string& ir_json) {
   VIREP_RETURN_IF_ERROR(CheckExportable(program));
-  if (target == Target::kRapid || target == Target::kRapidFc || target == Target::kKrl) {
-    // Not silently dropped: a soft cable's confirmed detection exists in URScript and the IR only.
-    for (const Step& s : program.steps) {
-      if (s.detect.confirm_travel > 0) {
-        return Status::InvalidArgument(std::string("step ") + std::to_string(s.index) + " (" + s.skill +
-                                       ") confirms its contact over " + internal::Fixed(1000 * s.detect.confirm_travel, 1) +
-                                       " mm (an elastic DLO's program), which the " + TargetName(target) +
-                                       " skill library does not implement yet: export urscript or json");
-      }
-    }
-  }
   Artifact a;
   a.target = target;
   a.controller_version = info.controller_version.empty() ? DefaultControllerVersion(target) : info.controller_version;
@@ -184,6 +173,12 @@ geometry::Pose TurnRelative(const Step& step, double fraction) {
   rel.linear() = Eigen::AngleAxisd(fraction * angle, R_WT.transpose() * step.rotation_axis_W).toRotationMatrix();
   rel.translation() = p - rel.linear() * p;
   return rel;
+}
+
+geometry::Pose AlongSearch(const Step& step, double d) {
+  geometry::Pose X = geometry::Pose::Identity();
+  X.translation() = d * SearchRelative(step).translation().normalized();
+  return X;
 }
 
 geometry::Pose SearchRelative(const Step& step) {

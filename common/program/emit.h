@@ -57,7 +57,7 @@ struct Artifact {
   std::string Joined() const;
 };
 
-inline constexpr const char* kSkillLibraryVersion = "1.0.0";
+inline constexpr const char* kSkillLibraryVersion = "1.1.0";
 
 /// Generates the target's code. The JSON target needs the IR text (`ir_json`, as written by
 /// io::ProgramToJson) since the core does not format JSON; the others ignore it.
@@ -83,7 +83,7 @@ std::vector<CodeFile> EmitRapid(const Program& program, const std::vector<std::s
 std::vector<CodeFile> EmitKrl(const Program& program, const std::vector<std::string>& header, const std::string& name);
 /// The search motion of a guarded step as a pose relative to the tool frame (end = start *
 /// relative), in the tool frame of the step's approach pose: max_travel along M; for a turning
-/// skill (rule "turn"), TurnRelative(step, 1): the demonstrated turn and kTurnMargin about the
+/// skill (rule "turn"), TurnRelative(step, 1): the demonstrated turn and its margin about the
 /// axis through its pivot (where the DLO touched; the touching end stays put while the body
 /// turns).
 /// Every target moves relative to the tool this way: a straight line between start and end,
@@ -93,10 +93,22 @@ geometry::Pose SearchRelative(const Step& step);
 /// the tool along the chord of its arc).
 double TurnTravel(const Step& step);
 /// A "turn" step's motion as a fraction of it: about the pivot, by `fraction` of the
-/// demonstrated angle plus kTurnMargin (tool frame of the approach pose).
+/// demonstrated angle plus the step's turn margin (tool frame of the approach pose).
 geometry::Pose TurnRelative(const Step& step, double fraction);
+/// A move of `d` m along a guarded step's search direction (tool frame; negative: back).
+geometry::Pose AlongSearch(const Step& step, double d);
 /// A transfer's poses in order: its waypoints, then its goal.
 std::vector<geometry::Pose> WithGoal(const Step& step);
+/// m/s^2: the acceleration every skill library moves with (URScript a = 0.5; RAPID and KRL
+/// controllers are set up to match).
+inline constexpr double kLibraryAcceleration = 0.5;
+/// s from the start of a search during which no transition is read: the acceleration to its
+/// speed and kRampSettle after (for sensor logic that counts time, not travel).
+inline double RampTime(const Step& s) { return s.speed / kLibraryAcceleration + kRampSettle; }
+/// m of travel over the same ramp (v^2 / 2a + v kRampSettle).
+inline double RampTravel(const Step& s) {
+  return 0.5 * s.speed * s.speed / kLibraryAcceleration + s.speed * kRampSettle;
+}
 /// True for steps that are guarded moves (everything but TransferTo).
 inline bool Guarded(const Step& s) { return s.skill != "TransferTo"; }
 }  // namespace internal

@@ -28,9 +28,14 @@ std::string Frame(const geometry::Pose& X) {
 }
 
 constexpr const char* kLibDat = R"(DEFDAT vr_skills PUBLIC
-  ; PLACEHOLDER (commissioning): the input the F/T electronics or the RSI context set while
-  ; alpha . (F, M / lever) > threshold in the tool frame.
+  ; PLACEHOLDERS (commissioning): the signals of the F/T electronics or the RSI context. The
+  ; contact logic runs on the parameters of vr_arm from a pulse on VR_ARM (it tares the sensor
+  ; then) and raises VR_CONTACT when the rule sees the transition, or VR_UNSENSED for an unload
+  ; too small to sense; a pulse on VR_ZERO takes the reading as zero.
   SIGNAL VR_CONTACT $IN[17]
+  SIGNAL VR_UNSENSED $IN[18]
+  SIGNAL VR_ARM $OUT[17]
+  SIGNAL VR_ZERO $OUT[18]
   DECL GLOBAL BOOL vr_hit = FALSE
   DECL GLOBAL BOOL vr_timed_out = FALSE
   DECL GLOBAL E6POS vr_hit_pos
@@ -43,9 +48,13 @@ END
 
 ; The search parameters for the contact logic: alpha1..6, lever (m), threshold (N), rule
 ; (1 rise: tared S above the threshold; 2 unload: 80 % of the untared, payload-compensated
-; start value gone and at least the threshold); it tares the sensor.
-GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, rule:IN)
-  DECL REAL a1, a2, a3, a4, a5, a6, lever, fth
+; start value gone and at least the threshold; an unload whose 80 % is under twice the
+; threshold raises VR_UNSENSED instead), ramp (s without a transition from the VR_ARM pulse
+; while the robot accelerates and the sensor settles; a rise is tared again at its end),
+; confirm (s: a rise above the threshold must go on rising by half of it over this time, else
+; it is the friction of kept contacts and is tared away; 0: none).
+GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, rule:IN, ramp:IN, confirm:IN)
+  DECL REAL a1, a2, a3, a4, a5, a6, lever, fth, ramp, confirm
   DECL INT rule
   $SEN_PREA[1] = a1
   $SEN_PREA[2] = a2
@@ -56,6 +65,17 @@ GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, ru
   $SEN_PREA[7] = lever
   $SEN_PREA[8] = fth
   $SEN_PREA[9] = rule
+  $SEN_PREA[10] = ramp
+  $SEN_PREA[11] = confirm
+END
+
+; At rest in free space after a transfer: the electronics take the reading as zero (the
+; sensor's offset and what the payload compensation leaves of a sagging cable are as large as
+; a soft cable's contact forces).
+GLOBAL DEF vr_zero( )
+  WAIT SEC 0.05
+  PULSE(VR_ZERO, TRUE, 0.1)
+  WAIT SEC 0.1
 END
 
 ; A free motion to a pose in the scene frame ($BASE).
@@ -84,14 +104,23 @@ GLOBAL DEF vr_turn(step:IN, mid:IN, rel:IN, v:IN)
 END
 
 ; A guarded move with its failure routine: retract along -M and retry, then stop with
-; vr_failed_step set.
-; After an unload the robot moves on by clear.
-GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
+; vr_failed_step set. Each attempt starts the contact logic at rest (it tares the sensor).
+; After an unload the robot moves on by clear; an unload too small to sense moves unsensed.
+GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, unload:IN, clear:IN, unsensed:IN, back:IN, retries:IN)
   DECL INT step, retries, attempt
-  DECL FRAME rel, clear, back
+  DECL FRAME rel, clear, unsensed, back
   DECL REAL v, timeout
+  DECL BOOL unload
   attempt = 0
   WHILE attempt <= retries
+    WAIT SEC 0.05
+    PULSE(VR_ARM, TRUE, 0.1)
+    WAIT SEC 0.1
+    IF unload AND VR_UNSENSED THEN
+      $VEL.CP = v
+      LIN_REL unsensed #TOOL
+      RETURN
+    ENDIF
     vr_search(rel, v, timeout)
     IF vr_hit THEN
       $VEL.CP = v
@@ -165,23 +194,23 @@ std::string Call(const Step& s) {
   if (!Guarded(s)) {  // Through the demonstrated path: a straight line may cut through an obstacle.
     std::string out;
     for (const geometry::Pose& X : WithGoal(s)) out += "  vr_transfer(" + step + ", " + Frame(X) + ", " + Fixed(s.speed, 4) + ")\n";
-    return out;
+    return out + "  vr_zero( )\n";
   }
   if (s.detect.rule == "turn") {
     return "  vr_turn(" + step + ", " + Frame(TurnRelative(s, 0.5)) + ", " + Frame(TurnRelative(s, 1.0)) + ", " +
            Fixed(s.speed, 4) + ")\n";
   }
   const geometry::Pose rel = SearchRelative(s);
-  geometry::Pose back = geometry::Pose::Identity();
-  back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
+  const auto along = [&](double d) { return Frame(AlongSearch(s, d)); };
+  const bool unload = s.detect.rule == "unload";
   std::string arm = "  vr_arm(";
   for (int i = 0; i < 6; ++i) arm += Fixed(s.detect.alpha[i], 6) + ", ";
-  arm += Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " +
-         (s.detect.rule == "unload" ? "2" : "1") + ")\n";
-  geometry::Pose clear = geometry::Pose::Identity();
-  if (s.detect.rule == "unload") clear.translation() = rel.translation().normalized() * s.detect.release_travel;
+  arm += Fixed(s.detect.lever_length, 4) + ", " + Fixed(s.detect.threshold, 3) + ", " + (unload ? "2" : "1") + ", " +
+         Fixed(RampTime(s), 3) + ", " + Fixed(s.detect.confirm_travel / s.speed, 3) + ")\n";
   return arm + "  vr_guarded(" + step + ", " + Frame(rel) + ", " + Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " +
-         Frame(clear) + ", " + Frame(back) + ", " + std::to_string(s.on_fail.retries) + ")\n";
+         (unload ? "TRUE" : "FALSE") + ", " + along(unload ? s.detect.release_travel : 0.0) + ", " +
+         along(unload ? UnsensedReleaseTravel(s) : 0.0) + ", " + along(-s.on_fail.retract_distance) + ", " +
+         std::to_string(s.on_fail.retries) + ")\n";
 }
 
 }  // namespace

@@ -81,30 +81,49 @@ constexpr const char* kCommon = R"(  ! PLACEHOLDERS, set at commissioning: the g
   ENDFUNC
 )";
 
-constexpr const char* kSearch = R"(  ! The contact input: high when S = alpha . (F, M / lever) in the tool frame, tared at the
-  ! start, rose above the threshold (unload FALSE), or (unload TRUE) by 80 % of the untared,
-  ! payload-compensated start value and at least the threshold; computed by the F/T sensor
-  ! electronics (PLACEHOLDER: map to the installed sensor). vrArmContact sends the parameters
-  ! and tares the sensor.
-  PROC vrArmContact(num alpha{*}, num lever, num threshold, bool unload)
-    ! PLACEHOLDER: write alpha, lever and threshold to the sensor box and tare it, e.g. over
-    ! group outputs. Until then the controller stops here.
+constexpr const char* kSearch = R"(  ! The contact input diVrContact: high when S = alpha . (F, M / lever) in the tool frame rose
+  ! above what the rule needs, computed by the F/T sensor electronics (PLACEHOLDER: map to the
+  ! installed sensor). vrArmContact sends the parameters and tares the sensor; the logic reads
+  ! no transition for `ramp` s (the robot accelerates, the gripper and the average settle),
+  ! then tares a coming contact again (unload FALSE: S above the threshold; with confirm > 0 s
+  ! a rise must go on rising by half the threshold over that time, else it is the friction of
+  ! kept contacts and is tared away), or (unload TRUE) sees 80 % of the untared,
+  ! payload-compensated start value gone and at least the threshold. For an unload whose 80 % is
+  ! under twice the threshold it raises diVrUnsensed instead (too little load to sense).
+  PROC vrArmContact(num alpha{*}, num lever, num threshold, bool unload, num ramp, num confirm)
+    ! PLACEHOLDER: write the parameters to the sensor box and tare it, e.g. over group
+    ! outputs. Until then the controller stops here.
     ErrWrite "ViRep", "vrArmContact: connect the F/T sensor box first";
     EXIT;
   ENDPROC
 
+  ! At rest in free space after a transfer: the sensor box takes its reading as zero (the
+  ! sensor's offset and what the payload compensation leaves of a sagging cable are as large
+  ! as a soft cable's contact forces). doVrZero: PLACEHOLDER signal of the I/O configuration.
+  PROC vrZero()
+    WaitTime 0.05;
+    PulseDO \PLength:=0.1, doVrZero;
+    WaitTime 0.1;
+  ENDPROC
+
   ! A guarded move with its failure routine: retract along -M and retry, then abort. The
   ! search ends at start * rel (SearchL's ToPoint), so it is bounded by max travel and lasts
-  ! at most dist / v, below the step's timeout.
-  ! After an unload the robot moves on by `clear`.
-  PROC vrGuarded(num step, pose rel, speeddata v, num alpha{*}, num lever, num threshold, bool unload, pose clear, pose back, num retries)
+  ! at most dist / v, below the step's timeout. After an unload the robot moves on by
+  ! `clear`; an unload too small to sense moves `unsensed` instead.
+  PROC vrGuarded(num step, pose rel, speeddata v, num alpha{*}, num lever, num threshold, bool unload, num ramp, num confirm, pose clear, pose unsensed, pose back, num retries)
     VAR robtarget pStart;
     VAR robtarget pHit;
     VAR num attempt := 0;
     VAR bool hit;
     WHILE attempt <= retries DO
+      WaitTime 0.05;
       pStart := CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene);
-      vrArmContact alpha, lever, threshold, unload;
+      vrArmContact alpha, lever, threshold, unload, ramp, confirm;
+      IF unload AND diVrUnsensed = 1 THEN
+        TPWrite "ViRep: step " + NumToStr(step,0) + ": too little load to sense the release, moving the demonstrated travel";
+        MoveL vrRelative(pStart, unsensed), v, fine, tVrGripper \WObj:=wobjVrScene;
+        RETURN;
+      ENDIF
       hit := TRUE;
       SearchL \SStop, diVrContact, pHit, vrRelative(pStart, rel), v, tVrGripper \WObj:=wobjVrScene;
       IF hit THEN
@@ -127,6 +146,14 @@ constexpr const char* kSearch = R"(  ! The contact input: high when S = alpha . 
 constexpr const char* kForceControl = R"(  ! The load of the gripper with the held DLO for FCCalib (PLACEHOLDER: identify with FCLoadId).
   PERS loaddata lVrGripperCable := [0.5,[0,0,50],[1,0,0,0],0,0,0];
 
+  ! The sensor calibrated with that load (its offset removed): at rest in free space after a
+  ! transfer (the offset and what the compensation leaves of a sagging cable are as large as a
+  ! soft cable's contact forces), and where the program starts.
+  PROC vrZero()
+    WaitTime 0.05;
+    FCCalib lVrGripperCable;
+  ENDPROC
+
   FUNC num vrSignal(num alpha{*}, num lever, fcforcevector f0)
     VAR fcforcevector f;
     f := FCGetForce(\Tool:=tVrGripper \ContactForce);
@@ -135,20 +162,30 @@ constexpr const char* kForceControl = R"(  ! The load of the gripper with the he
   ENDFUNC
 
   ! One search under Force Control: a force reference of fref along M (tool frame) drives the
-  ! robot, its speed capped by FCSupvTCPSpeed; TRUE when alpha . w rose above the threshold,
-  ! FALSE after dist or the timeout.
-  FUNC bool vrSearchFC(pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold, bool unload)
+  ! robot, its speed capped by FCSupvTCPSpeed (vmax mm/s); dist in mm. 1 when S rose above what
+  ! the rule needs, 0 after dist or the timeout, 2 for an unload too small to sense (80 % of the
+  ! untared load under twice the threshold). No transition is read over the first `ramp` mm; a
+  ! coming contact is tared again there; with confirm > 0 mm a rise above the need must go on
+  ! rising by half the need over that travel (a contact), else it is the friction of kept
+  ! contacts and becomes the baseline.
+  FUNC num vrSearchFC(pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold, bool unload, num ramp, num confirm)
     VAR robtarget pStart;
     VAR fcforcevector f0;
     VAR fcforcevector fZero := [0,0,0,0,0,0];
     VAR clock c;
     VAR num fref;
     VAR num need;
-    VAR bool hit := FALSE;
+    VAR num done := 0;
+    VAR num s;
+    VAR num confirmFrom := -1;
+    VAR num confirmS := 0;
+    VAR bool retared;
+    VAR num result := 0;
+    WaitTime 0.05;
     pStart := CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene);
     fref := 0.5 * threshold;
     need := threshold;
-    FCCalib lVrGripperCable;
+    retared := unload;
     FCAct tVrGripper;
     FCSupvForce \Fx:=[-4 * threshold, 4 * threshold] \Fy:=[-4 * threshold, 4 * threshold] \Fz:=[-4 * threshold, 4 * threshold];
     FCSupvTCPSpeed vmax * 1.2;
@@ -156,25 +193,61 @@ constexpr const char* kForceControl = R"(  ! The load of the gripper with the he
     FCRefStart;
     IF unload THEN
       need := -0.8 * vrSignal(alpha, lever, fZero);
+      IF need < 2 * threshold result := 2;
       IF need < threshold need := threshold;
     ENDIF
     f0 := FCGetForce(\Tool:=tVrGripper \ContactForce);
     ClkReset c;
     ClkStart c;
-    WHILE NOT hit AND Distance(CPos(\Tool:=tVrGripper \WObj:=wobjVrScene), pStart.trans) < dist AND ClkRead(c) < timeout DO
-      hit := vrSignal(alpha, lever, f0) > need;
+    WHILE result = 0 AND done < dist AND ClkRead(c) < timeout DO
+      done := Distance(CPos(\Tool:=tVrGripper \WObj:=wobjVrScene), pStart.trans);
+      IF done >= ramp THEN
+        IF NOT retared THEN
+          f0 := FCGetForce(\Tool:=tVrGripper \ContactForce);
+          retared := TRUE;
+        ENDIF
+        s := vrSignal(alpha, lever, f0);
+        IF s <= need THEN
+          confirmFrom := -1;
+        ELSEIF confirm <= 0 THEN
+          result := 1;
+        ELSEIF confirmFrom < 0 THEN
+          confirmFrom := done;
+          confirmS := s;
+        ELSEIF done - confirmFrom >= confirm THEN
+          IF s >= confirmS + 0.5 * need THEN
+            result := 1;
+          ELSE
+            f0 := FCGetForce(\Tool:=tVrGripper \ContactForce);
+            confirmFrom := -1;
+          ENDIF
+        ENDIF
+      ENDIF
       WaitTime 0.004;
     ENDWHILE
     FCRefStop;
     FCDeact;
-    RETURN hit;
+    RETURN result;
   ENDFUNC
 
-  PROC vrGuardedFC(num step, pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold, bool unload, pose back, num retries)
+  ! A guarded move under Force Control with its failure routine: retract along -M and retry,
+  ! then abort. After an unload the robot moves on by `clear`; an unload too small to sense
+  ! moves `unsensed` instead.
+  PROC vrGuardedFC(num step, pose rel, num dist, num vmax, num timeout, num alpha{*}, num lever, num threshold, bool unload, num ramp, num confirm, pose clear, pose unsensed, pose back, num retries)
     VAR num attempt := 0;
+    VAR num r;
     WHILE attempt <= retries DO
-      IF vrSearchFC(rel, dist, vmax, timeout, alpha, lever, threshold, unload) RETURN;
-      MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), back), [vmax * 1000, 30, 5000, 1000], fine, tVrGripper \WObj:=wobjVrScene;
+      r := vrSearchFC(rel, dist, vmax, timeout, alpha, lever, threshold, unload, ramp, confirm);
+      IF r = 2 THEN
+        TPWrite "ViRep: step " + NumToStr(step,0) + ": too little load to sense the release, moving the demonstrated travel";
+        MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), unsensed), [vmax,30,5000,1000], fine, tVrGripper \WObj:=wobjVrScene;
+        RETURN;
+      ENDIF
+      IF r = 1 THEN
+        IF unload MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), clear), [vmax,30,5000,1000], fine, tVrGripper \WObj:=wobjVrScene;
+        RETURN;
+      ENDIF
+      MoveL vrRelative(CRobT(\Tool:=tVrGripper \WObj:=wobjVrScene), back), [vmax,30,5000,1000], fine, tVrGripper \WObj:=wobjVrScene;
       attempt := attempt + 1;
     ENDWHILE
     vrAbort step, "the expected transition was not detected";
@@ -189,24 +262,27 @@ std::string Call(const Step& s, bool fc) {
     for (const geometry::Pose& X : WithGoal(s)) {
       out += "    vrTransfer " + std::to_string(s.index) + ", " + RobTarget(X) + ", " + Speed(s.speed) + ";\n";
     }
-    return out;
+    return out + "    vrZero;\n";
   }
   if (s.detect.rule == "turn") {
     return "    vrTurn " + std::to_string(s.index) + ", " + RapidPose(TurnRelative(s, 0.5)) + ", " +
            RapidPose(TurnRelative(s, 1.0)) + ", " + Speed(s.speed) + ";\n";
   }
   const geometry::Pose rel = SearchRelative(s);
-  geometry::Pose back = geometry::Pose::Identity();
-  back.translation() = -rel.translation().normalized() * s.on_fail.retract_distance;
-  geometry::Pose clear = geometry::Pose::Identity();
-  clear.translation() = rel.translation().normalized() * s.detect.release_travel;
+  const auto along = [&](double d) { return RapidPose(AlongSearch(s, d)); };
+  const bool unload = s.detect.rule == "unload";
+  // The sensor box counts time; the FC library reads travel (mm).
+  const std::string rule = fc ? Fixed(1000 * RampTravel(s), 2) + ", " + Fixed(1000 * s.detect.confirm_travel, 2)
+                              : Fixed(RampTime(s), 3) + ", " + Fixed(s.detect.confirm_travel / s.speed, 3);
   const std::string common = Alpha(s.detect) + ", " + Fixed(s.detect.lever_length, 4) + ", " +
-                             Fixed(s.detect.threshold, 3) + ", " + (s.detect.rule == "unload" ? "TRUE" : "FALSE") +
-                             ", " + (fc ? "" : RapidPose(clear) + ", ") + RapidPose(back) + ", " +
-                             std::to_string(s.on_fail.retries) + ";\n";
+                             Fixed(s.detect.threshold, 3) + ", " + (unload ? "TRUE" : "FALSE") + ", " + rule + ", " +
+                             along(unload ? s.detect.release_travel : 0.0) + ", " +
+                             along(unload ? UnsensedReleaseTravel(s) : 0.0) + ", " + along(-s.on_fail.retract_distance) +
+                             ", " + std::to_string(s.on_fail.retries) + ";\n";
   if (fc) {
-    return "    vrGuardedFC " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Fixed(rel.translation().norm(), 6) + ", " +
-           Fixed(s.speed, 4) + ", " + Fixed(s.timeout, 3) + ", " + common;
+    return "    vrGuardedFC " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " +
+           Fixed(1000 * rel.translation().norm(), 2) + ", " + Fixed(1000 * s.speed, 1) + ", " + Fixed(s.timeout, 3) +
+           ", " + common;
   }
   return "    vrGuarded " + std::to_string(s.index) + ", " + RapidPose(rel) + ", " + Speed(s.speed) + ", " + common;
 }
@@ -224,6 +300,8 @@ std::string Header(const std::vector<std::string>& header, bool fc) {
 std::vector<CodeFile> EmitRapid(const Program& program, const std::vector<std::string>& header, const std::string& name,
                                 bool fc) {
   std::string main = Header(header, fc) + "MODULE " + name + "\n  PROC main()\n";
+  // Force Control reads forces only after a calibration (where the program starts).
+  if (fc) main += "    vrZero;\n";
   for (const Step& s : program.steps) {
     main += "    ! " + StepComment(s) + "\n";
     main += Call(s, fc);

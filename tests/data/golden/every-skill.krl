@@ -7,7 +7,7 @@
 ; program: 17 version 3 "paper-fig4 / deploy/demos/paper-fig4.csv"
 ; scene: paper-fig4 sha256 862ef7083a95b2125f7886d09ba9576853a5b59ed93e668d19b58181ae712cf8
 ; demonstration: demonstration 5 sha256 f754bf65d8d77487aedf576eb6dee71c0ad6c4418788804ab1b0f27d0ad24da4 (14201 samples)
-; generator: virep 0.1.0; skill library krl 1.0.0
+; generator: virep 0.1.0; skill library krl 1.1.0
 ; target: krl for KSS 8.6 (KR C4)
 ; DLO: rigid, length 0.2000 m, radius 0.0040 m, gripped at 0.2000 m
 ; frames: poses are gripper TCP poses in the scene frame W (work object / base placeholder below);
@@ -23,34 +23,35 @@ DEF virep_17_v3( )
   PTP $AXIS_ACT
   ; step 0: TransferTo  N -> V/F,4  (demonstrated at t = 4.074 s)
   vr_transfer(0, {X 232.89, Y 97.94, Z 69.86, A 70.0000, B -0.3108, C 0.0000}, 0.0100)
+  vr_zero( )
   ; step 1: EstablishContact  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1)
-  vr_guarded(1, {X 23.58, Y -2.73, Z -21.46, A 0.0000, B 0.0000, C 0.0000}, 0.0110, 6.818, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1, 0.072, 0.000)
+  vr_guarded(1, {X 23.58, Y -2.73, Z -21.46, A 0.0000, B 0.0000, C 0.0000}, 0.0110, 6.818, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 2: ReleaseContact  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 2)
-  vr_guarded(2, {X 25.05, Y -2.90, Z -22.80, A 0.0000, B 0.0000, C 0.0000}, 0.0120, 6.667, {X 1.47, Y -0.17, Z -1.34, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 2, 0.074, 0.000)
+  vr_guarded(2, {X 25.05, Y -2.90, Z -22.80, A 0.0000, B 0.0000, C 0.0000}, 0.0120, 6.667, TRUE, {X 1.47, Y -0.17, Z -1.34, A 0.0000, B 0.0000, C 0.0000}, {X 14.74, Y -1.70, Z -13.41, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 3: LayDown  N -> V/F,4  (demonstrated at t = 4.074 s)
   vr_turn(3, {X -3.23, Y 36.79, Z 0.02, A 10.5942, B -0.0053, C 0.0571}, {X -13.16, Y 72.35, Z 0.07, A 21.1884, B -0.0210, C 0.1123}, 0.0130)
   ; step 4: LiftUp  N -> V/F,4  (demonstrated at t = 4.074 s)
   vr_turn(4, {X -1.95, Y -26.89, Z 0.01, A -7.7295, B -0.0028, C -0.0418}, {X -7.50, Y -53.27, Z 0.04, A -15.4589, B -0.0112, C -0.0828}, 0.0140)
   ; step 5: MoveToEdge  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1)
-  vr_guarded(5, {X 29.47, Y -3.41, Z -26.83, A 0.0000, B 0.0000, C 0.0000}, 0.0150, 6.333, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1, 0.080, 0.000)
+  vr_guarded(5, {X 29.47, Y -3.41, Z -26.83, A 0.0000, B 0.0000, C 0.0000}, 0.0150, 6.333, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 6: DrawOverEdge  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1)
-  vr_guarded(6, {X 30.95, Y -3.58, Z -28.17, A 0.0000, B 0.0000, C 0.0000}, 0.0160, 6.250, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1, 0.082, 0.000)
+  vr_guarded(6, {X 30.95, Y -3.58, Z -28.17, A 0.0000, B 0.0000, C 0.0000}, 0.0160, 6.250, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 7: MoveAroundEdge  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1)
-  vr_guarded(7, {X 32.42, Y -3.75, Z -29.51, A 0.0000, B 0.0000, C 0.0000}, 0.0170, 6.176, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1, 0.084, 0.000)
+  vr_guarded(7, {X 32.42, Y -3.75, Z -29.51, A 0.0000, B 0.0000, C 0.0000}, 0.0170, 6.176, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 8: PullOffEdge  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 2)
-  vr_guarded(8, {X 33.89, Y -3.92, Z -30.85, A 0.0000, B 0.0000, C 0.0000}, 0.0180, 6.111, {X 1.47, Y -0.17, Z -1.34, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 2, 0.086, 0.000)
+  vr_guarded(8, {X 33.89, Y -3.92, Z -30.85, A 0.0000, B 0.0000, C 0.0000}, 0.0180, 6.111, TRUE, {X 1.47, Y -0.17, Z -1.34, A 0.0000, B 0.0000, C 0.0000}, {X 14.74, Y -1.70, Z -13.41, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 9: SlideAlongEdge  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1)
-  vr_guarded(9, {X 35.37, Y -4.09, Z -32.19, A 0.0000, B 0.0000, C 0.0000}, 0.0190, 6.053, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1, 0.088, 0.000)
+  vr_guarded(9, {X 35.37, Y -4.09, Z -32.19, A 0.0000, B 0.0000, C 0.0000}, 0.0190, 6.053, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 10: ChangeContact  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1)
-  vr_guarded(10, {X 36.84, Y -4.26, Z -33.53, A 0.0000, B 0.0000, C 0.0000}, 0.0200, 6.000, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 1.500, 1, 0.090, 0.000)
+  vr_guarded(10, {X 36.84, Y -4.26, Z -33.53, A 0.0000, B 0.0000, C 0.0000}, 0.0200, 6.000, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -14.74, Y 1.70, Z 13.41, A 0.0000, B 0.0000, C 0.0000}, 1)
 END
 ; ==== file: virep_17_v3.dat ====
 &ACCESS RVP
@@ -59,7 +60,7 @@ END
 ; program: 17 version 3 "paper-fig4 / deploy/demos/paper-fig4.csv"
 ; scene: paper-fig4 sha256 862ef7083a95b2125f7886d09ba9576853a5b59ed93e668d19b58181ae712cf8
 ; demonstration: demonstration 5 sha256 f754bf65d8d77487aedf576eb6dee71c0ad6c4418788804ab1b0f27d0ad24da4 (14201 samples)
-; generator: virep 0.1.0; skill library krl 1.0.0
+; generator: virep 0.1.0; skill library krl 1.1.0
 ; target: krl for KSS 8.6 (KR C4)
 ; DLO: rigid, length 0.2000 m, radius 0.0040 m, gripped at 0.2000 m
 ; frames: poses are gripper TCP poses in the scene frame W (work object / base placeholder below);
@@ -74,21 +75,25 @@ ENDDAT
 ; program: 17 version 3 "paper-fig4 / deploy/demos/paper-fig4.csv"
 ; scene: paper-fig4 sha256 862ef7083a95b2125f7886d09ba9576853a5b59ed93e668d19b58181ae712cf8
 ; demonstration: demonstration 5 sha256 f754bf65d8d77487aedf576eb6dee71c0ad6c4418788804ab1b0f27d0ad24da4 (14201 samples)
-; generator: virep 0.1.0; skill library krl 1.0.0
+; generator: virep 0.1.0; skill library krl 1.1.0
 ; target: krl for KSS 8.6 (KR C4)
 ; DLO: rigid, length 0.2000 m, radius 0.0040 m, gripped at 0.2000 m
 ; frames: poses are gripper TCP poses in the scene frame W (work object / base placeholder below);
 ;   guarded moves go relative to the tool; force S = alpha . (F, M/lever) in the tool frame
 ; units: mm, degrees, $VEL.CP in m/s, N, N m
-; ---- ViRep skill library krl 1.0.0 ----
+; ---- ViRep skill library krl 1.1.0 ----
 DEF vr_skills( )
 END
 
 ; The search parameters for the contact logic: alpha1..6, lever (m), threshold (N), rule
 ; (1 rise: tared S above the threshold; 2 unload: 80 % of the untared, payload-compensated
-; start value gone and at least the threshold); it tares the sensor.
-GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, rule:IN)
-  DECL REAL a1, a2, a3, a4, a5, a6, lever, fth
+; start value gone and at least the threshold; an unload whose 80 % is under twice the
+; threshold raises VR_UNSENSED instead), ramp (s without a transition from the VR_ARM pulse
+; while the robot accelerates and the sensor settles; a rise is tared again at its end),
+; confirm (s: a rise above the threshold must go on rising by half of it over this time, else
+; it is the friction of kept contacts and is tared away; 0: none).
+GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, rule:IN, ramp:IN, confirm:IN)
+  DECL REAL a1, a2, a3, a4, a5, a6, lever, fth, ramp, confirm
   DECL INT rule
   $SEN_PREA[1] = a1
   $SEN_PREA[2] = a2
@@ -99,6 +104,17 @@ GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, ru
   $SEN_PREA[7] = lever
   $SEN_PREA[8] = fth
   $SEN_PREA[9] = rule
+  $SEN_PREA[10] = ramp
+  $SEN_PREA[11] = confirm
+END
+
+; At rest in free space after a transfer: the electronics take the reading as zero (the
+; sensor's offset and what the payload compensation leaves of a sagging cable are as large as
+; a soft cable's contact forces).
+GLOBAL DEF vr_zero( )
+  WAIT SEC 0.05
+  PULSE(VR_ZERO, TRUE, 0.1)
+  WAIT SEC 0.1
 END
 
 ; A free motion to a pose in the scene frame ($BASE).
@@ -127,14 +143,23 @@ GLOBAL DEF vr_turn(step:IN, mid:IN, rel:IN, v:IN)
 END
 
 ; A guarded move with its failure routine: retract along -M and retry, then stop with
-; vr_failed_step set.
-; After an unload the robot moves on by clear.
-GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
+; vr_failed_step set. Each attempt starts the contact logic at rest (it tares the sensor).
+; After an unload the robot moves on by clear; an unload too small to sense moves unsensed.
+GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, unload:IN, clear:IN, unsensed:IN, back:IN, retries:IN)
   DECL INT step, retries, attempt
-  DECL FRAME rel, clear, back
+  DECL FRAME rel, clear, unsensed, back
   DECL REAL v, timeout
+  DECL BOOL unload
   attempt = 0
   WHILE attempt <= retries
+    WAIT SEC 0.05
+    PULSE(VR_ARM, TRUE, 0.1)
+    WAIT SEC 0.1
+    IF unload AND VR_UNSENSED THEN
+      $VEL.CP = v
+      LIN_REL unsensed #TOOL
+      RETURN
+    ENDIF
     vr_search(rel, v, timeout)
     IF vr_hit THEN
       $VEL.CP = v
@@ -202,17 +227,22 @@ END
 ; program: 17 version 3 "paper-fig4 / deploy/demos/paper-fig4.csv"
 ; scene: paper-fig4 sha256 862ef7083a95b2125f7886d09ba9576853a5b59ed93e668d19b58181ae712cf8
 ; demonstration: demonstration 5 sha256 f754bf65d8d77487aedf576eb6dee71c0ad6c4418788804ab1b0f27d0ad24da4 (14201 samples)
-; generator: virep 0.1.0; skill library krl 1.0.0
+; generator: virep 0.1.0; skill library krl 1.1.0
 ; target: krl for KSS 8.6 (KR C4)
 ; DLO: rigid, length 0.2000 m, radius 0.0040 m, gripped at 0.2000 m
 ; frames: poses are gripper TCP poses in the scene frame W (work object / base placeholder below);
 ;   guarded moves go relative to the tool; force S = alpha . (F, M/lever) in the tool frame
 ; units: mm, degrees, $VEL.CP in m/s, N, N m
-; ---- ViRep skill library krl 1.0.0 ----
+; ---- ViRep skill library krl 1.1.0 ----
 DEFDAT vr_skills PUBLIC
-  ; PLACEHOLDER (commissioning): the input the F/T electronics or the RSI context set while
-  ; alpha . (F, M / lever) > threshold in the tool frame.
+  ; PLACEHOLDERS (commissioning): the signals of the F/T electronics or the RSI context. The
+  ; contact logic runs on the parameters of vr_arm from a pulse on VR_ARM (it tares the sensor
+  ; then) and raises VR_CONTACT when the rule sees the transition, or VR_UNSENSED for an unload
+  ; too small to sense; a pulse on VR_ZERO takes the reading as zero.
   SIGNAL VR_CONTACT $IN[17]
+  SIGNAL VR_UNSENSED $IN[18]
+  SIGNAL VR_ARM $OUT[17]
+  SIGNAL VR_ZERO $OUT[18]
   DECL GLOBAL BOOL vr_hit = FALSE
   DECL GLOBAL BOOL vr_timed_out = FALSE
   DECL GLOBAL E6POS vr_hit_pos

@@ -7,7 +7,7 @@
 ; program: 17 version 3 "paper-fig4 / deploy/demos/paper-fig4.csv"
 ; scene: paper-fig4 sha256 862ef7083a95b2125f7886d09ba9576853a5b59ed93e668d19b58181ae712cf8
 ; demonstration: demonstration 5 sha256 f754bf65d8d77487aedf576eb6dee71c0ad6c4418788804ab1b0f27d0ad24da4 (14201 samples)
-; generator: virep 0.1.0; skill library krl 1.0.0
+; generator: virep 0.1.0; skill library krl 1.1.0
 ; target: krl for KSS 8.6 (KR C4)
 ; DLO: rigid, length 0.2000 m, radius 0.0040 m, gripped at 0.2000 m
 ; frames: poses are gripper TCP poses in the scene frame W (work object / base placeholder below);
@@ -22,8 +22,8 @@ DEF virep_17_v3( )
   $BASE = BASE_DATA[1]
   PTP $AXIS_ACT
   ; step 0: ReleaseContact  E/F,7 -> N  (demonstrated at t = 0.555 s)
-  vr_arm(-0.004632, 0.000000, -0.707099, 0.000000, -0.707099, 0.000000, 0.2000, 0.020, 2)
-  vr_guarded(0, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0425, 2.884, {X 0.01, Y 0.00, Z 2.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.13, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(-0.004632, 0.000000, -0.707099, 0.000000, -0.707099, 0.000000, 0.2000, 0.020, 2, 0.135, 0.000)
+  vr_guarded(0, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0425, 2.884, TRUE, {X 0.01, Y 0.00, Z 2.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.13, Y 0.00, Z 20.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.13, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 1: TransferTo  N -> N  (demonstrated at t = 0.555 s)
   vr_transfer(1, {X 520.00, Y 0.36, Z 84.06, A 0.1620, B -0.3001, C 0.0004}, 0.2000)
   vr_transfer(1, {X 512.38, Y 54.89, Z 83.86, A 15.9244, B -0.3109, C 0.0000}, 0.2000)
@@ -33,14 +33,15 @@ DEF virep_17_v3( )
   vr_transfer(1, {X 267.43, Y 97.19, Z 69.75, A 69.8859, B -0.3293, C 0.0005}, 0.2000)
   vr_transfer(1, {X 252.92, Y 97.94, Z 69.86, A 70.0000, B -0.3108, C 0.0000}, 0.2000)
   vr_transfer(1, {X 252.89, Y 97.94, Z 69.86, A 70.0000, B -0.3108, C 0.0000}, 0.2000)
+  vr_zero( )
   ; step 2: EstablishContact  N -> V/F,4  (demonstrated at t = 4.074 s)
-  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 2.000, 1)
-  vr_guarded(2, {X -13.68, Y 37.59, Z 0.07, A 0.0000, B 0.0000, C 0.0000}, 0.0303, 3.645, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 6.84, Y -18.79, Z -0.04, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.249240, -0.684790, -0.001352, 0.000000, -0.001352, 0.684790, 0.2000, 2.000, 1, 0.111, 0.000)
+  vr_guarded(2, {X -13.68, Y 37.59, Z 0.07, A 0.0000, B 0.0000, C 0.0000}, 0.0303, 3.645, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 6.84, Y -18.79, Z -0.04, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 3: LayDown  V/F,4 -> E/F,4  (demonstrated at t = 4.977 s)
   vr_turn(3, {X -1.76, Y 26.51, Z 0.01, A 7.6170, B -0.0028, C 0.0411}, {X -7.03, Y 52.55, Z 0.04, A 15.2340, B -0.0110, C 0.0814}, 0.0500)
   ; step 4: ReleaseContact  E/F,4 -> N  (demonstrated at t = 5.452 s)
-  vr_arm(-0.061910, 0.705750, 0.000336, 0.000000, 0.000336, -0.705750, 0.2000, 0.020, 2)
-  vr_guarded(4, {X 3.52, Y -39.85, Z -0.02, A 0.0000, B 0.0000, C 0.0000}, 0.0258, 4.103, {X 0.18, Y -1.99, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -1.76, Y 19.92, Z 0.01, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(-0.061910, 0.705750, 0.000336, 0.000000, 0.000336, -0.705750, 0.2000, 0.020, 2, 0.102, 0.000)
+  vr_guarded(4, {X 3.52, Y -39.85, Z -0.02, A 0.0000, B 0.0000, C 0.0000}, 0.0258, 4.103, TRUE, {X 0.18, Y -1.99, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 1.76, Y -19.92, Z -0.01, A 0.0000, B 0.0000, C 0.0000}, {X -1.76, Y 19.92, Z 0.01, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 5: TransferTo  N -> N  (demonstrated at t = 5.452 s)
   vr_transfer(5, {X 297.48, Y 106.56, Z 69.86, A 79.1970, B -0.3108, C 0.0001}, 0.2000)
   vr_transfer(5, {X 377.38, Y 72.04, Z 69.86, A 54.0812, B -0.3108, C 0.0000}, 0.2000)
@@ -52,21 +53,22 @@ DEF virep_17_v3( )
   vr_transfer(5, {X 229.25, Y 0.00, Z 69.86, A 0.0000, B -0.3101, C 0.0000}, 0.2000)
   vr_transfer(5, {X 230.00, Y 5.49, Z 69.86, A -0.0012, B -0.3108, C 0.0000}, 0.2000)
   vr_transfer(5, {X 230.00, Y 5.51, Z 69.86, A 0.0000, B -0.3108, C 0.0000}, 0.2000)
+  vr_zero( )
   ; step 6: EstablishContact  N -> E/F,5  (demonstrated at t = 10.076 s)
-  vr_arm(0.000000, -0.928475, 0.000000, 0.000000, 0.000000, 0.371395, 0.2000, 2.000, 1)
-  vr_guarded(6, {X 0.00, Y 40.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 0.0329, 3.433, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y -20.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.000000, -0.928475, 0.000000, 0.000000, 0.000000, 0.371395, 0.2000, 2.000, 1, 0.116, 0.000)
+  vr_guarded(6, {X 0.00, Y 40.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 0.0329, 3.433, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y -20.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 7: EstablishContact  E/F,5 -> E/F,5 & E/F,6  (demonstrated at t = 11.195 s)
-  vr_arm(0.000000, -0.000009, -0.943899, 0.000000, -0.330235, 0.000003, 0.2000, 2.000, 1)
-  vr_guarded(7, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0329, 3.433, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.13, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.000000, -0.000009, -0.943899, 0.000000, -0.330235, 0.000003, 0.2000, 2.000, 1, 0.116, 0.000)
+  vr_guarded(7, {X 0.26, Y 0.00, Z 40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0329, 3.433, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.13, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 8: EstablishContact  E/F,5 & E/F,6 -> V/F,1 & E/F,5 & E/F,6  (demonstrated at t = 12.073 s)
-  vr_arm(0.999962, -0.002998, -0.005430, 0.000000, -0.005430, 0.002998, 0.2000, 2.000, 1)
-  vr_guarded(8, {X -40.00, Y 0.02, Z 0.22, A 0.0000, B 0.0000, C 0.0000}, 0.0271, 3.948, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 20.00, Y -0.01, Z -0.11, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.999962, -0.002998, -0.005430, 0.000000, -0.005430, 0.002998, 0.2000, 2.000, 1, 0.104, 0.000)
+  vr_guarded(8, {X -40.00, Y 0.02, Z 0.22, A 0.0000, B 0.0000, C 0.0000}, 0.0271, 3.948, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 20.00, Y -0.01, Z -0.11, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 9: ReleaseContact  V/F,1 & E/F,5 & E/F,6 -> V/F,1 & E/F,5  (demonstrated at t = 12.436 s)
-  vr_arm(0.000000, -0.000001, 0.965435, 0.000000, 0.260644, 0.000000, 0.2000, 0.020, 2)
-  vr_guarded(9, {X 0.08, Y 0.00, Z -40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0315, 3.543, {X 0.00, Y 0.00, Z -2.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.04, Y 0.00, Z 20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.000000, -0.000001, 0.965435, 0.000000, 0.260644, 0.000000, 0.2000, 0.020, 2, 0.113, 0.000)
+  vr_guarded(9, {X 0.08, Y 0.00, Z -40.00, A 0.0000, B 0.0000, C 0.0000}, 0.0315, 3.543, TRUE, {X 0.00, Y 0.00, Z -2.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.04, Y 0.00, Z -20.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.04, Y 0.00, Z 20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
   ; step 10: EstablishContact  V/F,1 & E/F,5 -> V/F,1 & E/F,2 & E/F,5  (demonstrated at t = 13.590 s)
-  vr_arm(0.000000, -0.000008, 0.937902, 0.000000, 0.346900, 0.000003, 0.2000, 2.000, 1)
-  vr_guarded(10, {X 0.33, Y 0.00, Z -61.41, A 0.0000, B 0.0000, C 0.0000}, 0.0355, 4.460, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.11, Y 0.00, Z 20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
+  vr_arm(0.000000, -0.000008, 0.937902, 0.000000, 0.346900, 0.000003, 0.2000, 2.000, 1, 0.121, 0.000)
+  vr_guarded(10, {X 0.33, Y 0.00, Z -61.41, A 0.0000, B 0.0000, C 0.0000}, 0.0355, 4.460, FALSE, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X 0.00, Y 0.00, Z 0.00, A 0.0000, B 0.0000, C 0.0000}, {X -0.11, Y 0.00, Z 20.00, A 0.0000, B 0.0000, C 0.0000}, 1)
 END
 ; ==== file: virep_17_v3.dat ====
 &ACCESS RVP
@@ -75,7 +77,7 @@ END
 ; program: 17 version 3 "paper-fig4 / deploy/demos/paper-fig4.csv"
 ; scene: paper-fig4 sha256 862ef7083a95b2125f7886d09ba9576853a5b59ed93e668d19b58181ae712cf8
 ; demonstration: demonstration 5 sha256 f754bf65d8d77487aedf576eb6dee71c0ad6c4418788804ab1b0f27d0ad24da4 (14201 samples)
-; generator: virep 0.1.0; skill library krl 1.0.0
+; generator: virep 0.1.0; skill library krl 1.1.0
 ; target: krl for KSS 8.6 (KR C4)
 ; DLO: rigid, length 0.2000 m, radius 0.0040 m, gripped at 0.2000 m
 ; frames: poses are gripper TCP poses in the scene frame W (work object / base placeholder below);
@@ -90,21 +92,25 @@ ENDDAT
 ; program: 17 version 3 "paper-fig4 / deploy/demos/paper-fig4.csv"
 ; scene: paper-fig4 sha256 862ef7083a95b2125f7886d09ba9576853a5b59ed93e668d19b58181ae712cf8
 ; demonstration: demonstration 5 sha256 f754bf65d8d77487aedf576eb6dee71c0ad6c4418788804ab1b0f27d0ad24da4 (14201 samples)
-; generator: virep 0.1.0; skill library krl 1.0.0
+; generator: virep 0.1.0; skill library krl 1.1.0
 ; target: krl for KSS 8.6 (KR C4)
 ; DLO: rigid, length 0.2000 m, radius 0.0040 m, gripped at 0.2000 m
 ; frames: poses are gripper TCP poses in the scene frame W (work object / base placeholder below);
 ;   guarded moves go relative to the tool; force S = alpha . (F, M/lever) in the tool frame
 ; units: mm, degrees, $VEL.CP in m/s, N, N m
-; ---- ViRep skill library krl 1.0.0 ----
+; ---- ViRep skill library krl 1.1.0 ----
 DEF vr_skills( )
 END
 
 ; The search parameters for the contact logic: alpha1..6, lever (m), threshold (N), rule
 ; (1 rise: tared S above the threshold; 2 unload: 80 % of the untared, payload-compensated
-; start value gone and at least the threshold); it tares the sensor.
-GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, rule:IN)
-  DECL REAL a1, a2, a3, a4, a5, a6, lever, fth
+; start value gone and at least the threshold; an unload whose 80 % is under twice the
+; threshold raises VR_UNSENSED instead), ramp (s without a transition from the VR_ARM pulse
+; while the robot accelerates and the sensor settles; a rise is tared again at its end),
+; confirm (s: a rise above the threshold must go on rising by half of it over this time, else
+; it is the friction of kept contacts and is tared away; 0: none).
+GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, rule:IN, ramp:IN, confirm:IN)
+  DECL REAL a1, a2, a3, a4, a5, a6, lever, fth, ramp, confirm
   DECL INT rule
   $SEN_PREA[1] = a1
   $SEN_PREA[2] = a2
@@ -115,6 +121,17 @@ GLOBAL DEF vr_arm(a1:IN, a2:IN, a3:IN, a4:IN, a5:IN, a6:IN, lever:IN, fth:IN, ru
   $SEN_PREA[7] = lever
   $SEN_PREA[8] = fth
   $SEN_PREA[9] = rule
+  $SEN_PREA[10] = ramp
+  $SEN_PREA[11] = confirm
+END
+
+; At rest in free space after a transfer: the electronics take the reading as zero (the
+; sensor's offset and what the payload compensation leaves of a sagging cable are as large as
+; a soft cable's contact forces).
+GLOBAL DEF vr_zero( )
+  WAIT SEC 0.05
+  PULSE(VR_ZERO, TRUE, 0.1)
+  WAIT SEC 0.1
 END
 
 ; A free motion to a pose in the scene frame ($BASE).
@@ -143,14 +160,23 @@ GLOBAL DEF vr_turn(step:IN, mid:IN, rel:IN, v:IN)
 END
 
 ; A guarded move with its failure routine: retract along -M and retry, then stop with
-; vr_failed_step set.
-; After an unload the robot moves on by clear.
-GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, clear:IN, back:IN, retries:IN)
+; vr_failed_step set. Each attempt starts the contact logic at rest (it tares the sensor).
+; After an unload the robot moves on by clear; an unload too small to sense moves unsensed.
+GLOBAL DEF vr_guarded(step:IN, rel:IN, v:IN, timeout:IN, unload:IN, clear:IN, unsensed:IN, back:IN, retries:IN)
   DECL INT step, retries, attempt
-  DECL FRAME rel, clear, back
+  DECL FRAME rel, clear, unsensed, back
   DECL REAL v, timeout
+  DECL BOOL unload
   attempt = 0
   WHILE attempt <= retries
+    WAIT SEC 0.05
+    PULSE(VR_ARM, TRUE, 0.1)
+    WAIT SEC 0.1
+    IF unload AND VR_UNSENSED THEN
+      $VEL.CP = v
+      LIN_REL unsensed #TOOL
+      RETURN
+    ENDIF
     vr_search(rel, v, timeout)
     IF vr_hit THEN
       $VEL.CP = v
@@ -218,17 +244,22 @@ END
 ; program: 17 version 3 "paper-fig4 / deploy/demos/paper-fig4.csv"
 ; scene: paper-fig4 sha256 862ef7083a95b2125f7886d09ba9576853a5b59ed93e668d19b58181ae712cf8
 ; demonstration: demonstration 5 sha256 f754bf65d8d77487aedf576eb6dee71c0ad6c4418788804ab1b0f27d0ad24da4 (14201 samples)
-; generator: virep 0.1.0; skill library krl 1.0.0
+; generator: virep 0.1.0; skill library krl 1.1.0
 ; target: krl for KSS 8.6 (KR C4)
 ; DLO: rigid, length 0.2000 m, radius 0.0040 m, gripped at 0.2000 m
 ; frames: poses are gripper TCP poses in the scene frame W (work object / base placeholder below);
 ;   guarded moves go relative to the tool; force S = alpha . (F, M/lever) in the tool frame
 ; units: mm, degrees, $VEL.CP in m/s, N, N m
-; ---- ViRep skill library krl 1.0.0 ----
+; ---- ViRep skill library krl 1.1.0 ----
 DEFDAT vr_skills PUBLIC
-  ; PLACEHOLDER (commissioning): the input the F/T electronics or the RSI context set while
-  ; alpha . (F, M / lever) > threshold in the tool frame.
+  ; PLACEHOLDERS (commissioning): the signals of the F/T electronics or the RSI context. The
+  ; contact logic runs on the parameters of vr_arm from a pulse on VR_ARM (it tares the sensor
+  ; then) and raises VR_CONTACT when the rule sees the transition, or VR_UNSENSED for an unload
+  ; too small to sense; a pulse on VR_ZERO takes the reading as zero.
   SIGNAL VR_CONTACT $IN[17]
+  SIGNAL VR_UNSENSED $IN[18]
+  SIGNAL VR_ARM $OUT[17]
+  SIGNAL VR_ZERO $OUT[18]
   DECL GLOBAL BOOL vr_hit = FALSE
   DECL GLOBAL BOOL vr_timed_out = FALSE
   DECL GLOBAL E6POS vr_hit_pos

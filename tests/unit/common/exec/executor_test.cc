@@ -246,14 +246,11 @@ GTEST_TEST(ExecuteElasticTest, ThePaperProgramExecutesOnTheSoftCable) {
     s.detect.confirm_travel = 0;
   }
   EXPECT_EQ(confirmed, (std::vector<int>{7, 8}));  // The two contacts that come while others are kept.
-  // Targets that do not implement the confirmation refuse the program instead of dropping it.
-  for (program::Target target : {program::Target::kRapid, program::Target::kRapidFc, program::Target::kKrl}) {
-    const auto a = program::Emit(Elastic().program, target, {"elastic", 1, "paper-fig4.csv", ""});
-    ASSERT_FALSE(a.ok()) << program::TargetName(target);
-    EXPECT_NE(a.status().message().find("step 7 (EstablishContact) confirms its contact over 1.0 mm"), std::string::npos)
-        << a.status().message();
+  // Every robot target implements the rules (their parameters: EmitTest).
+  for (program::Target target : {program::Target::kUrscript, program::Target::kRapid, program::Target::kRapidFc,
+                                 program::Target::kKrl}) {
+    EXPECT_TRUE(program::Emit(Elastic().program, target, {"elastic", 1, "paper-fig4.csv", ""}).ok()) << program::TargetName(target);
   }
-  EXPECT_TRUE(program::Emit(Elastic().program, program::Target::kUrscript, {"elastic", 1, "paper-fig4.csv", ""}).ok());
   const ExecResult u = Execute(Elastic().scene.scene, unconfirmed, {}).value();
   EXPECT_FALSE(u.success);
   const auto failed = std::find_if(u.skills.begin(), u.skills.end(), [](const SkillReport& s) { return s.outcome != Outcome::kOk; });

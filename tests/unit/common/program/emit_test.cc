@@ -31,16 +31,25 @@
 namespace virep::program {
 namespace {
 
+Program Taught(const std::string& scene_name) {
+  const auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/" + scene_name + ".json")).value();
+  const auto demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
+  Program prog = teach::Analyze(scene.scene, scene.sha256, demo, {}).value().program;
+  // Golden files do not depend on where the checkout is.
+  prog.name = scene_name + " / deploy/demos/paper-fig4.csv";
+  prog.provenance.demonstration = "deploy/demos/paper-fig4.csv";
+  return prog;
+}
+
 const Program& PaperProgram() {
-  static const Program p = [] {
-    const auto scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
-    const auto demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
-    Program prog = teach::Analyze(scene.scene, scene.sha256, demo, {}).value().program;
-    // Golden files do not depend on where the checkout is.
-    prog.name = "paper-fig4 / deploy/demos/paper-fig4.csv";
-    prog.provenance.demonstration = "deploy/demos/paper-fig4.csv";
-    return prog;
-  }();
+  static const Program p = Taught("paper-fig4");
+  return p;
+}
+
+// The paper's program on the soft cable: thresholds from the force it carries, release
+// travels, confirmed contacts.
+const Program& ElasticProgram() {
+  static const Program p = Taught("paper-fig4-elastic");
   return p;
 }
 
@@ -114,6 +123,9 @@ GTEST_TEST(EmitTest, GoldenFilesOfThePaperProgramAndOfEverySkill) {
     if (s.detect.rule == "turn") s.detect.rule = "rise";
   }
   ExpectGolden(Make(no_turn, Target::kRapidFc).Joined(), "every-skill-no-turn.rapid-fc");
+  for (Target t : {Target::kUrscript, Target::kRapid, Target::kRapidFc, Target::kKrl}) {
+    ExpectGolden(Make(ElasticProgram(), t).Joined(), std::string("paper-elastic.") + TargetName(t));
+  }
 }
 
 GTEST_TEST(EmitTest, OutputIsDeterministic) {
@@ -248,6 +260,32 @@ GTEST_TEST(EmitTest, UrscriptIsBalancedAndEveryGuardedMoveIsBounded) {
 
 // RAPID: blocks balanced; every VAR/PERS assigned is declared; one call per step, each guarded
 // call's search (mm) is 1000 max_travel long.
+// The numbers of a vrGuarded (step, rel[7], speeddata[4], alpha[6], ...) or vrGuardedFC (step,
+// rel[7], dist mm, vmax mm/s, timeout, alpha[6], ...) call: the rule's parameters in the units
+// the library reads (FC: mm of travel; the sensor box: s), the moves after it in mm.
+void CheckRapidRule(const Step& s, const std::vector<double>& n, bool fc, const std::string& l) {
+  const size_t k = fc ? 11 : 12;  // alpha
+  ASSERT_EQ(n.size(), k + 32) << l;
+  if (fc) {
+    EXPECT_NEAR(n[8], 1000 * s.max_travel, 0.01) << l;  // mm, as Distance(CPos, ...) reads
+    EXPECT_NEAR(n[9], 1000 * s.speed, 0.05) << l;        // mm/s, as FCSupvTCPSpeed and speeddata read
+    EXPECT_NEAR(n[10], s.timeout, 1e-3) << l;
+  } else {
+    EXPECT_NEAR(n[8], 1000 * s.speed, 0.05) << l;
+  }
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(n[k + i], s.detect.alpha[i], 1e-6) << l;
+  EXPECT_NEAR(n[k + 6], s.detect.lever_length, 1e-4) << l;
+  EXPECT_NEAR(n[k + 7], s.detect.threshold, 1e-3) << l;
+  EXPECT_NEAR(n[k + 8], fc ? 1000 * internal::RampTravel(s) : internal::RampTime(s), 0.01) << l;
+  EXPECT_NEAR(n[k + 9], fc ? 1000 * s.detect.confirm_travel : s.detect.confirm_travel / s.speed, 0.01) << l;
+  const bool unload = s.detect.rule == "unload";
+  const auto mm = [&](size_t at) { return Eigen::Vector3d(n[at], n[at + 1], n[at + 2]).norm(); };
+  EXPECT_NEAR(mm(k + 10), unload ? 1000 * s.detect.release_travel : 0.0, 0.02) << l;   // clear
+  EXPECT_NEAR(mm(k + 17), unload ? 1000 * UnsensedReleaseTravel(s) : 0.0, 0.02) << l;  // unsensed
+  EXPECT_NEAR(mm(k + 24), 1000 * s.on_fail.retract_distance, 0.02) << l;                // back
+  EXPECT_EQ(n[k + 31], s.on_fail.retries) << l;
+}
+
 void CheckRapid(const Program& p, const Artifact& a, bool fc) {
   ASSERT_EQ(a.files.size(), 2u);
   int calls = 0;
@@ -274,7 +312,7 @@ void CheckRapid(const Program& p, const Artifact& a, bool fc) {
       static const std::regex camel(R"(\b([a-z]+[A-Z]\w*))");
       for (auto it = std::sregex_iterator(code.begin(), code.end(), camel); it != std::sregex_iterator(); ++it) {
         const std::string n = (*it)[1];
-        if (n.rfind("di", 0) != 0) used.insert(n);
+        if (n.rfind("di", 0) != 0 && n.rfind("do", 0) != 0) used.insert(n);
       }
       if (std::regex_search(l, m, std::regex(R"(^(?:PROC|FUNC \w+) \w+\((.*)\))"))) {
         const std::string params = m[1];
@@ -302,6 +340,7 @@ void CheckRapid(const Program& p, const Artifact& a, bool fc) {
         if (internal::Guarded(s)) {  // vrGuarded(FC) step, rel, ...
           EXPECT_NE(s.detect.rule, "turn") << l;
           EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * s.max_travel, 0.02) << l;
+          CheckRapidRule(s, n, fc, l);
         }
       }
     }
@@ -313,7 +352,8 @@ void CheckRapid(const Program& p, const Artifact& a, bool fc) {
 }
 
 GTEST_TEST(EmitTest, RapidIsBalancedDeclaredAndBounded) {
-  for (const Program& p : {PaperProgram(), EverySkill()}) CheckRapid(p, Make(p, Target::kRapid), false);
+  for (const Program& p : {PaperProgram(), EverySkill(), ElasticProgram()}) CheckRapid(p, Make(p, Target::kRapid), false);
+  CheckRapid(ElasticProgram(), Make(ElasticProgram(), Target::kRapidFc), true);
   Program no_turn = EverySkill();
   for (Step& s : no_turn.steps) {
     s.has_rotation = false;
@@ -343,6 +383,7 @@ void CheckKrl(const Program& p, const Artifact& a) {
     }
   }
   int calls = 0;
+  std::vector<double> arm;
   for (const CodeFile& f : a.files) {
     std::map<std::string, int> open;
     std::set<std::string> local;
@@ -382,6 +423,7 @@ void CheckKrl(const Program& p, const Artifact& a) {
       if (std::regex_search(l, m, std::regex(R"(^(\w+) = )"))) {
         EXPECT_TRUE(local.count(m[1]) || globals.count(m[1])) << f.name << ": " << m[1] << " assigned, never declared";
       }
+      if (l.rfind("vr_arm(", 0) == 0) arm = Numbers(l);
       if (l.rfind("vr_turn(", 0) == 0) {  // step, mid frame, end frame, speed
         const std::vector<double> n = Numbers(l);
         const Step& s = p.steps.at(static_cast<size_t>(n.at(0)));
@@ -396,13 +438,25 @@ void CheckKrl(const Program& p, const Artifact& a) {
         if (internal::Guarded(s) || n[0] != calls - 1) {  // A transfer: a line per pose.
           EXPECT_EQ(n[0], calls++) << l;
         }
-        if (internal::Guarded(s)) {  // vr_guarded(step, rel, v, timeout, clear, back, retries)
+        if (internal::Guarded(s)) {  // vr_guarded(step, rel, v, timeout, unload, clear, unsensed, back, retries)
           EXPECT_NE(s.detect.rule, "turn") << l;
+          ASSERT_EQ(n.size(), 28u) << l;
           EXPECT_NEAR(Eigen::Vector3d(n[1], n[2], n[3]).norm(), 1000 * s.max_travel, 0.02) << l;
           EXPECT_NEAR(n[7], s.speed, 1e-4) << l;
           EXPECT_NEAR(n[8], s.timeout, 1e-3) << l;
-          EXPECT_NEAR(Eigen::Vector3d(n[9], n[10], n[11]).norm(), s.detect.rule == "unload" ? 1000 * s.detect.release_travel : 0.0,
-                      0.02) << l;
+          const bool unload = s.detect.rule == "unload";
+          EXPECT_NE(l.find(unload ? ", TRUE, " : ", FALSE, "), std::string::npos) << l;
+          EXPECT_NEAR(Eigen::Vector3d(n[9], n[10], n[11]).norm(), unload ? 1000 * s.detect.release_travel : 0.0, 0.02) << l;
+          EXPECT_NEAR(Eigen::Vector3d(n[15], n[16], n[17]).norm(), unload ? 1000 * UnsensedReleaseTravel(s) : 0.0, 0.02) << l;
+          EXPECT_NEAR(Eigen::Vector3d(n[21], n[22], n[23]).norm(), 1000 * s.on_fail.retract_distance, 0.02) << l;
+          // The contact logic armed just before: alpha, lever, threshold, rule, ramp s, confirm s.
+          ASSERT_EQ(arm.size(), 11u) << l;
+          for (int i = 0; i < 6; ++i) EXPECT_NEAR(arm[static_cast<size_t>(i)], s.detect.alpha[static_cast<size_t>(i)], 1e-6) << l;
+          EXPECT_NEAR(arm[7], s.detect.threshold, 1e-3) << l;
+          EXPECT_EQ(arm[8], unload ? 2 : 1) << l;
+          EXPECT_NEAR(arm[9], internal::RampTime(s), 1e-3) << l;
+          EXPECT_NEAR(arm[10], s.detect.confirm_travel / s.speed, 1e-3) << l;
+          arm.clear();
         }
       }
     }
@@ -423,7 +477,7 @@ void CheckKrl(const Program& p, const Artifact& a) {
 }
 
 GTEST_TEST(EmitTest, KrlIsBalancedDeclaredAndBounded) {
-  for (const Program& p : {PaperProgram(), EverySkill()}) CheckKrl(p, Make(p, Target::kKrl));
+  for (const Program& p : {PaperProgram(), EverySkill(), ElasticProgram()}) CheckKrl(p, Make(p, Target::kKrl));
 }
 
 GTEST_TEST(EmitTest, NoForceCodeWithoutSupervisionOrFromAnInvalidStep) {
