@@ -415,6 +415,31 @@ GTEST_TEST(CliProgramTest, ExportRecordsLineageAndRefusesBadPrograms) {
   EXPECT_NE(cut.out.find("cut.json"), std::string::npos) << cut.out;
 }
 
+// The end: the paper's program taught on the soft cable is released and exists in every
+// target, and its stored version executes in simulation.
+GTEST_TEST(CliProgramTest, TheElasticPaperProgramIsReleasedAndExportsToEveryTarget) {
+  const std::string db = virep::testing::FreshTempDb("cli-elastic");
+  const std::string P = "program --db " + db + " ";
+  const std::string elastic = virep::testing::SourcePath("deploy/scenes/paper-fig4-elastic.json");
+  const Output imp = RunCli("archive --db " + db + " import " + kDemo + " --scene " + elastic + " --json");
+  ASSERT_EQ(imp.code, 0) << imp.out;
+  const std::string pid = std::to_string(nlohmann::json::parse(imp.out)["program"].get<long>());
+  const Output sim = RunCliStdout(P + "execute " + pid + " --json");
+  ASSERT_EQ(sim.code, 0) << sim.out.substr(0, 300);
+  EXPECT_TRUE(nlohmann::json::parse(sim.out)["success"].get<bool>()) << sim.out.substr(0, 600);
+  ASSERT_EQ(RunCli(P + "validate " + pid).code, 0);
+  ASSERT_EQ(RunCli(P + "status " + pid + " approved").code, 0);
+  const Output released = RunCli(P + "release " + pid + " --cell " + virep::testing::SourcePath("deploy/cells/paper-cell.json"));
+  ASSERT_EQ(released.code, 0) << released.out;
+  for (const char* target : {"urscript", "rapid", "rapid-fc", "krl", "json"}) {
+    const Output code = RunCliStdout(P + "export " + pid + " --target " + target);
+    EXPECT_EQ(code.code, 0) << target << ": " << code.out.substr(0, 300);
+  }
+  const auto show = nlohmann::json::parse(RunCli(P + "show " + pid).out);
+  EXPECT_EQ(show["exports"].size(), 5u);
+  EXPECT_EQ(show["status"], "released");
+}
+
 // `virep execute`: the paper program in simulation, the scene-hash guard, the robustness
 // study (deterministic per seed range, both rates reported) and bad options.
 GTEST_TEST(CliExecuteTest, ExecutesStudiesAndRefusesMismatchedScenes) {
