@@ -87,6 +87,8 @@ std::map<std::string, double> ParameterMap(const PipelineParams& p) {
           {"carry_share", p.skill.carry_share},
           {"confirm_travel", p.skill.confirm_travel},
           {"min_turn_margin", p.skill.min_turn_margin},
+          {"sensor_force_noise", p.skill.sensor_force_noise},
+          {"sensor_torque_noise", p.skill.sensor_torque_noise},
           {"max_turn_margin", p.skill.max_turn_margin},
           {"settle_time", p.skill.settle_time},
           {"transfer_tolerance", p.skill.transfer_tolerance}};

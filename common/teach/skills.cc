@@ -298,6 +298,29 @@ void SetFeaturesAndDetection(const world::Scene& scene, const DemoTrace& trace, 
   s->on_fail.retract_distance = params.approach_distance;
 }
 
+// Stage 5 (`contact-states.md` §5.4): alpha becomes the matched filter of the expected change
+// delta (the unit alpha so far) against the sensor's noise, alpha = Sigma^-1 delta / |...|
+// with Sigma = diag(sigma_F^2 x3, (sigma_M / ell)^2 x3) in w = (F, M / ell): it maximises
+// alpha.delta / sqrt(alpha' Sigma alpha). The threshold is scaled by alpha.delta, so the
+// contact force at which the move stops stays the one chosen above. Turns read |F| instead.
+void MatchToSensorNoise(const SkillParams& params, program::Step* s) {
+  program::DetectSpec& d = s->detect;
+  if (d.rule != "rise" && d.rule != "unload") return;
+  Eigen::Matrix<double, 6, 1> delta, alpha;
+  for (int i = 0; i < 6; ++i) delta[i] = d.alpha[i];
+  if (std::abs(delta.norm() - 1.0) > 1e-9) return;  // No expected change: alpha stays.
+  const double var_f = params.sensor_force_noise * params.sensor_force_noise;
+  const double var_m = std::pow(params.sensor_torque_noise / d.lever_length, 2);
+  for (int i = 0; i < 6; ++i) alpha[i] = delta[i] / (i < 3 ? var_f : var_m);
+  alpha.normalize();
+  const double gain = alpha.dot(delta);
+  for (int i = 0; i < 6; ++i) d.alpha[i] = alpha[i];
+  d.threshold *= gain;
+  char note[80];
+  std::snprintf(note, sizeof note, "; matched to the sensor noise (threshold x %.3f)", gain);
+  d.source += note;
+}
+
 // Douglas-Peucker on the gripper positions of samples [a, b]: the indices strictly between
 // them that keep the path within `tol`.
 void Simplify(const DemoTrace& trace, long a, long b, double tol, std::vector<long>* keep) {
@@ -424,6 +447,7 @@ program::Program GenerateProgram(const world::Scene& scene, const DemoTrace& tra
     SetRotation(trace, t.first, run_start, &s);
     if (s.has_rotation) s.turn_margin = DemonstratedTurnMargin(trace, t.first, RunEnding(runs, t.to_first), s, params);
     SetFeaturesAndDetection(scene, trace, t, run_start, params, &s);
+    MatchToSensorNoise(params, &s);
     steps.push_back(std::move(s));
   }
   prog.steps = WithTransfers(trace, runs, *transitions, std::move(steps), params);

@@ -36,6 +36,10 @@ struct SkillParams {
   /// it (kTurnMargin: an elastic cable pressed flat onto a face touches its coplanar neighbours).
   double min_turn_margin{2.0 * M_PI / 180.0};
   double max_turn_margin{program::kTurnMargin};
+  /// The robot's wrist sensor: noise standard deviation per axis and sample (N, N m) for the
+  /// matched filter of each detection (alpha against the noise covariance).
+  double sensor_force_noise{0.01};
+  double sensor_torque_noise{0.001};
   double min_speed{0.005};         ///< Guarded-move speed clamp (m/s).
   double max_speed{0.05};
   double settle_time{1.0};         ///< s added to every skill's timeout.

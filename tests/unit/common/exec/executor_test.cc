@@ -170,6 +170,20 @@ namespace {
 
 const testing::TaughtPaper& Elastic() { return testing::TaughtOn("deploy/scenes/paper-fig4-elastic.json"); }
 
+// The contact force at which a rise or unload stops: its threshold over alpha . delta, with the
+// expected change delta = Sigma alpha / |Sigma alpha| (alpha is its matched filter).
+double ForceThreshold(const program::Step& s) {
+  const teach::SkillParams p;
+  if (s.detect.rule == "turn") return s.detect.threshold;  // Turns read |F|.
+  Eigen::Matrix<double, 6, 1> alpha, delta;
+  for (int i = 0; i < 6; ++i) {
+    alpha[i] = s.detect.alpha[static_cast<size_t>(i)];
+    const double sigma = i < 3 ? p.sensor_force_noise : p.sensor_torque_noise / s.detect.lever_length;
+    delta[i] = sigma * sigma * alpha[i];
+  }
+  return s.detect.threshold / alpha.dot(delta.normalized());
+}
+
 // The rules for a soft cable, against the physics: a coming contact's threshold is half the
 // force the cable carries at that contact (it buckles along its chord at pi^2 EI / 4 L^2 =
 // 0.62 N, and bends its end 5 degrees across it at 2 EI theta / L^2 = 0.044 N), never below the
@@ -188,13 +202,13 @@ GTEST_TEST(ExecuteElasticTest, SoftCableThresholdsAndReleaseTravelFollowItsPhysi
   int releases = 0;
   for (const program::Step& s : Elastic().program.steps) {
     if (s.detect.rule == "rise" || s.detect.rule == "turn") {
-      EXPECT_GE(s.detect.threshold, 0.02) << s.index;  // The noise floor.
-      EXPECT_LT(s.detect.threshold, 0.5 * buckling) << s.index;
+      EXPECT_GE(ForceThreshold(s), 0.02 - 1e-9) << s.index;  // The noise floor.
+      EXPECT_LT(ForceThreshold(s), 0.5 * buckling) << s.index;
       EXPECT_NE(s.detect.source.find("it carries at the contact"), std::string::npos) << s.detect.source;
     }
     if (s.to_state == "V/F,4") {  // The cable's end against the post, mostly across the cable.
-      EXPECT_LT(s.detect.threshold, 0.5 * across * 1.2) << s.index;
-      EXPECT_GT(s.detect.threshold, 0.5 * across * 0.9) << s.index;
+      EXPECT_LT(ForceThreshold(s), 0.5 * across * 1.2) << s.index;
+      EXPECT_GT(ForceThreshold(s), 0.5 * across * 0.9) << s.index;
     }
     if (s.detect.rule != "unload") continue;
     EXPECT_GE(s.detect.release_travel, program::kReleaseClearance) << s.index;
@@ -208,7 +222,7 @@ GTEST_TEST(ExecuteElasticTest, SoftCableThresholdsAndReleaseTravelFollowItsPhysi
   EXPECT_EQ(releases, 1);
   for (const program::Step& s : PaperRigid().program.steps) {
     if (s.detect.rule == "rise") {
-      EXPECT_EQ(s.detect.threshold, 2.0) << s.index;
+      EXPECT_NEAR(ForceThreshold(s), 2.0, 1e-9) << s.index;
     }
     if (s.detect.rule == "unload") {
       EXPECT_EQ(s.detect.release_travel, program::kReleaseClearance) << s.index;

@@ -87,8 +87,11 @@ GTEST_TEST(AnalyzeTest, LoweringOntoABlockEstablishesEdgeFaceContact) {
   // The approach is d_app back along the motion from the gripper (the proxy) at the contact.
   EXPECT_NEAR(s.approach.translation().z() - r->gripper[r->transitions[0].first].translation().z(),
               0.02, 1e-9);
-  // Detection: the new contact pushes the gripper along +z (tool frame = world here).
-  EXPECT_GT(s.detect.alpha[2], 0.5);
+  // Detection: the new contact pushes the gripper along +z (tool frame = world here) and turns
+  // it about +y (the contact is 0.2 m behind it along -x); the torque weighs 4x in the matched
+  // filter.
+  EXPECT_GT(s.detect.alpha[2], 0.2);
+  EXPECT_GT(s.detect.alpha[4], 0.9);
   ASSERT_TRUE(s.frame_feature.has_value());
   EXPECT_EQ(s.frame_feature->object_id, 7);
   EXPECT_EQ(s.frame_feature->kind, "face");

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <Eigen/Core>
+
 #include <gtest/gtest.h>
 
 #include "common/io/demo_csv.h"
@@ -67,12 +69,56 @@ GTEST_TEST(SkillForTest, GroupEvents) {
   EXPECT_EQ(SkillFor(T({Ch(C::kEF, N, 3), Ch(N, C::kEF, 4)})), "ChangeContact");
 }
 
-// The LayDown's turn margin of the paper's program under the given parameters.
-double PaperTurnMargin(const PipelineParams& params) {
+program::Program PaperProgram(const PipelineParams& params) {
   const io::LoadedScene scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
   const Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
-  const AnalysisResult r = Analyze(scene.scene, "", demo, params).value();
-  for (const program::Step& s : r.program.steps) {
+  return Analyze(scene.scene, "", demo, params).value().program;
+}
+
+// alpha is the matched filter of the expected wrench change against the sensor's noise: with a
+// noise that is the same on every component of w = (F, M / ell) it is the unit change itself
+// (the threshold unchanged); with the default sensor (0.01 N, 0.001 N m: 0.005 N on M / ell)
+// the torque components weigh (0.01 / 0.005)^2 = 4 times more, the signal-to-noise ratio of the
+// expected change is the largest any alpha gives, and the threshold is scaled by alpha . delta
+// so the move stops at the same contact force.
+GTEST_TEST(SkillParamsTest, AlphaIsTheMatchedFilterOfTheExpectedChange) {
+  PipelineParams isotropic;
+  isotropic.skill.sensor_torque_noise = isotropic.skill.sensor_force_noise * 0.2;  // ell = 0.2 m
+  const program::Program plain = PaperProgram(isotropic), matched = PaperProgram({});
+  ASSERT_EQ(plain.steps.size(), matched.steps.size());
+  const Eigen::Matrix<double, 6, 1> var = (Eigen::Matrix<double, 6, 1>() << 1e-4, 1e-4, 1e-4, 2.5e-5, 2.5e-5, 2.5e-5).finished();
+  const auto snr = [&](const Eigen::Matrix<double, 6, 1>& a, const Eigen::Matrix<double, 6, 1>& d) {
+    return a.dot(d) / std::sqrt(a.cwiseProduct(a).dot(var));
+  };
+  int checked = 0;
+  for (size_t i = 0; i < plain.steps.size(); ++i) {
+    const program::DetectSpec &p = plain.steps[i].detect, &m = matched.steps[i].detect;
+    if (p.rule != "rise" && p.rule != "unload") {
+      EXPECT_EQ(p.alpha, m.alpha) << i;  // Turns and transfers read |F|.
+      continue;
+    }
+    Eigen::Matrix<double, 6, 1> delta, alpha;
+    for (int k = 0; k < 6; ++k) {
+      delta[k] = p.alpha[static_cast<size_t>(k)];
+      alpha[k] = m.alpha[static_cast<size_t>(k)];
+    }
+    EXPECT_NEAR(delta.norm(), 1.0, 1e-9) << i;
+    EXPECT_NEAR((alpha - delta.cwiseQuotient(var).normalized()).norm(), 0.0, 1e-9) << i;
+    EXPECT_NEAR(m.threshold, p.threshold * alpha.dot(delta), 1e-9) << i;
+    EXPECT_GE(snr(alpha, delta), snr(delta, delta) - 1e-12) << i;
+    for (int k = 0; k < 6; ++k) {  // No nearby alpha does better.
+      Eigen::Matrix<double, 6, 1> other = alpha;
+      other[k] += 0.05;
+      EXPECT_LT(snr(other.normalized(), delta), snr(alpha, delta) + 1e-12) << i << " " << k;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 8);
+}
+
+// The LayDown's turn margin of the paper's program under the given parameters.
+double PaperTurnMargin(const PipelineParams& params) {
+  for (const program::Step& s : PaperProgram(params).steps) {
     if (s.skill == "LayDown") return s.turn_margin;
   }
   ADD_FAILURE() << "no LayDown";
