@@ -33,7 +33,7 @@ virep_core_library(codegen
   SRCS program/emit.cc program/emit_urscript.cc program/emit_rapid.cc program/emit_krl.cc program/validate.cc
   PUBLIC_DEPS virep::program)
 # The on-line phase in simulation (robot, DLO, wrist F/T sensor).
-virep_core_library(exec SRCS exec/executor.cc exec/cell.cc PUBLIC_DEPS virep::teach virep::codegen)
+virep_core_library(exec SRCS exec/executor.cc exec/cell.cc exec/feature.cc PUBLIC_DEPS virep::teach virep::codegen)
 # Demonstration files alone (for clients that link no simulation).
 virep_core_library(io_demo SRCS io/file.cc io/demo_csv.cc PUBLIC_DEPS virep::geometry)
 # Scene files alone (and what the 3D view draws of a scene), for clients that link no simulation.

@@ -46,12 +46,22 @@ Result<exec::Perturbation> ParsePerturb(const std::string& text, std::uint64_t d
   return p;
 }
 
+// L(a,b,c,d) of a detection (null when none was fitted: transfers, turns, unsensed releases).
+Json FeatureJson(const exec::SkillReport& s) {
+  if (!s.feature.ok) return nullptr;
+  const exec::FeatureFit& f = s.feature;
+  return {{"lambda0", f.lambda0}, {"a", f.a}, {"b", f.b}, {"c", f.c}, {"d", f.d}, {"shape", f.shape},
+          {"rss_line", f.rss_line}, {"rss", f.rss}, {"expected_signs", s.feature_signs}};
+}
+
 Json SkillJson(const exec::SkillReport& s) {
-  return {{"step", s.step},          {"skill", s.skill},       {"expected", s.expected},
+  Json j = {{"step", s.step},          {"skill", s.skill},       {"expected", s.expected},
           {"reached", s.reached},    {"detected", s.detected}, {"attempts", s.attempts},
           {"travel", s.travel},      {"time", s.time},         {"signal", std::isfinite(s.signal) ? s.signal : 0.0},
           {"needed", s.needed},      {"peak_force", s.peak_force}, {"outcome", exec::ToString(s.outcome)},
           {"sensed", s.sensed}};
+  j["feature"] = FeatureJson(s);
+  return j;
 }
 
 Json ResultJson(const exec::ExecResult& r) {

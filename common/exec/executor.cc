@@ -114,7 +114,11 @@ class Detector {
       : step_(step), tare_(tare), ramp_(ramp), turn_(turn_rule), retared_(step.detect.rule != "rise"), rep_(rep) {}
 
   bool operator()(double done, const Vec6& average) {
-    if (done < ramp_) return false;
+    if (done < ramp_) {
+      // An unload is tared at rest: its record starts there (its load often goes in the ramp).
+      if (step_.detect.rule == "unload") Record(done, Signal(step_.detect, average - tare_));
+      return false;
+    }
     if (!retared_) {
       tare_ = average;
       retared_ = true;
@@ -123,6 +127,7 @@ class Detector {
     rep_->peak_force = std::max(rep_->peak_force, w.head<3>().norm());
     const double s = turn_ ? w.head<3>().norm() : Signal(step_.detect, w);
     rep_->signal = std::max(rep_->signal, s);
+    if (!turn_) Record(done, s + offset_);
     if (!(s > rep_->needed)) {
       confirm_from_ = -1.0;
       return false;
@@ -133,14 +138,26 @@ class Detector {
       confirm_s_ = s;
     } else if (done - confirm_from_ >= step_.detect.confirm_travel) {
       if (s >= confirm_s_ + 0.5 * rep_->needed) return true;  // Still rising: the contact.
+      offset_ += Signal(step_.detect, average - tare_);  // The record stays continuous.
       tare_ = average;  // Level: friction; it is the baseline from here.
       confirm_from_ = -1.0;
     }
     return false;
   }
 
+  /// L(a,b,c,d) of S over the travel read so far (a change within 1 mm is a step, of at least
+  /// what the rule needed).
+  FeatureFit Fit() const { return FitFeature(lambda_, s_, 1e-3, rep_->needed); }
+
  private:
+  void Record(double done, double s) {
+    lambda_.push_back(done);
+    s_.push_back(s);
+  }
+
   const program::Step& step_;
+  std::vector<double> lambda_, s_;  // Travel and S (tared once more: continued) since the ramp.
+  double offset_{0.0};
   Vec6 tare_;
   double ramp_;
   bool turn_, retared_;
@@ -207,6 +224,8 @@ SkillReport Guarded(SimCell& cell, const program::Step& step) {
     }
     if (m.stopped) {
       rep.detected = true;
+      rep.feature = detect.Fit();
+      rep.feature_signs = ExpectedSigns(rep.feature, step.detect.rule);
       if (step.detect.rule == "unload") {
         Pose clear = Pose::Identity();
         clear.translation() = rel.translation().normalized() * step.detect.release_travel;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/base/status.h"
+#include "common/exec/feature.h"
 #include "common/program/program.h"
 #include "common/teach/demonstration.h"
 #include "common/teach/session.h"
@@ -67,6 +68,10 @@ struct SkillReport {
   double signal{0.0};    ///< S when detected (or its maximum), N.
   double needed{0.0};    ///< What the rule needed, N.
   double peak_force{0.0};  ///< Largest |F| read during the step, N.
+  /// Guarded moves that detected (not turns, not unsensed): L(a,b,c,d) fitted to S over the
+  /// travel of the detecting attempt, and whether its signs are the rule's.
+  FeatureFit feature;
+  bool feature_signs{false};
   Outcome outcome{Outcome::kSkipped};
 };
 

@@ -21,7 +21,7 @@ virep_add_test(teach_tests
 virep_add_test(program_tests SRCS common/program/program_test.cc DEPS virep::program)
 virep_add_test(codegen_tests SRCS common/program/emit_test.cc common/program/validate_test.cc DEPS virep::codegen virep::io)
 virep_add_test(urscript_meaning_tests SRCS common/program/urscript_meaning_test.cc DEPS virep_urscript_sim virep::codegen virep::io)
-virep_add_test(exec_tests SRCS common/exec/executor_test.cc DEPS virep::exec virep::io)
+virep_add_test(exec_tests SRCS common/exec/executor_test.cc common/exec/feature_test.cc DEPS virep::exec virep::io)
 virep_add_test(io_tests
   SRCS common/io/scene_io_test.cc common/io/demo_csv_test.cc common/io/analysis_json_test.cc
        common/io/program_json_test.cc common/io/review_json_test.cc

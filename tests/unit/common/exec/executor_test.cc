@@ -65,6 +65,38 @@ GTEST_TEST(ExecuteTest, PaperProgramReachesEveryDemonstratedState) {
 
 // The front post (object 4) removed: the EstablishContact towards it finds nothing within its
 // travel, retracts and retries, then aborts; the rest is skipped and the report says why.
+// Each detection's feature L(a,b,c,d) (contact-states.md 5.5) has the rule's signs: a coming
+// contact a kink from level to a stiff slope, a release a slope that levels off. After a
+// transfer to the approach pose, 20 mm (d_app) before the demonstrated contact, the fitted
+// onset lies there in the unperturbed cell (the contact was where the demonstration had it).
+GTEST_TEST(ExecuteTest, EachDetectionsFeatureHasTheRulesSigns) {
+  const Paper& p = PaperRigid();
+  const ExecResult r = Execute(p.scene.scene, p.program, {}).value();
+  int fitted = 0;
+  for (size_t i = 0; i < r.skills.size(); ++i) {
+    const program::Step& step = p.program.steps[i];
+    const SkillReport& s = r.skills[i];
+    if (step.detect.rule != "rise" && step.detect.rule != "unload") {
+      EXPECT_FALSE(s.feature.ok) << i;
+      continue;
+    }
+    ASSERT_TRUE(s.feature.ok) << i;
+    ++fitted;
+    EXPECT_TRUE(s.feature_signs) << i << ": " << s.feature.shape << " a " << s.feature.a << " b " << s.feature.b;
+    EXPECT_LE(s.feature.lambda0, s.travel) << i;
+    if (step.detect.rule == "unload") {
+      EXPECT_GT(s.feature.a, 500.0) << i;  // N/m: a stiff contact unloads within a millimetre.
+      continue;
+    }
+    EXPECT_GT(s.feature.b, 1000.0) << i;
+    EXPECT_LT(std::abs(s.feature.a), 0.05 * s.feature.b) << i;
+    if (p.program.steps[i - 1].skill == "TransferTo") {
+      EXPECT_NEAR(s.feature.lambda0 + s.feature.d, 0.02, 1.5e-3) << i;
+    }
+  }
+  EXPECT_EQ(fitted, 8);
+}
+
 GTEST_TEST(ExecuteTest, BlockedTransitionRunsTheFailureRoutineAndSaysSo) {
   const Paper& p = PaperRigid();
   const world::Scene s = testing::WithoutObject(p.scene.scene, 4, "no front post");
