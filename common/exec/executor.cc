@@ -156,7 +156,9 @@ class Detector {
   }
 
   const program::Step& step_;
-  std::vector<double> lambda_, s_;  // Travel and S (tared once more: continued) since the ramp.
+  // Travel and S for the feature fit (continued across re-tares): an unload from its start, a
+  // coming contact from the ramp's end.
+  std::vector<double> lambda_, s_;
   double offset_{0.0};
   Vec6 tare_;
   double ramp_;
