@@ -51,15 +51,6 @@ Eigen::MatrixXd Design(const Eigen::VectorXd& lambda, double lambda0, double d) 
   return X;
 }
 
-}  // namespace
-
-double Jump(const FeatureFit& f) {
-  const double after_a = f.c - f.a * f.d, after_b = f.c - f.b * f.d;
-  return std::abs(after_a) < std::abs(after_b) ? after_a : after_b;
-}
-
-namespace {
-
 // The best fit of one width d over lambda0 candidates: a coarse grid, then finer about the best.
 FeatureFit BestAtWidth(const Samples& x, double d, const FeatureFit& line_only) {
   FeatureFit best = line_only;
@@ -81,6 +72,11 @@ FeatureFit BestAtWidth(const Samples& x, double d, const FeatureFit& line_only) 
 }
 
 }  // namespace
+
+double Jump(const FeatureFit& f) {
+  const double after_a = f.c - f.a * f.d, after_b = f.c - f.b * f.d;
+  return std::abs(after_a) < std::abs(after_b) ? after_a : after_b;
+}
 
 FeatureFit FitFeature(const std::vector<double>& lambda, const std::vector<double>& s, double d_max, double h_c) {
   FeatureFit line_only;

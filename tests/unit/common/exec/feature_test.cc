@@ -26,10 +26,12 @@ Signal Make(double lambda0, double a, double b, double c, double noise) {
   return out;
 }
 
+FeatureFit Fit(const Signal& x) { return FitFeature(x.lambda, x.s, 1e-3, 0.1); }
+
 // A contact coming at 12 mm: a kink from level to 2000 N/m, found where it is.
 GTEST_TEST(FeatureTest, AKinkIsFoundWhereTheSlopeChanges) {
   const Signal x = Make(0.012, 0.0, 2000.0, 0.0, 0.003);
-  const FeatureFit f = FitFeature(x.lambda, x.s, 1e-3, 0.1);
+  const FeatureFit f = Fit(x);
   ASSERT_TRUE(f.ok);
   EXPECT_EQ(f.shape, "kink");
   EXPECT_NEAR(f.lambda0 + f.d, 0.012, 0.8e-3);
@@ -43,20 +45,20 @@ GTEST_TEST(FeatureTest, AKinkIsFoundWhereTheSlopeChanges) {
 // A snap: a level change of 0.5 N at 8 mm is a step of that height.
 GTEST_TEST(FeatureTest, AStepIsItsLevelChange) {
   const Signal x = Make(0.008, 0.0, 0.0, 0.5, 0.003);
-  const FeatureFit f = FitFeature(x.lambda, x.s, 1e-3, 0.1);
+  const FeatureFit f = Fit(x);
   ASSERT_TRUE(f.ok);
   EXPECT_EQ(f.shape, "step");
   EXPECT_NEAR(f.c, 0.5, 0.02);
   EXPECT_NEAR(f.lambda0, 0.008, 0.8e-3);
   EXPECT_TRUE(ExpectedSigns(f, "rise"));
   const Signal down = Make(0.008, 0.0, 0.0, -0.5, 0.003);
-  EXPECT_FALSE(ExpectedSigns(FitFeature(down.lambda, down.s, 1e-3, 0.1), "rise"));
+  EXPECT_FALSE(ExpectedSigns(Fit(down), "rise"));
 }
 
 // A release: the load goes at 1500 N/m, then nothing changes.
 GTEST_TEST(FeatureTest, AReleaseLevelsOff) {
   const Signal x = Make(0.004, 1500.0, 0.0, 0.0, 0.003);
-  const FeatureFit f = FitFeature(x.lambda, x.s, 1e-3, 0.1);
+  const FeatureFit f = Fit(x);
   ASSERT_TRUE(f.ok);
   EXPECT_EQ(f.shape, "kink");
   EXPECT_NEAR(f.a, 1500.0, 100.0);
@@ -67,7 +69,7 @@ GTEST_TEST(FeatureTest, AReleaseLevelsOff) {
 // Noise on a level: the template explains little more than one line; too few samples: no fit.
 GTEST_TEST(FeatureTest, NoTransitionNoFeature) {
   const Signal x = Make(0.01, 0.0, 0.0, 0.0, 0.003);
-  const FeatureFit f = FitFeature(x.lambda, x.s, 1e-3, 0.1);
+  const FeatureFit f = Fit(x);
   ASSERT_TRUE(f.ok);
   EXPECT_GT(f.rss, 0.9 * f.rss_line);
   EXPECT_NE(f.shape, "step");
