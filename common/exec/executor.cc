@@ -290,6 +290,7 @@ SkillReport Transfer(SimCell& cell, const program::Step& step) {
 teach::SessionOptions RobotSessionOptions() {
   teach::SessionOptions o;
   dlo::ElasticOptions& d = o.params.dlo;
+  d = dlo::ElasticOptions{};  // A robot's gripper, not a haptic device's coupling.
   d.coupling_stiffness = 5.0e3;   // N/m
   d.coupling_damping = 2.0 * std::sqrt(d.coupling_stiffness * d.gripper_mass);  // critical
   d.coupling_rot_stiffness = 500.0;  // N m/rad

@@ -91,7 +91,14 @@ std::map<std::string, double> ParameterMap(const PipelineParams& p) {
           {"sensor_torque_noise", p.skill.sensor_torque_noise},
           {"max_turn_margin", p.skill.max_turn_margin},
           {"settle_time", p.skill.settle_time},
-          {"transfer_tolerance", p.skill.transfer_tolerance}};
+          {"transfer_tolerance", p.skill.transfer_tolerance},
+          // What the operator felt the cable through (the haptic device's coupling).
+          {"coupling_stiffness", p.dlo.coupling_stiffness},
+          {"coupling_damping", p.dlo.coupling_damping},
+          {"gripper_mass", p.dlo.gripper_mass},
+          {"coupling_rotation", p.dlo.coupling_rotation ? 1.0 : 0.0},
+          {"coupling_rot_stiffness", p.dlo.coupling_rot_stiffness},
+          {"max_force", p.dlo.max_force}};
 }
 
 Result<std::unique_ptr<TeachingSession>> TeachingSession::Create(const world::Scene& scene,

@@ -28,7 +28,10 @@
 namespace virep::teach {
 
 struct PipelineParams {
-  dlo::ElasticOptions dlo;  ///< Simulation settings (the scene's own settings override them).
+  /// Simulation settings (the scene's own settings override them): the coupling of the haptic
+  /// device model (dlo::HapticDevice, a Phantom-class 3-DOF force device), so the operator feels
+  /// the cable, not a heavy virtual gripper on a soft spring (issue 10).
+  dlo::ElasticOptions dlo{dlo::CouplingFor(dlo::HapticDevice{})};
   contact::ContactParams contact;
   double flicker_window{0.1};  ///< s; A,B,A runs with B shorter than this are tremor.
   /// m; a short intermediate state on one straight approach during which the gripper travels

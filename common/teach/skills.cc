@@ -387,6 +387,7 @@ program::Step TransferTo(const DemoTrace& trace, long first, long until, const g
   tr.max_travel = std::max(path, 1e-3);
   tr.detect.shape = "none";
   tr.detect.rule = "none";
+  tr.detect.release_travel = 0;  // Nothing to leave (and a short transfer goes less than 2 mm).
   tr.detect.threshold = params.force_threshold;
   tr.detect.alpha = {0, 0, 0, 0, 0, 0};
   tr.detect.source = "unexpected contact stops a transfer";

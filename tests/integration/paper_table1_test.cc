@@ -107,7 +107,7 @@ TEST_F(PaperTest, HoveringHandFlickersOnlyInTheRawStates) {
   const world::Scene scene =
       world::Scene::Make("hover", scene_->scene.gravity(), scene_->scene.objects(), spec).value();
   auto r = teach::Analyze(scene, "", shaky, {});
-  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
   int raw_changes = 0;
   for (size_t i = 1; i < r->states.size(); ++i) raw_changes += r->states[i] != r->states[i - 1];
   EXPECT_GT(raw_changes, 4);  // The raw signal does flicker ...

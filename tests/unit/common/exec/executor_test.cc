@@ -297,7 +297,13 @@ GTEST_TEST(ExecuteElasticTest, ThePaperProgramExecutesOnTheSoftCable) {
                                  program::Target::kKrl}) {
     EXPECT_TRUE(program::Emit(Elastic().program, target, {"elastic", 1, "paper-fig4.csv", ""}).ok()) << program::TargetName(target);
   }
-  const ExecResult u = Execute(Elastic().scene.scene, unconfirmed, {}).value();
+  // In trial 7 of the robustness study (objects moved up to 5 mm and 3 degrees, sensor seed 7),
+  // the kept contact's friction stops the unconfirmed move before the coming contact is made.
+  const world::Scene moved = Perturb(Elastic().scene.scene, {7, 0.005, 3 * M_PI / 180}).value();
+  ExecOptions trial7;
+  trial7.seed = 7;
+  EXPECT_TRUE(Execute(moved, Elastic().program, trial7).value().success);
+  const ExecResult u = Execute(moved, unconfirmed, trial7).value();
   EXPECT_FALSE(u.success);
   const auto failed = std::find_if(u.skills.begin(), u.skills.end(), [](const SkillReport& s) { return s.outcome != Outcome::kOk; });
   ASSERT_NE(failed, u.skills.end());

@@ -45,13 +45,14 @@ Demonstration LowerOntoBlock(const geometry::Pose& X_AW = geometry::Pose::Identi
 }
 
 // How far the free end (V0) of a DLO held level at V1 hangs below the device from the virtual
-// coupling alone: its weight W on the spring (W / K) and the tilt by its moment W L / 2 on the
-// rotational spring (L (W L / 2) / K_r).
+// coupling alone: its weight W on the spring (W / K) and, when the orientation is coupled too,
+// the tilt by its moment W L / 2 on the rotational spring (L (W L / 2) / K_r). The analysis
+// default is the 3-DOF force device's coupling: the orientation follows the device.
 double CouplingHang(const world::DloSpec& spec) {
-  const dlo::ElasticOptions coupling;
+  const dlo::ElasticOptions coupling = PipelineParams{}.dlo;
   const double W = spec.density * M_PI * spec.radius * spec.radius * spec.length * 9.81;
-  return W / coupling.coupling_stiffness +
-         spec.length * (W * spec.length / 2) / coupling.coupling_rot_stiffness;
+  const double tilt = coupling.coupling_rotation ? spec.length * (W * spec.length / 2) / coupling.coupling_rot_stiffness : 0.0;
+  return W / coupling.coupling_stiffness + tilt;
 }
 
 // When LowerOntoBlock's contact appears: the gap drops below delta_on = 0.5 mm after 46 mm - 0.5

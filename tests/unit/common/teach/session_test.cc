@@ -152,14 +152,19 @@ GTEST_TEST(SeamTest, KinematicRodLoweredFlatIsOneContactEvent) {
   ExpectOneEventAcrossTheSeam(Analyze(scene, "", LowerAcrossSeam(0.0), {}).value());
 }
 
-// The proxy hangs tilted by W L/2 / K_r, so one part is touched about a millimetre before the
-// other: one straight approach, folded into one event.
+// Held through a device that renders torque (a 2 N m/rad rotational coupling), the proxy hangs
+// tilted by W L/2 / K_r, so one part is touched about a millimetre before the other: one
+// straight approach, folded into one event.
 GTEST_TEST(SeamTest, ProxyRodHangingTiltedIsOneContactEvent) {
   const world::Scene scene = SeamScene(true);
-  const AnalysisResult r = Analyze(scene, "", LowerAcrossSeam(0.0), {}).value();
+  dlo::HapticDevice six_dof;
+  six_dof.renders_torque = true;
+  PipelineParams tilting;
+  tilting.dlo = dlo::CouplingFor(six_dof);
+  const AnalysisResult r = Analyze(scene, "", LowerAcrossSeam(0.0), tilting).value();
   ExpectOneEventAcrossTheSeam(r);
   // Without the fold the tilt shows as short intermediate states: the rule is what removes them.
-  PipelineParams no_fold;
+  PipelineParams no_fold = tilting;
   no_fold.fold_distance = 0;
   const AnalysisResult raw = Analyze(scene, "", LowerAcrossSeam(0.0), no_fold).value();
   EXPECT_GT(raw.runs.size(), 3u) << Dump(raw);
