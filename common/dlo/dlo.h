@@ -53,6 +53,9 @@ struct ElasticOptions {
   /// 2e7 spreads the load as a jacket would and still leaves a 40 N push on one 5 mm node
   /// 0.4 mm deep.
   double contact_stiffness{2e7};
+  /// A sticking contact holds the cable's surface point, not its centre line, so a round cable
+  /// rolls where it can (direct solver's position-level friction; false: it only slides).
+  bool rolling{true};
   double friction_static{0.6};
   double friction_dynamic{0.4};
   double max_force{40.0};     ///< N; the rendered force is clamped to this.
@@ -114,6 +117,8 @@ class DloModel {
   bool position_friction() const {
     return kind_ == DloKind::kElastic && options_.solver == RodSolver::kDirect && options_.contact_stiffness > 0;
   }
+  /// True when sticking contacts turn the edge frames too (a round cable rolls).
+  bool rolling() const { return position_friction() && options_.rolling; }
   /// True when Step() runs the XPBD body (elastic rod, or rigid RLO as a proxy).
   bool simulated() const { return kind_ == DloKind::kElastic || options_.rigid_proxy; }
 

@@ -41,14 +41,22 @@ Constants Make(const DloModel& m, double dt) {
   return c;
 }
 
+// An edge frame's rotational inertia (isotropic, as every body of the solver): a solid
+// section's polar m r^2 / 2, exact for twist and rolling (the nodes carry the translational
+// mass; about a transverse axis it is twice the section's rotary inertia m r^2 / 4, a
+// Timoshenko-order term, (r / L)^2 of a bending mode).
+double FrameInertia(const DloModel& m, const Constants& c) {
+  if (m.options().solver == RodSolver::kDirect) return c.m_node * m.radius() * m.radius() / 2;
+  return c.m_node * (m.radius() * m.radius() / 4 + c.l * c.l / 12);
+}
+
 // Gripper inertia about its axes: a 4 cm cube of the gripper mass.
 double GripperInertia(const DloModel& m) { return m.options().gripper_mass * 0.04 * 0.04 / 6.0; }
 
 void SetHeld(const DloModel& model, const Constants& c, bool gripped, DloState* s) {
   const int k = model.grasp_node(), kf = model.grasp_frame();
   const double m_k = (k == 0 || k == c.n) ? c.m_end : c.m_node;
-  const double r = model.radius();
-  const double I_q = c.m_node * (r * r / 4 + c.l * c.l / 12);
+  const double I_q = FrameInertia(model, c);
   const ElasticOptions& o = model.options();
   // The clamp holds node k; the rod's first edge bends against the gripper's orientation
   // through a half-edge bend-twist constraint (no rigid first edge), so frame kf stays free.
@@ -104,8 +112,7 @@ void InitElastic(const DloModel& model, const geometry::Pose& X_WG, DloState* s)
   s->omega.assign(n, Vector3d::Zero());
   s->w.assign(n + 1, 1.0 / c.m_node);
   s->w.front() = s->w.back() = 1.0 / c.m_end;
-  const double r = model.radius();
-  s->wq.assign(n, 1.0 / (4 * c.m_node * (r * r / 4 + c.l * c.l / 12)));
+  s->wq.assign(n, 1.0 / (4 * FrameInertia(model, c)));
   s->lambda_s.assign(n, Vector3d::Zero());
   s->lambda_b.assign(std::max(0, n - 1), Vector3d::Zero());
   s->contacts.clear();
@@ -221,11 +228,11 @@ void Predict(const DloModel& model, const Constants& c, const Vector3d& gravity,
   for (int j = 0; j < n; ++j) {
     s->q_prev[j] = s->q[j];
     if (s->wq[j] == 0.0) continue;
-    s->q[j] = Add(s->q[j], Pure(s->omega[j]) * s->q[j], 0.5 * h).normalized();
+    s->q[j] = Rotated(s->q[j], h * s->omega[j]);
   }
   s->q_grip_prev = s->q_grip;
   if (grip && rot_coupled) {
-    s->q_grip = Add(s->q_grip, Pure(s->omega_grip) * s->q_grip, 0.5 * h).normalized();
+    s->q_grip = Rotated(s->q_grip, h * s->omega_grip);
   } else {
     s->q_grip = q_d_frame;
   }
@@ -245,9 +252,46 @@ void Predict(const DloModel& model, const Constants& c, const Vector3d& gravity,
 }
 
 Vector3d AngularVelocity(const Quaterniond& q, const Quaterniond& q_prev, double h) {
-  Quaterniond dq = q * q_prev.conjugate();
-  if (dq.w() < 0) dq.coeffs() *= -1.0;
-  return 2.0 * dq.vec() / h;
+  return RotationBetween(q_prev, q) / h;
+}
+
+// Position-level friction with rolling (direct solver): a sticking contact held the surface
+// point at anchor - shift through the substep; the next substep measures its frame's turn
+// afresh, so the anchor moves with the roll made.
+void RollAnchors(const DloModel& model, DloState* s) {
+  if (!model.rolling()) return;
+  for (auto& ct : s->contacts) {
+    if (ct.active && ct.stick) ct.anchor -= SurfaceShift(*s, ct, model.radius());
+  }
+}
+
+// Sliding friction of the direct solver: the surface point (centre line plus the section's
+// spin about its axis d3, e = d3 x a with a = -r n) slows by mu_d and sticks where it stops.
+// The impulse P goes to the edge's nodes and, for a round cable, spins its frame by e . P / I
+// (so a sliding cable spins up until it rolls); the surface point's mobility is
+// W + e e^T / I, inverted by Sherman-Morrison.
+void SlideOrStick(const DloModel& model, double h, double W, double wa, double wb, SimContact* ct, DloState* s) {
+  if (ct->stick) return;  // Held at the position level.
+  const bool roll = model.rolling() && s->wq[ct->edge] > 0;
+  const double inv_inertia = roll ? 4.0 * s->wq[ct->edge] : 0.0;
+  const Vector3d d3 = D3(s->q[ct->edge]);
+  const Vector3d e = roll ? Vector3d(d3.cross(-model.radius() * ct->n_W)) : Vector3d::Zero();
+  const Vector3d vc = (1 - ct->s) * s->v[ct->edge] + ct->s * s->v[ct->edge + 1];
+  Vector3d vs = vc + s->omega[ct->edge].dot(d3) * e;
+  vs -= vs.dot(ct->n_W) * ct->n_W;
+  const Vector3d P_stop = -(vs - e * (inv_inertia * e.dot(vs) / (W + inv_inertia * e.squaredNorm()))) / W;
+  const double P_max = ct->mu_d * ct->lambda_n / h;
+  Vector3d P = P_stop;
+  if (P_stop.norm() <= P_max) {
+    ct->stick = true;
+    ct->anchor = (1 - ct->s) * s->p_WN[ct->edge] + ct->s * s->p_WN[ct->edge + 1];
+  } else {
+    if (vs.norm() <= 1e-12) return;
+    P = -vs.normalized() * P_max;
+  }
+  s->v[ct->edge] += wa * P;
+  s->v[ct->edge + 1] += wb * P;
+  if (roll) s->omega[ct->edge] += inv_inertia * e.dot(P) * d3;
 }
 
 // Stage 2c: velocities from positions; Coulomb friction at the velocity level (it only ever
@@ -261,6 +305,7 @@ void VelocityPass(const DloModel& model, double h, DloState* s) {
   for (int j = 0; j < n; ++j) s->omega[j] = AngularVelocity(s->q[j], s->q_prev[j], h);
   s->omega_grip = AngularVelocity(s->q_grip, s->q_grip_prev, h);
   const bool direct = model.position_friction();
+  RollAnchors(model, s);
   for (auto& ct : s->contacts) {
     if (ct.lambda_n <= 0) continue;
     const double wa = s->w[ct.edge] * (1 - ct.s), wb = s->w[ct.edge + 1] * ct.s;
@@ -270,20 +315,17 @@ void VelocityPass(const DloModel& model, double h, DloState* s) {
     Vector3d dv = Vector3d::Zero();
     const double vn = vc.dot(ct.n_W);
     if (vn < 0) dv -= vn * ct.n_W;  // No restitution.
+    if (direct) {
+      // Sticking is held at the position level; sliding is Coulomb's.
+      s->v[ct.edge] += wa * dv / W;
+      s->v[ct.edge + 1] += wb * dv / W;
+      SlideOrStick(model, h, W, wa, wb, &ct, s);
+      continue;
+    }
     const Vector3d vt = vc - vn * ct.n_W;
     const double vt_norm = vt.norm();
     const double limit = W * ct.lambda_n / h;
-    if (direct) {
-      // Sticking is held at the position level; a sliding contact slows by mu_d and sticks
-      // where it stops.
-      if (!ct.stick && vt_norm <= ct.mu_d * limit) {
-        dv -= vt;
-        ct.stick = true;
-        ct.anchor = (1 - ct.s) * s->p_WN[ct.edge] + ct.s * s->p_WN[ct.edge + 1];
-      } else if (!ct.stick && vt_norm > 1e-12) {
-        dv -= vt / vt_norm * ct.mu_d * limit;
-      }
-    } else if (vt_norm <= ct.mu_s * limit) {
+    if (vt_norm <= ct.mu_s * limit) {
       dv -= vt;
     } else if (vt_norm > 1e-12) {
       dv -= vt / vt_norm * std::min(ct.mu_d * limit, vt_norm);

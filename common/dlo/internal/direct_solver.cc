@@ -41,6 +41,7 @@ struct Row {
                          // tangential: t . (x - anchor))
   double contact_compliance{0};  // contact rows: alpha~ of the engaged contact
   Eigen::Vector3d grad_a{Eigen::Vector3d::Zero()}, grad_b{Eigen::Vector3d::Zero()};  // d C / d x
+  Eigen::Vector3d grad_c{Eigen::Vector3d::Zero()};  // d C / d theta of the edge frame (rolling)
 };
 
 // A constraint of 3 rows and its 3x3 gradient blocks on up to three bodies (row i of G[b] is
@@ -48,6 +49,7 @@ struct Row {
 // gradient, unit compliance) so that every block of the system is 3x3.
 struct Group {
   int row0{0}, nb{0};
+  int contact_nb{2};  // bodies of an engaged contact: its two nodes (and its frame, rolling)
   int body[kMaxSlots];
   Matrix3d G[kMaxSlots];
   double scalar[kMaxSlots];  // G[b] = scalar[b] I when nonzero (node blocks: the common case)
@@ -76,6 +78,7 @@ Vector3d BendTwist(const Quaterniond& omega, const Quaterniond& rest) {
 void SetContactRow(bool on, int i, Group* g, Row* r) {
   g->G[0].row(i) = on ? Eigen::RowVector3d(r->grad_a.transpose()) : Eigen::RowVector3d::Zero();
   g->G[1].row(i) = on ? Eigen::RowVector3d(r->grad_b.transpose()) : Eigen::RowVector3d::Zero();
+  g->G[2].row(i) = on ? Eigen::RowVector3d(r->grad_c.transpose()) : Eigen::RowVector3d::Zero();
   r->compliance = on ? r->contact_compliance : 1.0;
   r->rhs = on ? -(r->gap + r->contact_compliance * *r->lambda) : -*r->lambda;
 }
@@ -83,7 +86,7 @@ void SetContactRow(bool on, int i, Group* g, Row* r) {
 // A contact group (rows r[0..2]: normal, two tangents) off, sliding (normal row only) or
 // sticking (all three).
 void SetContactMode(bool active, bool stick, Group* g, Row* r) {
-  g->nb = active ? 2 : 0;
+  g->nb = active ? (stick ? g->contact_nb : 2) : 0;  // A sliding contact does not turn the frame.
   SetContactRow(active, 0, g, &r[0]);
   SetContactRow(active && stick, 1, g, &r[1]);
   SetContactRow(active && stick, 2, g, &r[2]);
@@ -280,17 +283,26 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       g.row0 = static_cast<int>(ws->rows.size());
       g.body[0] = j;
       g.body[1] = j + 1;
-      g.scalar[0] = g.scalar[1] = 0.0;
+      g.body[2] = B.Frame(j);
+      g.scalar[0] = g.scalar[1] = g.scalar[2] = 0.0;
+      // Rolling: the stick rows hold the surface point (a = -r n off the centre line), which
+      // the section's turn about the axis d3 moves by (dtheta . d3) d3 x a:
+      // d C_t / d theta = (t . (d3 x a)) d3.
+      const bool roll = m.rolling() && s->wq[j] > 0;
+      g.contact_nb = roll ? 3 : 2;
+      const Vector3d d3_cross_a = D3(s->q[j]).cross(-m.radius() * ct.n_W);
+      const Vector3d shift = roll ? SurfaceShift(*s, ct, m.radius()) : Vector3d::Zero();
       const double alpha = ContactCompliance(m, c, ct);
       const Vector3d dirs[3] = {ct.n_W, ct.t1, ct.t2};
       for (int i = 0; i < 3; ++i) {
         Row r;
         r.lambda = i == 0 ? &ct.lambda_n : &ct.lambda_t[i - 1];
         r.contact = i == 0 ? idx : -1;
-        r.gap = i == 0 ? C : dirs[i].dot(x - ct.anchor);
+        r.gap = i == 0 ? C : dirs[i].dot(x + shift - ct.anchor);
         r.contact_compliance = alpha;
         r.grad_a = (1 - ct.s) * dirs[i];
         r.grad_b = ct.s * dirs[i];
+        if (roll && i > 0) r.grad_c = dirs[i].dot(d3_cross_a) * D3(s->q[j]);
         ws->rows.push_back(r);
       }
       SetContactMode(ct.active, ct.stick, &g, &ws->rows[g.row0]);
@@ -411,8 +423,9 @@ bool EngagePenetrating(const SubstepContext& ctx, DloState* s, DirectWorkspace* 
     ct.stick = !ct.slipped && ctx.model->position_friction();
     ct.anchor = ct.x0;
     const Vector3d x = (1 - ct.s) * s->p_WN[ct.edge] + ct.s * s->p_WN[ct.edge + 1];
-    r[1].gap = ct.t1.dot(x - ct.anchor);
-    r[2].gap = ct.t2.dot(x - ct.anchor);
+    const Vector3d shift = g.contact_nb == 3 ? SurfaceShift(*s, ct, ctx.model->radius()) : Vector3d::Zero();
+    r[1].gap = ct.t1.dot(x + shift - ct.anchor);
+    r[2].gap = ct.t2.dot(x + shift - ct.anchor);
     SetContactMode(true, ct.stick, &g, r);
     any = true;
   }

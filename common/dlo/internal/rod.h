@@ -2,6 +2,9 @@
 // direct solve). Internal to common/dlo.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -29,6 +32,42 @@ inline Eigen::Vector3d D3(const Eigen::Quaterniond& q) {
 inline Eigen::Quaterniond Add(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double s) {
   return Eigen::Quaterniond(a.w() + s * b.w(), a.x() + s * b.x(), a.y() + s * b.y(),
                             a.z() + s * b.z());
+}
+
+/// Rotation vector (world frame) from q_prev to q: the exact logarithm theta = 2 asin|v| along
+/// v of dq = q q_prev* (w >= 0), by its series in |v|^2 for the small turns of a substep. (The
+/// small-angle 2 v and the first-order update below lose phi^2 / 8 of a spin per substep: a
+/// cable rolling at 125 rad/s braked by 1 % per 100 ms.)
+inline Eigen::Vector3d RotationBetween(const Eigen::Quaterniond& q_prev, const Eigen::Quaterniond& q) {
+  Eigen::Quaterniond dq = q * q_prev.conjugate();
+  if (dq.w() < 0) dq.coeffs() *= -1.0;
+  const double x = dq.vec().squaredNorm();  // sin^2(theta / 2)
+  if (x > 1e-2) return 2.0 * std::asin(std::min(1.0, std::sqrt(x))) / std::sqrt(x) * dq.vec();
+  return 2.0 * (1 + x * (1.0 / 6 + x * (3.0 / 40 + x * 5.0 / 112))) * dq.vec();  // asin(u) / u
+}
+
+/// q turned by the rotation vector theta (world frame), exactly: (1, tan(|theta| / 2) / |theta|
+/// theta) q normalised, tan(y) / y by its series for a substep's small turn.
+inline Eigen::Quaterniond Rotated(const Eigen::Quaterniond& q, const Eigen::Vector3d& theta) {
+  const double y2 = 0.25 * theta.squaredNorm();  // (|theta| / 2)^2
+  double c;
+  if (y2 > 1e-2) {
+    const double y = std::sqrt(y2);
+    c = y < 1.5 ? std::tan(y) / y : 1.0;  // Beyond a turn of 3 rad a substep is nonsense anyway.
+  } else {
+    c = 1 + y2 * (1.0 / 3 + y2 * (2.0 / 15 + y2 * 17.0 / 315));
+  }
+  return Add(q, Pure(theta) * q, 0.5 * c).normalized();
+}
+
+/// Rolling: how far the cable's surface point of a contact (at a = -r n from the centre line)
+/// moved with its section's turn about the cable's axis d3 since the substep start. A sticking
+/// contact holds centre line plus this shift at its anchor, so a turn of the section about its
+/// axis is a roll, not a slip. (A bending turn of the section moves its surface fibres by
+/// strain, not the contact: it is left out.)
+inline Eigen::Vector3d SurfaceShift(const DloState& s, const SimContact& ct, double radius) {
+  const Eigen::Vector3d d3 = D3(s.q[ct.edge]);
+  return RotationBetween(s.q_prev[ct.edge], s.q[ct.edge]).dot(d3) * d3.cross(-radius * ct.n_W);
 }
 
 /// Per-frame constants of the rod (SI units).

@@ -475,6 +475,73 @@ GTEST_TEST(ElasticContactTest, SlidingAcceleratesAtCoulombsRateWithTheObjectsFri
   EXPECT_NEAR(a27, 9.81 * (std::sin(th27) - 0.1 * std::cos(th27)), 0.01 * a27);
 }
 
+// A released cable lying across a slope (its axis horizontal, gravity tilted by theta across
+// it) on a wide face, or on a level face thrown sideways at v0: after `seconds`, how far its
+// centre moved down the slope, its speed, and the speed its sections' spin about the axis gives
+// the surface (|omega . d3| r: equal to the speed when it rolls without slipping).
+struct Rolled {
+  double distance, speed, spin_speed;
+};
+Rolled RollAcross(double theta_deg, double v0, double seconds, bool rolling) {
+  const world::DloSpec spec = Cable();
+  const double th = theta_deg * M_PI / 180;
+  std::vector<world::SceneObject> objects = {testing::Box(7, {3.0, 0.6, 0.1}, {1.2, 0, 0})};
+  world::DloSpec lying = spec;
+  lying.initial_gripper = geometry::MakePose({0, 0.15, 0.05 + spec.radius},
+                                             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+  const world::Scene scene =
+      world::Scene::Make("slope", {9.81 * std::sin(th), 0, -9.81 * std::cos(th)}, std::move(objects), lying).value();
+  ElasticOptions o;
+  o.rolling = rolling;
+  const DloModel m = DloModel::FromSpec(lying, o).value();
+  DloState s = MakeInitialState(m, lying.initial_gripper);
+  for (auto& v : s.v) v = Eigen::Vector3d(v0, 0, 0);
+  const auto centre = [&] {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const auto& p : s.p_WN) c += p / static_cast<double>(s.p_WN.size());
+    return c;
+  };
+  const Eigen::Vector3d c0 = centre();
+  for (int i = 0; i < std::lround(seconds * 1000); ++i) Step(m, StepInput{lying.initial_gripper, false, 1e-3, &scene}, &s);
+  double speed = 0, spin = 0;
+  for (const auto& v : s.v) speed += v.x() / static_cast<double>(s.v.size());
+  for (size_t j = 0; j < s.omega.size(); ++j) {
+    const Eigen::Vector3d axis = (s.p_WN[j + 1] - s.p_WN[j]).normalized();
+    spin += std::abs(s.omega[j].dot(axis)) * spec.radius / static_cast<double>(s.omega.size());
+  }
+  return {centre().x() - c0.x(), speed, spin};
+}
+
+// Rolling (issue 10): a round cable across a 10 degree slope rolls down at
+// g sin(theta) / (1 + I / (m r^2)) = 2/3 g sin(theta) (a solid section, I = m r^2 / 2) without
+// slipping, since its contacts need only tan(theta) / 3 = 0.06 of mu_s 0.6; where its contacts
+// cannot roll it, it sticks (tan 10 deg < 0.6).
+GTEST_TEST(ElasticContactTest, RoundCableRollsDownASlopeAtTwoThirdsOfGSinTheta) {
+  const double th = 10.0 * M_PI / 180, t = 0.5;
+  const Rolled r = RollAcross(10.0, 0.0, t, true);
+  const double a = 2 * r.distance / (t * t), want = 2.0 / 3.0 * 9.81 * std::sin(th);
+  std::printf("across a 10 deg slope: a = %.4f m/s^2 (2/3 g sin = %.4f), speed %.4f m/s, spin r w %.4f m/s\n", a, want,
+              r.speed, r.spin_speed);
+  EXPECT_NEAR(a, want, 0.01 * want);
+  EXPECT_NEAR(r.spin_speed, r.speed, 0.01 * r.speed);  // Without slipping.
+  EXPECT_LT(std::abs(RollAcross(10.0, 0.0, t, false).distance), 1e-5);
+}
+
+// Thrown sideways at v0 onto a level face, a round cable slides, its friction spins it up, and
+// from t = v0 / (3 mu_d g) it rolls on at v0 / (1 + I / (m r^2)) = 2/3 v0 (the bowling ball's
+// problem); without rolling it stops after v0 / (mu_d g).
+GTEST_TEST(ElasticContactTest, ThrownSidewaysACableSlidesThenRollsOnAtTwoThirdsOfItsSpeed) {
+  const double v0 = 0.3;
+  const Rolled r = RollAcross(0.0, v0, 0.2, true);
+  std::printf("thrown at %.2f m/s: after 0.2 s %.4f m/s (2/3 v0 = %.4f), spin r w %.4f m/s\n", v0, r.speed, 2 * v0 / 3,
+              r.spin_speed);
+  EXPECT_NEAR(r.speed, 2 * v0 / 3, 0.01 * v0);
+  EXPECT_NEAR(r.spin_speed, r.speed, 0.01 * r.speed);
+  const Rolled slid = RollAcross(0.0, v0, 0.2, false);
+  EXPECT_LT(std::abs(slid.speed), 1e-6);
+  EXPECT_NEAR(slid.distance, v0 * v0 / (2 * 0.4 * 9.81), 0.02 * slid.distance);
+}
+
 // Lowered onto a block, a cable held at one end first touches with its (sagging) free end, then
 // lies down along the face.
 GTEST_TEST(ElasticContactTest, LoweredCableTouchesWithItsFreeEndThenLiesDown) {
