@@ -123,6 +123,11 @@ struct DirectWorkspace {
   std::vector<double> lam;                     // feasible contact multipliers (active set)
   std::vector<int> contact_start, contact_order;  // candidates by edge
   BlockEnvelopeLdlt ldlt;
+  // The first group whose rows changed since the last factorization (an active-set round
+  // switches a few contacts: rows before the first of them keep their factor), and the
+  // regularization scale of the last full assembly.
+  int dirty_from{0};
+  double scale{0};
   int stretch_group[2]{-1, -1};                // S_{k-1} and S_k
   int clamp_group{-1}, clamp2_group{-1}, cpos_group{-1}, crot_group{-1};
 };
@@ -186,6 +191,7 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
   const double h = c.h, h2 = h * h;
   ws->rows.clear();
   ws->groups.clear();
+  ws->dirty_from = 0;
   ws->stretch_group[0] = ws->stretch_group[1] = -1;
   ws->clamp_group = ws->clamp2_group = ws->cpos_group = ws->crot_group = -1;
   auto mobile = [&](int id) { return InverseMass(B, ctx, *s, id) > 0.0; };
@@ -351,13 +357,15 @@ bool Solve(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
     ws->first[gi] = f;
   }
   BlockEnvelopeLdlt& A = ws->ldlt;
-  A.Reset(ws->first);
+  const int from = std::min(ws->dirty_from, ngroups);
+  A.ResetFrom(ws->first, from);
   for (int id = 0; id < nbodies; ++id) {
     const double w = InverseMass(B, ctx, s, id);
     if (w == 0.0) continue;
     const int begin = ws->body_start[id], end = ws->body_start[id + 1];
     for (int p = begin; p < end; ++p) {
       const auto [gp, bp] = ws->body_groups[p];
+      if (gp < from) continue;  // Block row kept (with its factor).
       const Group& P = ws->groups[gp];
       const Matrix3d WGp = w * P.G[bp];
       for (int q = begin; q <= p; ++q) {
@@ -373,19 +381,22 @@ bool Solve(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
     }
   }
   ws->x.resize(ngroups);
-  double scale = 0;
-  for (int gi = 0; gi < ngroups; ++gi) scale = std::max(scale, A.At(gi, gi).diagonal().maxCoeff());
+  if (from == 0) {
+    ws->scale = 0;
+    for (int gi = 0; gi < ngroups; ++gi) ws->scale = std::max(ws->scale, A.At(gi, gi).diagonal().maxCoeff());
+  }
   for (int gi = 0; gi < ngroups; ++gi) {
     // A row without mobility along its gradient (e.g. axial stretch of an edge between two held
     // nodes) gets a tiny compliance instead of a zero pivot.
-    Matrix3d& D = A.At(gi, gi);
     for (int i = 0; i < 3; ++i) {
       const Row& r = ws->rows[3 * gi + i];
-      D(i, i) += r.compliance + 1e-12 * scale;
+      if (gi >= from) A.At(gi, gi)(i, i) += r.compliance + 1e-12 * ws->scale;
       ws->x[gi][i] = r.rhs;
     }
   }
-  if (!A.Factor()) return false;
+  const bool factored = A.Factor(from);
+  ws->dirty_from = factored ? ngroups : 0;
+  if (!factored) return false;
   A.Solve(&ws->x);
   return true;
 }
@@ -400,6 +411,9 @@ void BodyCorrections(const SubstepContext& ctx, const DloState& s, DirectWorkspa
   }
   for (int id = 0; id < B.Count(); ++id) ws->dx[id] *= InverseMass(B, ctx, s, id);
 }
+
+// Group gi's rows were switched: the next solve factors from it on.
+void MarkDirty(int gi, DirectWorkspace* ws) { ws->dirty_from = std::min(ws->dirty_from, gi); }
 
 // Contact multiplier after the solve (total over the substep's Newton steps): lambda + dlambda
 // for a coupled contact, 0 for a decoupled one.
@@ -427,6 +441,7 @@ bool EngagePenetrating(const SubstepContext& ctx, DloState* s, DirectWorkspace* 
     r[1].gap = ct.t1.dot(x + shift - ct.anchor);
     r[2].gap = ct.t2.dot(x + shift - ct.anchor);
     SetContactMode(true, ct.stick, &g, r);
+    MarkDirty(static_cast<int>(gi), ws);
     any = true;
   }
   return any;
@@ -448,6 +463,7 @@ bool ReleaseSlipping(DloState* s, DirectWorkspace* ws) {
     ct.stick = false;
     ct.slipped = true;
     SetContactMode(true, false, &g, r);
+    MarkDirty(static_cast<int>(gi), ws);
     any = true;
   }
   return any;
@@ -472,6 +488,7 @@ bool StepTowardSolution(DloState* s, DirectWorkspace* ws) {
     if (target < 0 && ws->lam[gi] <= 1e-12 * (1 + std::abs(target))) {
       ws->lam[gi] = 0;
       SetContactMode(false, false, &g, &r);
+      MarkDirty(static_cast<int>(gi), ws);
       s->contacts[r.contact].slipped = true;  // Engaged again in this substep, it slides.
     }
   }
@@ -492,6 +509,7 @@ bool ReleasePulling(DloState* s, DirectWorkspace* ws) {
     if (target >= 0) continue;
     SimContact& ct = s->contacts[r->contact];
     SetContactMode(ct.stick, false, &g, r);
+    MarkDirty(static_cast<int>(gi), ws);
     ct.stick = false;
     ct.slipped = true;  // Engaged again in this substep, it slides.
     whole = false;

@@ -17,15 +17,18 @@ void BlockEnvelopeLdlt::Reserve(int blocks, int width) {
   values_.reserve(static_cast<size_t>(blocks) * width);
 }
 
-void BlockEnvelopeLdlt::Reset(const std::vector<int>& first) {
-  first_.assign(first.begin(), first.end());
-  base_.resize(first_.size());
-  int total = 0;
-  for (size_t r = 0; r < first_.size(); ++r) {
+void BlockEnvelopeLdlt::ResetFrom(const std::vector<int>& first, int from) {
+  from = std::clamp(from, 0, static_cast<int>(first_.size()));
+  first_.resize(first.size());
+  base_.resize(first.size());
+  int total = from == 0 ? 0 : base_[from - 1] + from;  // Blocks of the rows kept.
+  for (size_t r = static_cast<size_t>(from); r < first.size(); ++r) {
+    first_[r] = first[r];
     base_[r] = total - first_[r];
     total += static_cast<int>(r) - first_[r] + 1;
   }
-  values_.assign(total, Matrix3d::Zero());
+  values_.resize(total);
+  std::fill(values_.begin() + (from == 0 ? 0 : base_[from - 1] + from), values_.end(), Matrix3d::Zero());
   dinv_.resize(first_.size());
   scratch_.resize(first_.size());
 }
@@ -42,10 +45,10 @@ bool InverseIfPositiveDefinite(const Matrix3d& D, Matrix3d* inv) {
 }
 }  // namespace
 
-bool BlockEnvelopeLdlt::Factor() {
+bool BlockEnvelopeLdlt::Factor(int from) {
   const int n = size();
   Matrix3d* t = scratch_.data();  // t[c] = L(r, c) D(c) of the current block row
-  for (int r = 0; r < n; ++r) {
+  for (int r = std::max(0, from); r < n; ++r) {
     const int fr = first_[r];
     Matrix3d* Lr = values_.data() + base_[r];  // indexed at columns >= fr only
     Matrix3d d = Lr[r];

@@ -19,7 +19,11 @@ class BlockEnvelopeLdlt {
   void Reserve(int blocks, int width);
 
   /// Starts a new matrix with envelope `first` (first[r] <= r) and all blocks zero.
-  void Reset(const std::vector<int>& first);
+  void Reset(const std::vector<int>& first) { ResetFrom(first, 0); }
+  /// Keeps block rows before `from` (matrix and factor: their envelope must be unchanged) and
+  /// starts rows from `from` on with envelope `first` and zero blocks. An LDL^T row depends only
+  /// on the rows before it, so a change from row `from` on needs Factor(from) only.
+  void ResetFrom(const std::vector<int>& first, int from);
 
   int size() const { return static_cast<int>(first_.size()); }
   int first(int r) const { return first_[r]; }
@@ -27,8 +31,9 @@ class BlockEnvelopeLdlt {
   /// @pre first(r) <= c <= r.
   Eigen::Matrix3d& At(int r, int c) { return values_[base_[r] + c]; }
 
-  /// Factors in place. @returns false if a pivot block is not positive definite.
-  bool Factor();
+  /// Factors block rows from `from` on in place (those before it are factored already).
+  /// @returns false if a pivot block is not positive definite.
+  bool Factor(int from = 0);
 
   /// Solves A x = b in place. @pre Factor() returned true.
   void Solve(std::vector<Eigen::Vector3d>* b) const;

@@ -58,6 +58,50 @@ GTEST_TEST(BlockEnvelopeLdltTest, SolvesLikeDenseLdlt) {
   }
 }
 
+// An active-set round changes the rows of a few contacts: refactoring from the first changed
+// block row (rows before it keep matrix and factor, the rows after it may change their profile)
+// gives the full factorization's solution bit for bit.
+GTEST_TEST(BlockEnvelopeLdltTest, RefactoringFromTheFirstChangedRowEqualsAFullFactorization) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int blocks = 24;
+  // A chain of SPD blocks: each block row couples with the one or two before it.
+  const auto make = [&](int from, std::vector<int>* first, std::vector<Eigen::Matrix3d>* lower) {
+    for (int br = from; br < blocks; ++br) {
+      (*first)[br] = std::max(0, br - 1 - static_cast<int>(rng() % 2));
+      for (int bc = (*first)[br]; bc < br; ++bc) (*lower)[br * blocks + bc] = 0.2 * Eigen::Matrix3d::NullaryExpr([&]() { return u(rng); });
+      const Eigen::Matrix3d M = Eigen::Matrix3d::NullaryExpr([&]() { return u(rng); });
+      (*lower)[br * blocks + br] = M * M.transpose() + 3.0 * Eigen::Matrix3d::Identity();
+    }
+  };
+  const auto fill = [&](const std::vector<int>& first, const std::vector<Eigen::Matrix3d>& lower, int from,
+                        BlockEnvelopeLdlt* ldlt) {
+    ldlt->ResetFrom(first, from);
+    for (int br = from; br < blocks; ++br) {
+      for (int bc = first[br]; bc <= br; ++bc) ldlt->At(br, bc) = lower[br * blocks + bc];
+    }
+  };
+  std::vector<int> first(blocks);
+  std::vector<Eigen::Matrix3d> lower(blocks * blocks, Eigen::Matrix3d::Zero());
+  make(0, &first, &lower);
+  BlockEnvelopeLdlt partial;
+  fill(first, lower, 0, &partial);
+  ASSERT_TRUE(partial.Factor());
+  for (const int from : {17, 5, 23, 0}) {
+    make(from, &first, &lower);  // rows from `from` on change (values and profile)
+    fill(first, lower, from, &partial);
+    ASSERT_TRUE(partial.Factor(from));
+    BlockEnvelopeLdlt full;
+    fill(first, lower, 0, &full);
+    ASSERT_TRUE(full.Factor());
+    std::vector<Eigen::Vector3d> a(blocks), b(blocks);
+    for (int br = 0; br < blocks; ++br) a[br] = b[br] = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    partial.Solve(&a);
+    full.Solve(&b);
+    for (int br = 0; br < blocks; ++br) EXPECT_EQ(a[br], b[br]) << "from " << from << " block " << br;
+  }
+}
+
 GTEST_TEST(BlockEnvelopeLdltTest, RefusesAMatrixThatIsNotPositiveDefinite) {
   BlockEnvelopeLdlt ldlt;
   ldlt.Reset({0, 0});
