@@ -21,7 +21,8 @@ done
 packages=(build-essential cmake ninja-build ccache pkg-config
           libeigen3-dev libfcl-dev libccd-dev liboctomap-dev libqhull-dev
           nlohmann-json3-dev libsqlite3-dev libgtest-dev libgmock-dev libbenchmark-dev
-          libfastrtps-dev fastddsgen libspdlog-dev libcli11-dev libcpp-httplib-dev cyclonedds-dev cyclonedds-tools)
+          libfastrtps-dev fastddsgen libspdlog-dev libcli11-dev libcpp-httplib-dev cyclonedds-dev cyclonedds-tools
+          libspnav-dev)
 # The 3D view is bundled with npm at build time; the browser tests run Debian's Chromium.
 # (Node.js from another source, e.g. NodeSource, brings its own npm: keep it.)
 command -v npm >/dev/null || packages+=(nodejs npm)

@@ -1,8 +1,8 @@
 // Haptic devices behind one interface. `replay:FILE` plays a demonstration CSV in real time
 // (the default for the demo and the tests; it renders no force); `virtual` is moved from the
-// 3D view's keyboard controls, for an operator without a haptic device. Force-capable drivers
-// (OpenHaptics HD, Force Dimension SDK) and `spacemouse` (libspnav) implement the same
-// interface when their SDKs are found; this build has replay only.
+// 3D view's keyboard controls, for an operator without a haptic device; `spacemouse`
+// (spacemouse.h, libspnav) is a 6-DOF puck. Force-capable drivers (OpenHaptics HD, Force
+// Dimension SDK) implement the same interface when their SDKs are found (none is here).
 #pragma once
 
 #include <atomic>

@@ -20,6 +20,7 @@
 #include "client/teach/live_view.h"
 #include "client/teach/passivity.h"
 #include "client/teach/safety.h"
+#include "client/teach/spacemouse.h"
 #include "common/io/file.h"
 #include "common/io/scene_io.h"
 #include "proto/dds/bus.h"
@@ -374,7 +375,8 @@ int main(int argc, char** argv) {
   client::LinkImpairment impairment;
   double delay_ms = 0, jitter_ms = 0;
   app.add_option("--device", device_spec,
-                 "replay:FILE (plays a demonstration CSV in real time) or virtual (moved from the 3D view's keys)")
+                 "replay:FILE (plays a demonstration CSV in real time), virtual (moved from the 3D view's keys) or "
+                 "spacemouse (a 6-DOF puck through spacenavd; button 0 toggles the grip; Ctrl-C stores the demonstration)")
       ->required();
   bool page_control = false;
   app.add_flag("--control-from-view", page_control,
@@ -429,6 +431,14 @@ int main(int argc, char** argv) {
                                                      client::VirtualDevice::Limits{});
     virtual_device = v.get();
     device = std::move(v);
+  } else if (device_spec == "spacemouse") {
+    const auto& ws = scene->scene.workspace();
+    auto opened = client::OpenSpaceMouse(scene->scene.dlo().initial_gripper, ws.lo, ws.hi);
+    if (!opened.ok()) {
+      std::cerr << "virep-teach: " << opened.status().message() << "\n";
+      return kRuntime;
+    }
+    device = *std::move(opened);
   } else {
     auto opened = client::OpenDevice(device_spec);
     if (!opened.ok()) {

@@ -7,6 +7,9 @@ target_link_libraries(live_teaching_test PRIVATE virep::archive virep_test_utili
 target_compile_definitions(live_teaching_test PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   VIREP_SERVER="$<TARGET_FILE:virep-server>" VIREP_TEACH="$<TARGET_FILE:virep-teach>")
 add_dependencies(live_teaching_test virep-server virep-teach)
+if(SPNAV_INCLUDE_DIR AND SPNAV_LIBRARY)
+  target_compile_definitions(live_teaching_test PRIVATE VIREP_HAVE_SPNAV)  # the station has the driver
+endif()
 # DDS traffic stays on loopback: the built-in profile ignores the environment (proto/dds/bus.cc).
 # The e2e tests run alone (RUN_SERIAL): they share the loopback domains and their real-time
 # processes need the two cores.

@@ -16,6 +16,7 @@
 #include "storage/archive.h"
 #include "storage/sqlite/sqlite_store.h"
 #include "tests/e2e/process.h"
+#include "tests/utilities/fake_spacenavd.h"
 #include "tests/utilities/paper_demo.h"
 #include "tests/utilities/temp_files.h"
 
@@ -65,6 +66,22 @@ Live StartServer(const std::string& name, const std::string& domain, const std::
   return l;
 }
 
+// Stops the server (SIGTERM, a clean exit) and opens its archive, which must hold exactly one
+// complete demonstration by `operator_name`; *id is that demonstration's (-1 if not).
+std::unique_ptr<storage::Store> StopAndOpenArchive(Live* live, const std::string& operator_name, std::int64_t* id) {
+  *id = -1;
+  live->server->Signal(SIGTERM);
+  EXPECT_EQ(live->server->Wait(20), 0) << live->server->Output();
+  auto store = storage::OpenSqliteStore(live->db).value();
+  const auto demos = store->ListDemonstrations({}).value();
+  EXPECT_EQ(demos.size(), 1u);
+  if (demos.size() != 1) return store;
+  EXPECT_EQ(demos[0].status, storage::DemoStatus::kComplete);
+  EXPECT_EQ(demos[0].operator_name, operator_name);
+  *id = demos[0].id;
+  return store;
+}
+
 GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndTheOfflineAnalysis) {
   const std::string domain = Domain(0);
   Live live = StartServer("live-paper", domain);
@@ -75,19 +92,14 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
                 live.db + ".teach.log");
   ASSERT_EQ(teach.Wait(90), 0) << teach.Output() << live.server->Output();
   EXPECT_NE(teach.Output().find("V/F,1 & E/F,2 & E/F,5"), std::string::npos) << teach.Output();
-  live.server->Signal(SIGTERM);
-  ASSERT_EQ(live.server->Wait(20), 0) << live.server->Output();
-
-  auto store = storage::OpenSqliteStore(live.db).value();
-  const auto demos = store->ListDemonstrations({}).value();
-  ASSERT_EQ(demos.size(), 1u);
-  EXPECT_EQ(demos[0].status, storage::DemoStatus::kComplete);
-  EXPECT_EQ(demos[0].operator_name, "ada");
-  const auto live_runs = store->GetRuns(demos[0].id).value();
-  const auto live_program = store->ListPrograms(demos[0].id).value().at(0);
+  std::int64_t id = -1;
+  auto store = StopAndOpenArchive(&live, "ada", &id);
+  ASSERT_GE(id, 0);
+  const auto live_runs = store->GetRuns(id).value();
+  const auto live_program = store->ListPrograms(id).value().at(0);
 
   // Bit for bit: re-analysing the stored samples gives the live runs and the same program IR.
-  auto re = storage::Reanalyze(*store, demos[0].id, {});
+  auto re = storage::Reanalyze(*store, id, {});
   ASSERT_TRUE(re.ok()) << re.status().ToString();
   ASSERT_EQ(re->analysis.runs.size(), live_runs.size());
   for (size_t i = 0; i < live_runs.size(); ++i) {
@@ -102,7 +114,7 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
   const auto loaded = io::ReadSceneFile(scene).value();
   const teach::Demonstration original = io::ReadDemoFile(csv).value();
   const auto offline = teach::Analyze(loaded.scene, loaded.sha256, original, {}).value();
-  const std::vector<storage::SampleRow> samples = store->GetSamples(demos[0].id).value();
+  const std::vector<storage::SampleRow> samples = store->GetSamples(id).value();
   ASSERT_EQ(offline.runs.size(), live_runs.size());
   for (size_t i = 0; i < live_runs.size(); ++i) {
     EXPECT_EQ(offline.runs[i].state.ToString(), live_runs[i].state) << i;
@@ -201,6 +213,43 @@ GTEST_TEST(LiveTeachingTest, TwoConcurrentSessionsOnDifferentScenes) { Concurren
 GTEST_TEST(LiveTeachingTest, EightConcurrentSessionsOnDifferentScenes) {
   ConcurrentSessions(8, "live-eight", 2, false);
 }
+
+#ifdef VIREP_HAVE_SPNAV
+// Teaching with a SpaceMouse: virep-teach reads the puck through libspnav from a spacenavd
+// stand-in ($SPNAV_SOCKET); pushed up at half deflection (0.04 m/s) for 0.6 s, the RLO lying
+// on block 7 lifts off (E/F,7 -> N); Ctrl-C at the station stops and stores the demonstration.
+GTEST_TEST(LiveTeachingTest, ASpaceMouseLiftsTheRloOffTheBlockAndCtrlCStoresTheDemonstration) {
+  const std::string domain = Domain(3);
+  Live live = StartServer("live-spacemouse", domain);
+  testing::FakeSpacenavd daemon("spnav-e2e");
+  ASSERT_EQ(setenv("SPNAV_SOCKET", daemon.path().c_str(), 1), 0);
+  Process teach({VIREP_TEACH, "--device", "spacemouse", "--scene", testing::SourcePath("deploy/scenes/paper-fig4.json"),
+                 "--domain", domain, "--operator", "grace", "--no-view"},
+                live.db + ".teach.log");
+  ASSERT_TRUE(daemon.Connected()) << teach.Output();
+  ASSERT_TRUE(teach.WaitFor("recording", 20)) << teach.Output() << live.server->Output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  daemon.Motion(0, 175, 0, 0, 0, 0);  // up
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  daemon.Motion(0, 0, 0, 0, 0, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  teach.Signal(SIGINT);
+  ASSERT_EQ(teach.Wait(30), 0) << teach.Output() << live.server->Output();
+  EXPECT_NE(teach.Output().find("device spacemouse"), std::string::npos) << teach.Output();
+  std::int64_t id = -1;
+  auto store = StopAndOpenArchive(&live, "grace", &id);
+  ASSERT_GE(id, 0);
+  const auto runs = store->GetRuns(id).value();
+  ASSERT_EQ(runs.size(), 2u) << teach.Output();
+  EXPECT_EQ(runs[0].state, "E/F,7");
+  EXPECT_EQ(runs[1].state, "N");
+  const std::vector<storage::SampleRow> samples = store->GetSamples(id).value();
+  const double z0 = samples.front().device[2], z1 = samples.back().device[2];
+  std::printf("device lifted %.1f mm in %zu samples (24 mm expected)\n", 1e3 * (z1 - z0), samples.size());
+  EXPECT_NEAR(z1 - z0, 0.024, 0.006);
+  EXPECT_NEAR(samples.back().device[0], samples.front().device[0], 1e-9);
+}
+#endif
 
 }  // namespace
 }  // namespace virep
