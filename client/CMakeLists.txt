@@ -17,7 +17,7 @@ add_executable(virep cli/virep_main.cc)
 target_include_directories(virep PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(virep PRIVATE virep_archive_cli virep::viewer virep::io virep::teach virep::exec virep::archive nlohmann_json::nlohmann_json virep::warnings)
 
-add_library(virep_client teach/safety.cc teach/device.cc teach/passivity.cc teach/link.cc teach/spacemouse.cc)
+add_library(virep_client teach/safety.cc teach/device.cc teach/passivity.cc teach/spacemouse.cc teach/local_model.cc)
 add_library(virep::client ALIAS virep_client)
 target_include_directories(virep_client PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(virep_client PUBLIC virep::io_demo Eigen3::Eigen PRIVATE virep::warnings)

@@ -4,6 +4,7 @@
 // keep-last-1 reader would see). Pure logic: the caller gives the time; seeded, deterministic.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -20,22 +21,40 @@ struct LinkImpairment {
   bool active() const { return delay > 0 || jitter > 0 || loss > 0; }
 };
 
-class ImpairedLink {
+/// Carries messages of type T (a force, a pose, a force update with its context).
+template <typename T>
+class ImpairedLinkOf {
  public:
-  explicit ImpairedLink(LinkImpairment impairment, std::uint32_t seed = 1);
+  explicit ImpairedLinkOf(LinkImpairment impairment, std::uint32_t seed = 1) : impairment_(impairment), rng_(seed) {}
   /// A message sent at time t (s).
-  void Send(double t, const Eigen::Vector3d& value);
+  void Send(double t, const T& value) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    if (u(rng_) < impairment_.loss) return;
+    const double release = t + impairment_.delay + impairment_.jitter * u(rng_);
+    const auto at = std::upper_bound(queue_.begin(), queue_.end(), release,
+                                     [](double r, const Pending& p) { return r < p.release; });
+    queue_.insert(at, Pending{release, value});
+  }
   /// The newest message released by time t, if one was released since the last call.
-  std::optional<Eigen::Vector3d> Receive(double t);
+  std::optional<T> Receive(double t) {
+    std::optional<T> newest;
+    while (!queue_.empty() && queue_.front().release <= t) {
+      newest = queue_.front().value;
+      queue_.pop_front();
+    }
+    return newest;
+  }
 
  private:
   struct Pending {
     double release;
-    Eigen::Vector3d value;
+    T value;
   };
   LinkImpairment impairment_;
   std::mt19937 rng_;
   std::deque<Pending> queue_;  // sorted by release time
 };
+
+using ImpairedLink = ImpairedLinkOf<Eigen::Vector3d>;
 
 }  // namespace virep::client

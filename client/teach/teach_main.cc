@@ -18,6 +18,7 @@
 #include "client/teach/device.h"
 #include "client/teach/link.h"
 #include "client/teach/live_view.h"
+#include "client/teach/local_model.h"
 #include "client/teach/passivity.h"
 #include "client/teach/safety.h"
 #include "client/teach/spacemouse.h"
@@ -114,8 +115,11 @@ Result<msg::SessionReply> Call(Station* st, std::uint8_t kind, const std::string
 class Streamer {
  public:
   Streamer(Station* st, client::Device* device, bool quiet, client::LinkImpairment impairment,
-           client::StationStatus* status)
-      : st_(st), device_(device), quiet_(quiet), link_(impairment), impaired_(impairment.active()), status_(status) {}
+           client::StationStatus* status, bool local_rendering)
+      : st_(st), device_(device), quiet_(quiet), link_(impairment), local_rendering_(local_rendering),
+        impaired_(impairment.active()), status_(status) {}
+  /// The largest force the local model added to the server's (N).
+  double max_local_correction() const { return max_local_; }
   const client::PassivityController& passivity() const { return passivity_; }
   double max_commanded() const { return max_commanded_; }
   void Start() { thread_ = std::thread([this] { Loop(); }); }
@@ -164,25 +168,37 @@ class Streamer {
         play_t += std::min(gap, kMaxReplayStep);
         if (!device_->Read(play_t, &s)) finished_ = true;
       }
-      st_->poses->Write(proto::PoseToWire(st_->session, ++seq_, NowNs(), s.X_WD, s.grip));
-      std::optional<Eigen::Vector3d> update;
+      const std::uint64_t seq = ++seq_;
+      st_->poses->Write(proto::PoseToWire(st_->session, seq, NowNs(), s.X_WD, s.grip));
+      sent_[seq % kSentPoses] = {seq, s.X_WD.translation()};
+      std::optional<ForceUpdate> update;
       const double t = static_cast<double>(NowNs() - t0) * 1e-9;
       while (st_->forces->Take(&force)) {
         if (force.session_id() != st_->session) continue;
-        const Eigen::Vector3d f(force.force()[0], force.force()[1], force.force()[2]);
+        const ForceUpdate u{Eigen::Vector3d(force.force()[0], force.force()[1], force.force()[2]),
+                            SentPosition(force.seq_echo(), s.X_WD.translation()), force.stiffness()};
         if (impaired_) {
-          link_.Send(t, f);  // A slow link, simulated (tests).
+          link_.Send(t, u);  // A slow link, simulated (tests).
         } else {
-          update = f;
+          update = u;
         }
       }
       if (impaired_) update = link_.Receive(t);
+      if (update && local_rendering_) local_.Update(update->force, update->x0, update->stiffness);
       // Safety first (clamp, slew, watchdog), then passivity against the device's velocity.
       const Eigen::Vector3d v = have_last_ ? Eigen::Vector3d((s.X_WD.translation() - last_p_) / kPeriod)
                                            : Eigen::Vector3d::Zero();
       last_p_ = s.X_WD.translation();
       have_last_ = true;
-      const Eigen::Vector3d commanded = passivity_.Apply(safety_.Tick(t, update), v, kPeriod);
+      // Between the server's updates the force follows the device on the local model (a slow
+      // link's delay would otherwise be felt as a soft, late, unstable contact).
+      const Eigen::Vector3d f_safe =
+          safety_.Tick(t, update ? std::optional<Eigen::Vector3d>(update->force) : std::nullopt);
+      const Eigen::Vector3d rendered = local_rendering_ ? client::WithLocalCorrection(f_safe, local_, s.X_WD.translation(),
+                                                                                      safety_.limits().max_force)
+                                                        : f_safe;
+      max_local_ = std::max(max_local_.load(), (rendered - f_safe).norm());
+      const Eigen::Vector3d commanded = passivity_.Apply(rendered, v, kPeriod);
       max_commanded_ = std::max(max_commanded_, commanded.norm());
       device_->Command(commanded);
       // Fading, tripped and re-arming are worth a line; ok <-> holding (a late packet) is not.
@@ -215,11 +231,32 @@ class Streamer {
       std::this_thread::sleep_until(next);
     }
   }
+  // The device position of each pose sent, by seq: the server's force echoes the seq of the pose
+  // it used, which anchors the local model. (4 s of history; an older echo anchors at the
+  // current position, i.e. no correction.)
+  struct SentPose {
+    std::uint64_t seq{0};
+    Eigen::Vector3d x{Eigen::Vector3d::Zero()};
+  };
+  struct ForceUpdate {
+    Eigen::Vector3d force, x0;
+    double stiffness;
+  };
+  static constexpr std::uint64_t kSentPoses = 4096;
+  Eigen::Vector3d SentPosition(std::uint64_t seq, const Eigen::Vector3d& now) const {
+    const SentPose& p = sent_[seq % kSentPoses];
+    return p.seq == seq ? p.x : now;
+  }
+
   Station* st_;
   client::Device* device_;
   bool quiet_;
   static constexpr double kPeriod = 1e-3;  // s, the station loop
-  client::ImpairedLink link_;
+  client::ImpairedLinkOf<ForceUpdate> link_;
+  std::vector<SentPose> sent_ = std::vector<SentPose>(kSentPoses);
+  bool local_rendering_;
+  client::LocalForceModel local_;
+  std::atomic<double> max_local_{0};
   bool impaired_;
   client::StationStatus* status_;  // For the view (atomics only: no lock on this loop).
   long last_passivity_{0};
@@ -346,8 +383,9 @@ int RunDemonstration(const Demo& d) {
                         : (abort ? client::StationStatus::kAborted : client::StationStatus::kStored);
   const auto& p = d.streamer->passivity();
   std::printf("virep-teach: passivity controller active in %ld periods (max damping %.2f N s/m), observed energy "
-              "%.6f J; largest commanded force %.2f N\n",
-              p.active_periods(), p.max_damping(), p.energy(), d.streamer->max_commanded());
+              "%.6f J; largest commanded force %.2f N; the local model added up to %.2f N\n",
+              p.active_periods(), p.max_damping(), p.energy(), d.streamer->max_commanded(),
+              d.streamer->max_local_correction());
   if (d.streamer->stalls() > 0) {
     std::printf("virep-teach: the station's loop stalled %ld times (longest gap %.1f ms); a replay goes on where it was\n",
                 d.streamer->stalls(), d.streamer->longest_gap() * 1e3);
@@ -372,6 +410,7 @@ int main(int argc, char** argv) {
   proto::BusOptions bus;
   double connect_timeout = 10.0;
   bool quiet = false;
+  bool no_local_model = false;
   client::LinkImpairment impairment;
   double delay_ms = 0, jitter_ms = 0;
   app.add_option("--device", device_spec,
@@ -401,6 +440,9 @@ int main(int argc, char** argv) {
   app.add_option("--inject-delay", delay_ms, "ms of delay added to the force stream (tests)")->check(CLI::Range(0.0, 1000.0));
   app.add_option("--inject-jitter", jitter_ms, "ms of uniform jitter added to it (tests)")->check(CLI::Range(0.0, 1000.0));
   app.add_option("--inject-loss", impairment.loss, "share of force messages dropped (tests)")->check(CLI::Range(0.0, 0.9));
+  app.add_flag("--no-local-model", no_local_model,
+               "render the server's force only (by default the station follows the device between the server's updates "
+               "on the local model: its force, the pose it used and its stiffness)");
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // Line by line, also into a pipe or a file.
   try {
     app.parse(argc, argv);
@@ -479,7 +521,7 @@ int main(int argc, char** argv) {
   status.phase = client::StationStatus::kOpen;
   std::printf("virep-teach: session %u on %s, device %s\n", st.session.load(), scene_file.c_str(), device->name().c_str());
   InstallSignalHandlers();
-  Streamer streamer(&st, device.get(), quiet, impairment, &status);
+  Streamer streamer(&st, device.get(), quiet, impairment, &status, !no_local_model);
   streamer.Start();
   if (is_virtual) streamer.Play();  // The operator moves it from the page at any time.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // The server holds the home pose.

@@ -3,7 +3,8 @@
 // it 25-30 ms late, its force coming back as late, 5 % of messages lost each way (50 ms delay,
 // 10 ms jitter round trip). Without the controller the hand is thrown hundreds of millimetres
 // off the wall, again and again, at the force clamp; with it the observer's energy never goes
-// below zero, the hand stays within millimetres of the wall and the motion does not grow.
+// below zero, the hand stays within millimetres of the wall and the motion does not grow; with
+// the station's local model the wall is felt undelayed.
 #include "client/teach/passivity.h"
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "client/teach/link.h"
+#include "client/teach/local_model.h"
 #include "client/teach/safety.h"
 
 namespace virep::client {
@@ -22,14 +24,27 @@ struct Outcome {
   double first_half_amplitude{0}, second_half_amplitude{0};  // of x over 0-2.5 s and 2.5-5 s
   double max_force{0};
   long active{0};
+  double rest{0};  // where the hand is at the end
 };
 
-Outcome DelayedWall(bool passivity) {
+enum class Station { kRaw, kPassivity, kLocalModel };
+
+// The server's wall reaches the station with its context (LocalForceModel's inputs).
+struct WallUpdate {
+  Eigen::Vector3d w0, x0;
+  double stiffness;
+};
+
+// kRaw renders the delayed force; kPassivity adds the controller; kLocalModel also renders on
+// the local model between updates (the station's default).
+Outcome DelayedWall(Station station) {
   constexpr double T = 1e-3, m = 0.2, b = 1.0, push = 2.0, K = 3000.0;
   const LinkImpairment one_way{0.025, 0.005, 0.05};
-  ImpairedLink up(one_way, 7), down(one_way, 11);
+  ImpairedLink up(one_way, 7);
+  ImpairedLinkOf<WallUpdate> down(one_way, 11);
   ForceSafety safety;
   PassivityController pc;
+  LocalForceModel local;
   double x = -0.01, v = 0.0, x_server = x;
   Outcome o;
   double lo1 = 1e9, hi1 = -1e9, lo2 = 1e9, hi2 = -1e9;
@@ -37,9 +52,16 @@ Outcome DelayedWall(bool passivity) {
     const double t = k * T;
     up.Send(t, Eigen::Vector3d(x, 0, 0));
     if (auto p = up.Receive(t)) x_server = p->x();
-    down.Send(t, Eigen::Vector3d(-K * std::max(0.0, x_server), 0, 0));  // The server's wall.
-    Eigen::Vector3d f = safety.Tick(t, down.Receive(t));
-    if (passivity) f = pc.Apply(f, Eigen::Vector3d(v, 0, 0), T);
+    down.Send(t, {Eigen::Vector3d(-K * std::max(0.0, x_server), 0, 0), Eigen::Vector3d(x_server, 0, 0),
+                  x_server > 0 ? K : 0.0});  // The server's wall.
+    std::optional<Eigen::Vector3d> w0;
+    if (auto u = down.Receive(t)) {
+      local.Update(u->w0, u->x0, u->stiffness);
+      w0 = u->w0;
+    }
+    Eigen::Vector3d f = safety.Tick(t, w0);
+    if (station == Station::kLocalModel) f = WithLocalCorrection(f, local, Eigen::Vector3d(x, 0, 0), safety.limits().max_force);
+    if (station != Station::kRaw) f = pc.Apply(f, Eigen::Vector3d(v, 0, 0), T);
     o.min_energy = std::min(o.min_energy, pc.energy());
     o.max_force = std::max(o.max_force, std::abs(f.x()));
     v += T * (push + f.x() - b * v) / m;
@@ -50,11 +72,12 @@ Outcome DelayedWall(bool passivity) {
   o.first_half_amplitude = hi1 - lo1;
   o.second_half_amplitude = hi2 - lo2;
   o.active = pc.active_periods();
+  o.rest = x;
   return o;
 }
 
 GTEST_TEST(PassivityTest, DelayedStiffContactStaysPassiveBoundedAndDoesNotGrow) {
-  const Outcome without = DelayedWall(false), with = DelayedWall(true);
+  const Outcome without = DelayedWall(Station::kRaw), with = DelayedWall(Station::kPassivity);
   // The case is a real one: without the controller the contact is violently unstable.
   EXPECT_GT(without.second_half_amplitude, 0.3);  // m
   EXPECT_GE(without.max_force, SafetyLimits{}.max_force - 1e-9);
@@ -65,6 +88,45 @@ GTEST_TEST(PassivityTest, DelayedStiffContactStaysPassiveBoundedAndDoesNotGrow) 
   EXPECT_LT(with.second_half_amplitude, 0.03);  // m
   EXPECT_LE(with.second_half_amplitude, 1.5 * with.first_half_amplitude);
   EXPECT_LT(with.second_half_amplitude, 0.05 * without.second_half_amplitude);
+}
+
+// The same delayed wall rendered on the station from the server's force, the position of the
+// pose it used and its stiffness (LocalForceModel): the wall the hand feels is the undelayed one,
+// so it rests where its push meets the wall (push / K = 0.67 mm in), passive, and the
+// passivity controller has next to nothing to do.
+GTEST_TEST(LocalForceModelTest, ADelayedWallRenderedLocallyIsTheUndelayedWall) {
+  const Outcome passivity_only = DelayedWall(Station::kPassivity), local = DelayedWall(Station::kLocalModel);
+  std::printf("50 ms round trip, 3000 N/m wall: local model rests at %.3f mm (push / K = 0.667), second-half "
+              "amplitude %.4f mm (passivity alone: %.3f mm), passivity active in %ld periods (alone: %ld)\n",
+              1e3 * local.rest, 1e3 * local.second_half_amplitude, 1e3 * passivity_only.second_half_amplitude,
+              local.active, passivity_only.active);
+  EXPECT_NEAR(local.rest, 2.0 / 3000.0, 0.05e-3);
+  EXPECT_LT(local.second_half_amplitude, 0.05e-3);
+  EXPECT_LT(local.second_half_amplitude, 0.1 * passivity_only.second_half_amplitude);
+  EXPECT_GE(local.min_energy, -1e-12);
+  EXPECT_LE(local.max_force, SafetyLimits{}.max_force + 1e-9);
+}
+
+// The rule: pressed further along the force, the force grows by K per metre; along the
+// surface it does not change; let go by more than w0 / K, it is zero, never a pull; an absurd
+// stiffness is refused (0, counted); a watchdog-faded server force fades the correction.
+GTEST_TEST(LocalForceModelTest, RendersTheServersForcePlusTheStiffnessAlongItNeverPulling) {
+  LocalForceModel m;
+  m.Update(Eigen::Vector3d(0, 0, 2.0), Eigen::Vector3d(0, 0, 0.1), 1000.0);  // Pushes up, at z = 0.1.
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0, 0, 0.099)).isApprox(Eigen::Vector3d(0, 0, 3.0)));  // 1 mm further in
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0.05, -0.02, 0.1)).isApprox(Eigen::Vector3d(0, 0, 2.0)));
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0, 0, 0.1015)).isApprox(Eigen::Vector3d(0, 0, 0.5)));
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0, 0, 0.2)).isZero());
+  const Eigen::Vector3d deep(0, 0, 0.098);
+  EXPECT_TRUE(WithLocalCorrection(Eigen::Vector3d(0, 0, 2.0), m, deep, 10.0).isApprox(Eigen::Vector3d(0, 0, 4.0)));
+  EXPECT_TRUE(WithLocalCorrection(Eigen::Vector3d(0, 0, 1.0), m, deep, 10.0).isApprox(Eigen::Vector3d(0, 0, 2.0)));
+  EXPECT_TRUE(WithLocalCorrection(Eigen::Vector3d::Zero(), m, deep, 10.0).isZero());
+  EXPECT_NEAR(WithLocalCorrection(Eigen::Vector3d(0, 0, 2.0), m, Eigen::Vector3d(0, 0, 0.0), 10.0).norm(), 10.0, 1e-12);
+  m.Update(Eigen::Vector3d(0, 0, 2.0), Eigen::Vector3d(0, 0, 0.1), std::nan(""));
+  EXPECT_EQ(m.refused_stiffness(), 1);
+  EXPECT_TRUE(m.Render(deep).isApprox(Eigen::Vector3d(0, 0, 2.0)));
+  m.Update(Eigen::Vector3d(0, 0, 2.0), Eigen::Vector3d(0, 0, 0.1), -5.0);
+  EXPECT_EQ(m.refused_stiffness(), 2);
 }
 
 GTEST_TEST(PassivityTest, APassiveForceIsLeftAlone) {
