@@ -8,6 +8,9 @@
 // Pure logic; the server's stiffness is taken as it comes only if finite and >= 0.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace virep::client {
@@ -26,6 +29,26 @@ class LocalForceModel {
   Eigen::Vector3d w0_{Eigen::Vector3d::Zero()}, x0_{Eigen::Vector3d::Zero()};
   double k_{0.0};
   long refused_{0};
+};
+
+/// The device positions of the last `capacity` poses sent, by seq: the server's force echoes
+/// the seq of the pose it used, which anchors the local model at that pose's position.
+class SentPoses {
+ public:
+  explicit SentPoses(std::size_t capacity = 4096) : ring_(capacity) {}
+  void Record(std::uint64_t seq, const Eigen::Vector3d& x) { ring_[seq % ring_.size()] = {seq, x}; }
+  /// The position sent with `seq`; `otherwise` if it was never sent or is older than the capacity.
+  Eigen::Vector3d At(std::uint64_t seq, const Eigen::Vector3d& otherwise) const {
+    const Entry& e = ring_[seq % ring_.size()];
+    return e.seq == seq && seq != 0 ? e.x : otherwise;
+  }
+
+ private:
+  struct Entry {
+    std::uint64_t seq{0};
+    Eigen::Vector3d x{Eigen::Vector3d::Zero()};
+  };
+  std::vector<Entry> ring_;
 };
 
 /// What the station commands: the safety chain's server force `f_safe` (the watchdog holds,

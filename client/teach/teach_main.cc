@@ -170,13 +170,13 @@ class Streamer {
       }
       const std::uint64_t seq = ++seq_;
       st_->poses->Write(proto::PoseToWire(st_->session, seq, NowNs(), s.X_WD, s.grip));
-      sent_[seq % kSentPoses] = {seq, s.X_WD.translation()};
+      sent_.Record(seq, s.X_WD.translation());
       std::optional<ForceUpdate> update;
       const double t = static_cast<double>(NowNs() - t0) * 1e-9;
       while (st_->forces->Take(&force)) {
         if (force.session_id() != st_->session) continue;
-        const ForceUpdate u{Eigen::Vector3d(force.force()[0], force.force()[1], force.force()[2]),
-                            SentPosition(force.seq_echo(), s.X_WD.translation()), force.stiffness()};
+        const ForceUpdate u{Eigen::Vector3d(force.force()[0], force.force()[1], force.force()[2]), force.seq_echo(),
+                            force.stiffness()};
         if (impaired_) {
           link_.Send(t, u);  // A slow link, simulated (tests).
         } else {
@@ -184,7 +184,10 @@ class Streamer {
         }
       }
       if (impaired_) update = link_.Receive(t);
-      if (update && local_rendering_) local_.Update(update->force, update->x0, update->stiffness);
+      if (update && local_rendering_) {
+        // Anchored where the device was when it sent the pose the server used.
+        local_.Update(update->force, sent_.At(update->seq, s.X_WD.translation()), update->stiffness);
+      }
       // Safety first (clamp, slew, watchdog), then passivity against the device's velocity.
       const Eigen::Vector3d v = have_last_ ? Eigen::Vector3d((s.X_WD.translation() - last_p_) / kPeriod)
                                            : Eigen::Vector3d::Zero();
@@ -231,29 +234,19 @@ class Streamer {
       std::this_thread::sleep_until(next);
     }
   }
-  // The device position of each pose sent, by seq: the server's force echoes the seq of the pose
-  // it used, which anchors the local model. (4 s of history; an older echo anchors at the
-  // current position, i.e. no correction.)
-  struct SentPose {
-    std::uint64_t seq{0};
-    Eigen::Vector3d x{Eigen::Vector3d::Zero()};
-  };
+  // A force message as it comes (the seq of the pose the server used, looked up on delivery).
   struct ForceUpdate {
-    Eigen::Vector3d force, x0;
+    Eigen::Vector3d force;
+    std::uint64_t seq;
     double stiffness;
   };
-  static constexpr std::uint64_t kSentPoses = 4096;
-  Eigen::Vector3d SentPosition(std::uint64_t seq, const Eigen::Vector3d& now) const {
-    const SentPose& p = sent_[seq % kSentPoses];
-    return p.seq == seq ? p.x : now;
-  }
 
   Station* st_;
   client::Device* device_;
   bool quiet_;
   static constexpr double kPeriod = 1e-3;  // s, the station loop
   client::ImpairedLinkOf<ForceUpdate> link_;
-  std::vector<SentPose> sent_ = std::vector<SentPose>(kSentPoses);
+  client::SentPoses sent_;  // 4 s of poses: an older echo anchors at the current position (no correction)
   bool local_rendering_;
   client::LocalForceModel local_;
   std::atomic<double> max_local_{0};

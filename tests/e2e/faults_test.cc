@@ -363,6 +363,12 @@ GTEST_TEST(FaultsTest, SlowLinkKeepsTheRenderedForceBoundedAndPassive) {
   const size_t f = out.find("largest commanded force ");
   ASSERT_NE(f, std::string::npos) << out;
   EXPECT_LE(std::stod(out.substr(f + 24)), 10.0 + 1e-9) << out;
+  // Between the late updates the station rendered on its local model, anchored at the poses the
+  // server used: in contact the replay moves on by millimetres in a 60 ms round trip, newtons at
+  // 2 kN/m (measured 9.4-9.6 N; anchored at the device's position on delivery instead, 0.9 N).
+  const size_t l = out.find("the local model added up to ");
+  ASSERT_NE(l, std::string::npos) << out;
+  EXPECT_GT(std::stod(out.substr(l + 28)), 3.0) << out;
   EXPECT_EQ(out.find("tripped"), std::string::npos) << out;  // 50 ms late, never 100 ms silent.
   server->Signal(SIGTERM);
   EXPECT_EQ(server->Wait(20), 0);

@@ -129,6 +129,19 @@ GTEST_TEST(LocalForceModelTest, RendersTheServersForcePlusTheStiffnessAlongItNev
   EXPECT_EQ(m.refused_stiffness(), 2);
 }
 
+// The anchor of the local model: the position sent with the echoed seq, as long as it is
+// kept; an echo older than the ring, or of a seq never sent, anchors where the device is now.
+GTEST_TEST(LocalForceModelTest, TheEchoedSeqFindsThePositionOfThePoseTheServerUsed) {
+  SentPoses sent(100);
+  for (std::uint64_t seq = 1; seq <= 250; ++seq) sent.Record(seq, Eigen::Vector3d(1e-3 * static_cast<double>(seq), 0, 0));
+  const Eigen::Vector3d now(9, 9, 9);
+  EXPECT_EQ(sent.At(250, now), Eigen::Vector3d(0.25, 0, 0));
+  EXPECT_EQ(sent.At(151, now), Eigen::Vector3d(0.151, 0, 0));
+  EXPECT_EQ(sent.At(150, now), now);  // overwritten by 250
+  EXPECT_EQ(sent.At(251, now), now);  // not sent yet
+  EXPECT_EQ(sent.At(0, now), now);
+}
+
 GTEST_TEST(PassivityTest, APassiveForceIsLeftAlone) {
   PassivityController pc;
   // A spring pushed in and released: energy goes in and comes back, never more than went in.
