@@ -262,9 +262,9 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
 
   for (int j = 0; j < n; ++j) {
     if (k != n && j == kf) gripper_block();
+    const Vector3d d3 = D3(s->q[j]);  // Edge j's director (stretch-shear, rolling contacts).
     {
       // Stretch-shear: C = (x_b - x_a) / l - d3(q_j); d d3 = dtheta x d3.
-      const Vector3d d3 = D3(s->q[j]);
       const Vector3d C = (s->p_WN[j + 1] - s->p_WN[j]) / c.l - d3;
       const int ids[3] = {j, j + 1, B.Frame(j)};
       const Matrix3d G[3] = {-Matrix3d::Identity() / c.l, Matrix3d::Identity() / c.l, Skew(d3)};
@@ -296,7 +296,7 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       // d C_t / d theta = (t . (d3 x a)) d3.
       const bool roll = m.rolling() && s->wq[j] > 0;
       g.contact_nb = roll ? 3 : 2;
-      const Vector3d d3_cross_a = D3(s->q[j]).cross(-m.radius() * ct.n_W);
+      const Vector3d d3_cross_a = d3.cross(-m.radius() * ct.n_W);
       const Vector3d shift = roll ? SurfaceShift(*s, ct, m.radius()) : Vector3d::Zero();
       const double alpha = ContactCompliance(m, c, ct);
       const Vector3d dirs[3] = {ct.n_W, ct.t1, ct.t2};
@@ -308,7 +308,7 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
         r.contact_compliance = alpha;
         r.grad_a = (1 - ct.s) * dirs[i];
         r.grad_b = ct.s * dirs[i];
-        if (roll && i > 0) r.grad_c = dirs[i].dot(d3_cross_a) * D3(s->q[j]);
+        if (roll && i > 0) r.grad_c = dirs[i].dot(d3_cross_a) * d3;
         ws->rows.push_back(r);
       }
       SetContactMode(ct.active, ct.stick, &g, &ws->rows[g.row0]);
