@@ -12,18 +12,29 @@ constexpr int kFrameEvery = 16;                        // ticks per scene frame 
 // A fresh pose starts the tick at once if the previous tick is at least this old, so the
 // tick's phase locks onto the station's stream (least latency); the next tick is due 1 ms
 // after this one at the latest (the server clock when no pose comes).
-constexpr std::chrono::nanoseconds kMinTickSpacing{500'000};
+constexpr std::chrono::nanoseconds kMinTickSpacing{250'000};
 // Pulled-in ticks may run ahead of the wall clock by at most this many ticks (a flood of poses
 // cannot speed the simulation up).
 constexpr std::int64_t kMaxTicksAhead = 5;
 // While poses stream, a tick waits this much past 1 ms for the next one before it holds the
 // last pose: arrival jitter must not let the clock fire just before each pose.
-constexpr std::chrono::nanoseconds kStreamGrace{300'000};
+constexpr std::chrono::nanoseconds kStreamGrace{500'000};
 constexpr std::int64_t kStreamingAgeNs = 5'000'000;  // A pose younger than this: streaming.
 // A loop more than one tick behind the wall clock ticks at once (holding the latest pose) until
 // it has caught up, so the recording's time stays the operator's; a stall longer than this many
 // ticks is not made up in a burst: the clock is rebased and the loss shows as time behind.
 constexpr std::int64_t kMaxCatchUpTicks = 100;
+// The next pose is expected on the earliest phase of the stream seen lately: a pose that came
+// late (the station's thread woke late) does not shift the expectation, an early one does at
+// once; the expectation drifts later by this much per pose so that it follows a stream whose
+// phase moves later.
+constexpr std::int64_t kPhaseDriftNs = 2'000;
+constexpr std::int64_t kMaxExtrapolatedPoses = 100;  // Beyond (lost poses, a restart): start over.
+// A spinning loop sleeps until this long before the next pose is due (a sleeping thread wakes
+// tens of microseconds late on a VM), then polls for it until this long after: the wake-up of
+// a thread blocked on the pose is the largest part of the round trip otherwise.
+constexpr std::chrono::nanoseconds kSpinLead{120'000};
+constexpr std::chrono::nanoseconds kSpinTail{150'000};
 
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
@@ -79,6 +90,12 @@ void LiveSession::OfferPose(const proto::PoseIn& pose, std::uint64_t writer_id) 
     fresh_pose_ = true;
     pose_time_ns_ = NowNs();
     writer_id_ = writer_id;
+    const std::int64_t poses = have_expected_ ? static_cast<std::int64_t>(pose.seq - expected_seq_) : 0;
+    const std::int64_t extrapolated = expected_ns_ + poses * (kTick.count() + kPhaseDriftNs);
+    expected_ns_ = have_expected_ && poses <= kMaxExtrapolatedPoses ? std::min(pose_time_ns_, extrapolated) : pose_time_ns_;
+    expected_seq_ = pose.seq;
+    have_expected_ = true;
+    arrivals_.fetch_add(1, std::memory_order_release);
   }
   pose_cv_.notify_all();  // The loop, and a start request waiting for this pose.
 }
@@ -88,10 +105,26 @@ void LiveSession::WaitForTick(Clock::time_point previous, bool may_pull_in) {
   const bool streaming = have_pose_ && NowNs() - pose_time_ns_ < kStreamingAgeNs;
   const Clock::time_point earliest = previous + kMinTickSpacing;
   const Clock::time_point latest = previous + kTick + (streaming && may_pull_in ? kStreamGrace : std::chrono::nanoseconds(0));
+  if (may_pull_in && streaming && spin_.load(std::memory_order_relaxed)) SpinForPose(lock, latest);
   if (may_pull_in) pose_cv_.wait_until(lock, latest, [&] { return fresh_pose_ || quit_.load(); });
   fresh_pose_ = false;
   lock.unlock();
   std::this_thread::sleep_until(may_pull_in ? earliest : latest);
+}
+
+void LiveSession::SpinForPose(std::unique_lock<std::mutex>& lock, Clock::time_point latest) {
+  const Clock::time_point due{std::chrono::nanoseconds(expected_ns_) + kTick};
+  pose_cv_.wait_until(lock, std::min(due - kSpinLead, latest), [&] { return fresh_pose_ || quit_.load(); });
+  if (fresh_pose_ || quit_.load()) return;
+  const std::uint64_t seen = arrivals_.load(std::memory_order_relaxed);
+  const Clock::time_point until = std::min(due + kSpinTail, latest);
+  lock.unlock();
+  while (arrivals_.load(std::memory_order_acquire) == seen && !quit_.load(std::memory_order_relaxed) &&
+         Clock::now() < until) {
+    std::this_thread::yield();  // Lets a DDS thread bringing the pose run on this core.
+  }
+  ++stats_.spins;
+  lock.lock();
 }
 
 void LiveSession::TakeFreshPose() {

@@ -32,6 +32,7 @@ struct LoopStats {
   std::atomic<std::uint64_t> poses_rejected{0};   ///< Invalid on the wire.
   std::atomic<std::uint64_t> poses_out_of_order{0};
   std::atomic<std::uint64_t> recorder_dropped{0};
+  std::atomic<std::uint64_t> spins{0};            ///< Waits that polled for the pose (spin mode).
 };
 
 class LiveSession {
@@ -50,6 +51,10 @@ class LiveSession {
   /// From the DDS thread: a validated pose (older sequence numbers are dropped).
   void OfferPose(const proto::PoseIn& pose, std::uint64_t writer_id);
   void CountRejectedPose() { ++stats_.poses_rejected; }
+  /// Spin mode (any thread): the loop polls for a pose due shortly instead of sleeping on it,
+  /// which saves the wake-up of a blocked thread (the largest part of the round trip) at the
+  /// cost of the polling's CPU. The server allows it while it has a spare core per session.
+  void SetSpin(bool spin) { spin_.store(spin, std::memory_order_relaxed); }
   /// From the request thread: starts recording into `stream` from the scene's initial state.
   void Start(storage::RecorderStream* stream);
   /// From the request thread: waits until a pose with a seq >= `seq` has come (at once for 0).
@@ -80,6 +85,8 @@ class LiveSession {
   void Tick(std::int64_t k, const proto::PoseIn& pose);
   proto::PoseIn LatestPose(std::int64_t* age_ns);
   void TakeFreshPose();
+  /// With pose_mu_ held: sleeps until shortly before the next pose is due, then polls for it.
+  void SpinForPose(std::unique_lock<std::mutex>& lock, std::chrono::steady_clock::time_point latest);
   /// Waits for the next tick: a fresh pose at least kMinTickSpacing after the previous tick
   /// (when the loop is not ahead of the wall clock), or the previous tick + 1 ms.
   void WaitForTick(std::chrono::steady_clock::time_point previous, bool may_pull_in);
@@ -100,7 +107,12 @@ class LiveSession {
   bool have_pose_{false};
   bool fresh_pose_{false};  // A pose arrived since the last tick.
   std::int64_t pose_time_ns_{0};
+  bool have_expected_{false};
+  std::int64_t expected_ns_{0};  // Arrival time of the last pose on the stream's earliest phase.
+  std::uint64_t expected_seq_{0};
   std::atomic<std::uint64_t> writer_id_{0};
+  std::atomic<std::uint64_t> arrivals_{0};  // Poses taken, for polling without the lock.
+  std::atomic<bool> spin_{false};
   LoopStats stats_;
   std::atomic<double> silence_detected_ms_{-1.0};
   std::chrono::steady_clock::time_point recording_started_;

@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
                  "seconds without a pose before a recording is interrupted")
       ->check(CLI::Range(0.005, 10.0));
   app.add_option("--max-sessions", options.max_sessions, "concurrent sessions")->check(CLI::Range(1, 256));
+  app.add_option("--spin-sessions", options.spin_sessions,
+                 "up to this many sessions poll for their poses (least latency, CPU); -1: cores - 1, 0: never")
+      ->check(CLI::Range(-1, 256));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   virep::viewer::ServeOptions view{"127.0.0.1", -1, ""};

@@ -1,8 +1,10 @@
 #include "server/server.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -132,6 +134,13 @@ Server::~Server() {
   sessions_.clear();
 }
 
+void Server::UpdateSpinLocked() {
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  const int limit = options_.spin_sessions >= 0 ? options_.spin_sessions : std::max(0, cores - 1);
+  const bool spin = static_cast<int>(sessions_.size()) <= limit;
+  for (auto& [id, s] : sessions_) s->SetSpin(spin);
+}
+
 void Server::OnPoses() {
   msg::HapticPose m;
   std::uint64_t writer = 0;
@@ -195,6 +204,7 @@ msg::SessionReply Server::Handle(const msg::SessionRequest& req) {
       spdlog::info("session {} closed: poses rejected {}, out of order {}", req.session_id(), ls.poses_rejected.load(),
                    ls.poses_out_of_order.load());
       sessions_.erase(req.session_id());
+      UpdateSpinLocked();
       return ReplyTo(req);
     }
     default: return Error(ReplyTo(req), "unexpected request");
@@ -221,6 +231,7 @@ msg::SessionReply Server::Open(const msg::SessionRequest& req) {
   {
     std::lock_guard<std::mutex> lock(sessions_mu_);
     sessions_[id] = *std::move(session);
+    UpdateSpinLocked();
   }
   spdlog::info("session {} opened on scene '{}' for {}", id, sessions_[id]->scene().scene.name(), req.client_id().to_string());
   r.session_id(id);
@@ -270,10 +281,10 @@ std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
   }
   const LoopStats& ls = s->stats();
   spdlog::info("session {}: demonstration {} {} with {} samples ({} dropped); poses rejected {}, out of order {}; "
-               "late ticks {} of {}, stalls {}; {:.0f} ms behind real time",
+               "late ticks {} of {}, stalls {}, polled waits {}; {:.0f} ms behind real time",
                s->id(), rec.demo, storage::ToString(status), stats.committed, stats.dropped, ls.poses_rejected.load(),
                ls.poses_out_of_order.load(), ls.late_ticks.load(), ls.ticks.load(), ls.stalls.load(),
-               s->behind_real_time_ms());
+               ls.spins.load(), s->behind_real_time_ms());
   return rec.demo;
 }
 

@@ -24,6 +24,10 @@ struct ServerOptions {
   proto::BusOptions bus;
   double silence_timeout{0.09};   ///< s without a pose before a recording is interrupted.
   int max_sessions{32};
+  /// Up to this many sessions the loops poll for their poses (LiveSession::SetSpin): least
+  /// round trip, a part of a core each. More sessions sleep on their poses. -1: the cores
+  /// beyond the first (1 on a 2-core machine); 0: never.
+  int spin_sessions{-1};
 };
 
 class Server {
@@ -41,6 +45,8 @@ class Server {
   };
   explicit Server(const ServerOptions& options);
   void OnPoses();
+  /// With sessions_mu_ held: spin mode for every session while they are few enough.
+  void UpdateSpinLocked();
   void HandleRequests();
   msg::SessionReply Handle(const msg::SessionRequest& req);
   msg::SessionReply Open(const msg::SessionRequest& req);

@@ -1,8 +1,10 @@
 // virep-bench-net: pose -> force round trip at 1 kHz over loopback DDS, a virep-server session
 // (in this process, its own participant) against a raw Fast DDS echo of the same messages and
-// QoS as the baseline, in the same run. Prints p50 / p99 / max over the samples.
+// QoS as the baseline, in the same run: the session's loop polling for its poses (the default
+// while the server has a spare core per session) and sleeping on them. Prints p50 / p99 / max
+// over the samples, then the capacity runs.
 //
-//   build/tests/bench/virep-bench-net [--samples N] [--domain D]
+//   build/tests/bench/virep-bench-net [--samples N] [--domain D] [--sessions 1 4 8 16]
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -106,6 +108,38 @@ msg::SessionReply Call(proto::Writer<msg::SessionRequest>& req, proto::Reader<ms
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
   return reply;
+}
+
+// One session on the paper scene: the round trip of poses streamed at 1 kHz. `spin_sessions`
+// as ServerOptions.
+Figures ServerRoundTrip(int domain, const std::string& scene_json, int samples, const geometry::Pose& home,
+                        int spin_sessions) {
+  server::ServerOptions so;
+  so.db = "/tmp/virep-bench-net-" + std::to_string(::getpid()) + ".db";
+  so.bus.domain = domain;
+  so.spin_sessions = spin_sessions;
+  auto srv = server::Server::Start(so).value();
+  std::atomic<bool> stop{false};
+  std::thread serve([&] { srv->Run(stop); });
+  proto::BusOptions o;
+  o.domain = domain;
+  o.participant_name = "station";
+  auto station = proto::Bus::Create(o).value();
+  auto req = station->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
+  auto rep = station->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline && (req->matched() == 0 || rep->counters().matched == 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const msg::SessionReply open = Call(*req, *rep, msg::kOpen, 0, 1, scene_json);
+  Call(*req, *rep, msg::kStart, open.session_id(), 2, "");
+  const Figures f = Stream(*station, open.session_id(), samples, home);
+  Call(*req, *rep, msg::kAbort, open.session_id(), 3, "");
+  stop = true;
+  serve.join();
+  srv.reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((so.db + suffix).c_str());
+  return f;
 }
 
 void Print(const char* name, const Figures& f) {
@@ -223,9 +257,9 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
 
 int main(int argc, char** argv) {
   CLI::App app{"virep-bench-net: pose -> force round trip over loopback DDS"};
-  int samples = 5000, domain = 200 + ::getpid() % 30;
+  int samples = 5000, domain = 190 + ::getpid() % 20;  // The bench uses domain .. domain + 18.
   app.add_option("--samples", samples, "poses per case")->check(CLI::Range(100, 1000000));
-  app.add_option("--domain", domain, "DDS domain")->check(CLI::Range(0, 232));
+  app.add_option("--domain", domain, "first DDS domain (the bench uses 19 from it)")->check(CLI::Range(0, 214));
   std::vector<int> session_counts = {1, 4, 8, 16};
   double capacity_seconds = 3.0;
   app.add_option("--sessions", session_counts, "session counts of the capacity run");
@@ -258,42 +292,19 @@ int main(int argc, char** argv) {
     raw = Stream(*station, 1, samples, home);
     in->OnData(nullptr);
   }
-  // virep-server: the session's 1 kHz loop answers on its next tick.
-  Figures ours;
-  {
-    server::ServerOptions so;
-    so.db = "/tmp/virep-bench-net-" + std::to_string(::getpid()) + ".db";
-    so.bus.domain = domain + 1;
-    auto srv = server::Server::Start(so).value();
-    std::atomic<bool> stop{false};
-    std::thread serve([&] { srv->Run(stop); });
-    proto::BusOptions o;
-    o.domain = domain + 1;
-    o.participant_name = "station";
-    auto station = proto::Bus::Create(o).value();
-    auto req = station->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
-    auto rep = station->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
-    const auto deadline = Clock::now() + std::chrono::seconds(10);
-    while (Clock::now() < deadline && (req->matched() == 0 || rep->counters().matched == 0)) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    auto call = [&](std::uint8_t kind, std::uint32_t session, std::uint64_t corr, const std::string& json) {
-      return Call(*req, *rep, kind, session, corr, json);
-    };
-
-    const msg::SessionReply open = call(msg::kOpen, 0, 1, scene_json);
-    call(msg::kStart, open.session_id(), 2, "");
-    ours = Stream(*station, open.session_id(), samples, home);
-    call(msg::kAbort, open.session_id(), 3, "");
-    stop = true;
-    serve.join();
-    srv.reset();
-    for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((so.db + suffix).c_str());
-  }
+  // virep-server: the session's 1 kHz loop answers on its tick, polling for the pose (the
+  // default for a server with a spare core) and sleeping on it.
+  const Figures spin = ServerRoundTrip(domain + 1, scene_json, samples, home, -1);
+  const Figures sleep = ServerRoundTrip(domain + 2, scene_json, samples, home, 0);
   std::printf("virep-bench-net: %d poses at 1 kHz per case, best effort, UDPv4 on 127.0.0.1\n", samples);
   Print("raw Fast DDS echo (baseline)", raw);
-  Print("virep-server session (1 kHz tick)", ours);
-  std::printf("ratio p50 %.2fx, p99 %.2fx\n", raw.p50 > 0 ? ours.p50 / raw.p50 : 0.0, raw.p99 > 0 ? ours.p99 / raw.p99 : 0.0);
+  const auto ratio = [&](const char* name, const Figures& f) {
+    Print(name, f);
+    std::printf("%-34s ratio to the echo: p50 %.2fx, p99 %.2fx\n", "", raw.p50 > 0 ? f.p50 / raw.p50 : 0.0,
+                raw.p99 > 0 ? f.p99 / raw.p99 : 0.0);
+  };
+  ratio("virep-server, loop polls (default)", spin);
+  ratio("virep-server, loop sleeps", sleep);
 
   // Capacity on the elastic paper scene with 50 segments (stations in this process too).
   auto scene = io::ParseScene(io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"), 1 << 26).value(), "s").value();
@@ -304,7 +315,7 @@ int main(int argc, char** argv) {
   std::printf("\ncapacity, elastic paper scene with 50 segments, %.0f s each (late = force gap beyond 2 ms):\n",
               capacity_seconds);
   for (int n : session_counts) {
-    const Capacity c = RunSessions(n, domain + 2 + n, fifty, capacity_seconds);
+    const Capacity c = RunSessions(n, domain + 3 + n % 16, fifty, capacity_seconds);
     std::printf("  %2d sessions: lateness p99 %6.2f ms, late gaps %5.2f %%, process CPU %.3f cores per session", n,
                 c.late_p99_ms, 100.0 * c.late_share, c.cpu_per_session);
     // A result built on a failure says so: an interrupted session sent no more forces.

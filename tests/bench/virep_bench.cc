@@ -381,6 +381,29 @@ void BM_DloFramePaper(benchmark::State& st) {
 }
 BENCHMARK(BM_DloFramePaper)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond)->Iterations(14201);
 
+// One DLO frame on the paper scene with the gripper held still at its initial pose (the cable
+// resting on the block, grasped): the load of virep-bench-net's capacity run per session.
+void BM_DloFramePaperHeld(benchmark::State& st) {
+  const world::Scene scene = PaperElastic(static_cast<int>(st.range(0)));
+  const dlo::DloModel model = dlo::DloModel::FromSpec(scene.dlo()).value();
+  dlo::DloState state = dlo::MakeInitialState(model, scene.dlo().initial_gripper);
+  std::vector<double> all;
+  all.reserve(st.max_iterations);
+  int contacts = 0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const dlo::StepOutput out = dlo::Step(model, dlo::StepInput{scene.dlo().initial_gripper, true, 1e-3, &scene}, &state);
+    all.push_back(Micros(t0));
+    contacts = out.contacts;
+    benchmark::DoNotOptimize(out);
+  }
+  const Percentiles a = Summarize(std::move(all));
+  st.counters["p50_us"] = a.p50;
+  st.counters["p99_us"] = a.p99;
+  st.counters["contacts"] = contacts;
+}
+BENCHMARK(BM_DloFramePaperHeld)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond)->Iterations(3000);
+
 std::string FreshDb(const char* name);
 
 // The whole server tick on the paper demonstration, as virep-server runs it: the teaching
@@ -443,6 +466,38 @@ void HapticTick(benchmark::State& st, const world::Scene& scene) {
   st.counters["format_p50_us"] = Summarize(std::move(record_us)).p50;
 }
 void BM_HapticTickElastic(benchmark::State& st) { HapticTick(st, PaperElastic(50)); }
+
+// The teaching session's step on the paper scene (50 segments), the gripper held still at its
+// initial pose (virep-bench-net's capacity load: the cable rests on the block, grasped). Arg 1
+// paces the steps at 1 kHz as the server's loop does (the thread sleeps between them): the step
+// then finds its caches and core cold; arg 0 runs them back to back.
+void BM_HapticTickHeld(benchmark::State& st) {
+  const world::Scene scene = PaperElastic(50);
+  auto session = teach::TeachingSession::Create(scene, "", teach::SessionOptions{}).value();
+  const geometry::Pose X = scene.dlo().initial_gripper;
+  std::vector<double> ticks;
+  ticks.reserve(st.max_iterations);
+  long k = 0;
+  auto next = std::chrono::steady_clock::now();
+  for (auto _ : st) {
+    if (st.range(0) != 0) std::this_thread::sleep_until(next += std::chrono::milliseconds(1));
+    const auto t0 = std::chrono::steady_clock::now();
+    const teach::TeachOutput out = session->Step(teach::TeachInput{1e-3 * static_cast<double>(k++), X, true});
+    ticks.push_back(Micros(t0));
+    benchmark::DoNotOptimize(out);
+  }
+  const Percentiles t = Summarize(std::move(ticks));
+  st.counters["p50_us"] = t.p50;
+  st.counters["p99_us"] = t.p99;
+}
+BENCHMARK(BM_HapticTickHeld)
+    ->Name("BM_HapticTick/paper_elastic_held")
+    ->ArgName("paced")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(3000)
+    ->UseRealTime();
 void BM_HapticTickRigid(benchmark::State& st) { HapticTick(st, GetPaper().scene.scene); }
 BENCHMARK(BM_HapticTickElastic)->Name("BM_HapticTick/paper_elastic")->Unit(benchmark::kMicrosecond)->Iterations(14201);
 BENCHMARK(BM_HapticTickRigid)->Name("BM_HapticTick/paper_rigid")->Unit(benchmark::kMicrosecond)->Iterations(14201);

@@ -4,7 +4,9 @@
 // of `virep analyze` on the original CSV, their boundaries within a few samples.
 #include <algorithm>
 #include <fstream>
+#include <regex>
 #include <set>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -66,6 +68,23 @@ Live StartServer(const std::string& name, const std::string& domain, const std::
   return l;
 }
 
+// The loop's ticks and its waits that polled for the pose, summed over the demonstrations the
+// server's log reports.
+struct PolledWaits {
+  long ticks{0}, polled{0};
+  int demonstrations{0};
+};
+PolledWaits PolledWaitsOf(const std::string& log) {
+  PolledWaits w;
+  static const std::regex line(R"(late ticks \d+ of (\d+), stalls \d+, polled waits (\d+))");
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator(); ++it) {
+    w.ticks += std::stol((*it)[1]);
+    w.polled += std::stol((*it)[2]);
+    ++w.demonstrations;
+  }
+  return w;
+}
+
 // Stops the server (SIGTERM, a clean exit) and opens its archive, which must hold exactly one
 // complete demonstration by `operator_name`; *id is that demonstration's (-1 if not).
 std::unique_ptr<storage::Store> StopAndOpenArchive(Live* live, const std::string& operator_name, std::int64_t* id) {
@@ -95,6 +114,12 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
   std::int64_t id = -1;
   auto store = StopAndOpenArchive(&live, "ada", &id);
   ASSERT_GE(id, 0);
+  // Alone on a server with a spare core, the session's loop polls for its poses (spin mode).
+  const PolledWaits waits = PolledWaitsOf(live.server->Output());
+  ASSERT_EQ(waits.demonstrations, 1) << live.server->Output();
+  if (std::thread::hardware_concurrency() >= 2) {
+    EXPECT_GT(waits.polled, waits.ticks / 10) << live.server->Output();
+  }
   const auto live_runs = store->GetRuns(id).value();
   const auto live_program = store->ListPrograms(id).value().at(0);
 
@@ -183,6 +208,13 @@ void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool 
   for (auto& s : stations) EXPECT_EQ(s->Wait(120), 0) << s->Output() << live.server->Output();
   live.server->Signal(SIGTERM);
   ASSERT_EQ(live.server->Wait(30), 0) << live.server->Output();
+  // More sessions than spare cores: the loops sleep on their poses (a session polls only while
+  // it is alone on a 2-core server: before the next one opens, after the others closed).
+  const PolledWaits waits = PolledWaitsOf(live.server->Output());
+  EXPECT_EQ(waits.demonstrations, n) << live.server->Output();
+  if (n >= 8) {
+    EXPECT_LT(waits.polled, waits.ticks / 4) << live.server->Output();
+  }
   auto store = storage::OpenSqliteStore(live.db).value();
   const std::vector<storage::DemoInfo> demos = store->ListDemonstrations({}).value();
   ASSERT_EQ(static_cast<int>(demos.size()), n);
