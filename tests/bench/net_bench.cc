@@ -204,18 +204,24 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
       last[f.session_id()] = now;
     }
   });
-  std::uint64_t seq = 0;
-  auto stream = [&](double s) {
+  // The stations stream from their own thread all along, as real ones do while their
+  // requests are pending (streaming from the requesting thread starved the first sessions of
+  // poses while the later ones started: they were interrupted as silent).
+  std::atomic<bool> streaming{true};
+  std::thread streamer([&] {
+    std::uint64_t seq = 0;
     auto next = Clock::now();
-    for (int k = 0; k < static_cast<int>(s * 1000); ++k) {
+    while (streaming.load()) {
       next += std::chrono::milliseconds(1);
       ++seq;
       for (std::uint32_t id : ids) pose->Write(proto::PoseToWire(id, seq, NowNs(), home, true));
       std::this_thread::sleep_until(next);
     }
-  };
-  stream(0.2);
+  });
+  auto sleep_s = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+  sleep_s(0.2);
   for (std::uint32_t id : ids) call(msg::kStart, id, "");
+  sleep_s(0.2);  // every loop recording
   rusage r0{};
   ::getrusage(RUSAGE_SELF, &r0);
   const auto t0 = Clock::now();
@@ -223,7 +229,7 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
     std::lock_guard<std::mutex> lock(mu);
     measuring = true;
   }
-  stream(seconds);
+  sleep_s(seconds);
   {
     std::lock_guard<std::mutex> lock(mu);
     measuring = false;
@@ -237,6 +243,8 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   force->OnData(nullptr);
   int interrupted = 0;  // An abort of a recording the server already ended: it interrupted it.
   for (std::uint32_t id : ids) interrupted += call(msg::kAbort, id, "").ok() ? 0 : 1;
+  streaming = false;
+  streamer.join();
   stop = true;
   serve.join();
   srv.reset();
