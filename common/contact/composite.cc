@@ -1,6 +1,7 @@
 #include "common/contact/composite.h"
 
 #include <algorithm>
+#include <utility>
 #include <charconv>
 #include <cstring>
 
@@ -84,23 +85,35 @@ size_t FormatState(const ContactState& state, char* out, size_t capacity) {
   return n;
 }
 
-void ComposeInPlace(const world::Scene& scene, std::vector<SingleContact>* contacts,
-                    std::vector<unsigned char>* drop) {
+void ComposeInPlace(const world::Scene& scene, std::vector<SingleContact>* contacts, ComposeScratch* scratch) {
   std::vector<SingleContact>& cs = *contacts;
-  drop->assign(cs.size(), 0);
+  std::vector<unsigned char>& drop = scratch->drop;
+  std::vector<int>& order = scratch->order;
+  drop.assign(cs.size(), 0);
+  order.resize(cs.size());
+  for (size_t i = 0; i < cs.size(); ++i) order[i] = static_cast<int>(i);
+  const auto place = [&](int i) { return std::pair<int, int>(cs[i].object_index, cs[i].segment); };
+  std::sort(order.begin(), order.end(), [&](int x, int y) { return std::pair(place(x), x) < std::pair(place(y), y); });
+  // In index order, each contact against the not yet absorbed ones on its object and the same
+  // or an adjacent segment (whether a absorbs is an "any" over them: their order is free).
   for (size_t a = 0; a < cs.size(); ++a) {
-    for (size_t b = 0; b < cs.size(); ++b) {
-      if (a == b || (*drop)[b]) continue;
-      const SingleContact& A = cs[a];
+    const SingleContact& A = cs[a];
+    const auto lo = std::lower_bound(order.begin(), order.end(), std::pair(A.object_index, A.segment - 1),
+                                     [&](int x, const std::pair<int, int>& key) { return place(x) < key; });
+    for (auto it = lo; it != order.end() && place(*it) <= std::pair(A.object_index, A.segment + 1); ++it) {
+      const auto b = static_cast<size_t>(*it);
+      if (a == b || drop[b]) continue;
       const SingleContact& B = cs[b];
-      if (A.object_index != B.object_index || std::abs(A.segment - B.segment) > 1) continue;
       const bool end_absorbed = IsVertexDlo(A) && !IsVertexDlo(B) && A.segment != B.segment;
-      if (end_absorbed || Bounds(scene.objects()[A.object_index].shape, A, B)) (*drop)[a] = 1;
+      if (end_absorbed || Bounds(scene.objects()[A.object_index].shape, A, B)) {
+        drop[a] = 1;
+        break;
+      }
     }
   }
   size_t kept = 0;
   for (size_t i = 0; i < cs.size(); ++i) {
-    if (!(*drop)[i]) cs[kept++] = cs[i];
+    if (!drop[i]) cs[kept++] = cs[i];
   }
   cs.resize(kept);
   const auto less = [](const SingleContact& x, const SingleContact& y) {
@@ -117,8 +130,8 @@ void ComposeInPlace(const world::Scene& scene, std::vector<SingleContact>* conta
 }
 
 ContactState Compose(const world::Scene& scene, std::vector<SingleContact> contacts) {
-  std::vector<unsigned char> drop;
-  ComposeInPlace(scene, &contacts, &drop);
+  ComposeScratch scratch;
+  ComposeInPlace(scene, &contacts, &scratch);
   return ContactState{std::move(contacts)};
 }
 

@@ -33,9 +33,16 @@ size_t FormatState(const ContactState& state, char* out, size_t capacity);
 /// whose obstacle feature bounds another's (edge of a face, vertex of an edge) on the same or
 /// an adjacent segment is absorbed, a DLO-end contact is absorbed by a body contact on the
 /// adjacent segment, duplicates are removed; the result is sorted canonically. Allocation-free
-/// when `drop` has capacity for contacts->size() flags.
-void ComposeInPlace(const world::Scene& scene, std::vector<SingleContact>* contacts,
-                    std::vector<unsigned char>* drop);
+/// when `scratch` has capacity for contacts->size() entries.
+struct ComposeScratch {
+  std::vector<unsigned char> drop;
+  std::vector<int> order;  ///< Contacts by (object, segment): the neighbours of one are a range.
+  void Reserve(size_t n) {
+    drop.reserve(n);
+    order.reserve(n);
+  }
+};
+void ComposeInPlace(const world::Scene& scene, std::vector<SingleContact>* contacts, ComposeScratch* scratch);
 
 /// As ComposeInPlace, returning a new state (allocates).
 ContactState Compose(const world::Scene& scene, std::vector<SingleContact> contacts);

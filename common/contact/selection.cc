@@ -20,7 +20,7 @@ ContactSelector::ContactSelector(const world::Scene& scene, const dlo::DloModel&
   next_tracks_.reserve(n);
   proximities_.reserve(n);
   state_.contacts.reserve(n);
-  drop_.reserve(n);
+  compose_.Reserve(n);
   candidates_.reserve(std::min<size_t>(scene.objects().size(), 64));
   classify_scratch_.Reserve(scene);
 }
@@ -56,7 +56,7 @@ const ContactState& ContactSelector::Update(const std::vector<Eigen::Vector3d>& 
   std::sort(next_tracks_.begin(), next_tracks_.end(),
             [](const Track& a, const Track& b) { return a.first < b.first; });
   tracks_.swap(next_tracks_);
-  ComposeInPlace(scene_, &state_.contacts, &drop_);
+  ComposeInPlace(scene_, &state_.contacts, &compose_);
   return state_;
 }
 

@@ -44,7 +44,7 @@ class ContactSelector {
   std::vector<Proximity> proximities_;
   std::vector<int> candidates_;  // Objects near the DLO (scratch).
   ClassifyScratch classify_scratch_;
-  std::vector<unsigned char> drop_;
+  ComposeScratch compose_;
   ContactState state_;
 };
 

@@ -109,6 +109,9 @@ Result<ConvexPolyhedron> ConvexPolyhedron::Build(std::vector<Eigen::Vector3d> ve
     const int f = static_cast<int>(poly.faces_.size());
     for (size_t i = 0; i < loop.size(); ++i) {
       directed[{loop[i], loop[(i + 1) % loop.size()]}] = f;
+      const Eigen::Vector3d& a = poly.vertices_[loop[i]];
+      const Eigen::Vector3d& b = poly.vertices_[loop[(i + 1) % loop.size()]];
+      face.edge_normals.push_back((b - a).cross(face.normal).normalized());  // counter-clockwise loop
     }
     poly.faces_.push_back(std::move(face));
   }
@@ -204,11 +207,7 @@ bool ConvexPolyhedron::FaceContainsProjection(int f, const Eigen::Vector3d& p,
   const Face& face = faces_.at(f);
   const auto& loop = face.vertices;
   for (size_t i = 0; i < loop.size(); ++i) {
-    const Eigen::Vector3d& a = vertices_[loop[i]];
-    const Eigen::Vector3d& b = vertices_[loop[(i + 1) % loop.size()]];
-    // In-plane outward normal of edge a->b (counter-clockwise loop).
-    const Eigen::Vector3d m = (b - a).cross(face.normal).normalized();
-    if (m.dot(p - a) > tolerance) return false;
+    if (face.edge_normals[i].dot(p - vertices_[loop[i]]) > tolerance) return false;
   }
   return true;
 }

@@ -23,6 +23,9 @@ struct Face {
   std::vector<int> edges;  ///< Edge ids of the loop, edges[i] joins vertices[i], vertices[i+1].
   Eigen::Vector3d normal{Eigen::Vector3d::UnitZ()};
   double offset{0.0};
+  /// In-plane outward unit normal of edge i (vertices[i] -> vertices[i+1]), for the
+  /// containment test on the haptic path (computed once at Build).
+  std::vector<Eigen::Vector3d> edge_normals;
 };
 
 /// An edge joining vertices v[0], v[1], shared by faces f[0] and f[1].

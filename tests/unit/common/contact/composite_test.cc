@@ -59,6 +59,28 @@ GTEST_TEST(ComposeTest, EdgeOfAFaceOnAnAdjacentSegmentIsAbsorbed) {
   EXPECT_FALSE(unstable.stable());
 }
 
+// The rule, whatever the input order and however many other contacts lie around: an edge
+// contact on segment k is absorbed by a face it bounds on segment k-1, k or k+1 of the same
+// object, not by one two segments away nor by the same face of another object.
+GTEST_TEST(ComposeTest, AbsorptionLooksAtBothNeighbouringSegmentsInAnyInputOrder) {
+  const world::Scene scene = ThreeBoxes();
+  const int edge = scene.objects()[0].shape.faces()[5].edges[0];
+  constexpr int k = 20;
+  for (int offset = -2; offset <= 2; ++offset) {
+    for (bool edge_first : {true, false}) {
+      std::vector<SingleContact> cs;
+      // Body contacts of a cable lying on box 2 (object 1), around and between the two.
+      for (int j = 0; j < 40; ++j) cs.push_back(Make(1, 2, DloFeature::kE, FeatureKind::kFace, 5, ContactClass::kEF, j));
+      const SingleContact e = Make(0, 5, DloFeature::kE, FeatureKind::kEdge, edge, ContactClass::kEE2, k);
+      const SingleContact f = Make(0, 5, DloFeature::kE, FeatureKind::kFace, 5, ContactClass::kEF, k + offset);
+      cs.insert(cs.begin() + 17, edge_first ? e : f);
+      cs.insert(cs.begin() + 31, edge_first ? f : e);
+      const std::string expected = std::abs(offset) <= 1 ? "E/F,2 & E/F,5" : "E/F,2 & E/F,5 & E/E-2,5";
+      EXPECT_EQ(Compose(scene, cs).ToString(), expected) << "face at k" << offset << (edge_first ? ", edge first" : "");
+    }
+  }
+}
+
 GTEST_TEST(ComposeTest, EndVertexAbsorbedByBodyOnAdjacentSegmentAndDuplicatesRemoved) {
   const world::Scene scene = ThreeBoxes();
   ContactState s = Compose(scene, {Make(0, 5, DloFeature::kV0, FeatureKind::kFace, 5, ContactClass::kVF, 0),
