@@ -83,12 +83,20 @@ void SegmentToFace(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Con
       best->p_WY = y;
     }
   };
+  int ends_over_face = 0;
   for (int end = 0; end < 2; ++end) {
     const Eigen::Vector3d& p = end == 0 ? a : b;
     const double h = face.normal.dot(p) - face.offset;
     const Eigen::Vector3d q = p - h * face.normal;
-    if (h >= 0.0 && poly.FaceContainsProjection(f, q, 0.0)) consider(h, end, p, q);
+    if (h >= 0.0 && poly.FaceContainsProjection(f, q, 0.0)) {
+      consider(h, end, p, q);
+      ++ends_over_face;
+    }
   }
+  // Both ends over the (convex) polygon: no point of its edges is nearer than the nearer end's
+  // plane distance, so they could only tie, and ties keep the end (a cable resting on a face
+  // skips its edges).
+  if (ends_over_face == 2) return;
   const auto& loop = face.vertices;
   for (size_t i = 0; i < loop.size(); ++i) {
     const Eigen::Vector3d& c = poly.vertices()[loop[i]];

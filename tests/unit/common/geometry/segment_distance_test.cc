@@ -81,6 +81,39 @@ GTEST_TEST(SegmentToPolyhedronTest, MatchesReferenceOnRandomConfigurations) {
   EXPECT_GT(many_faced, 50);
 }
 
+// A cable lies on a box: segments just over its top face (the haptic path's usual case, which
+// skips the face's edges), tilted, and segments whose one end passes beyond the face's border
+// and below its plane, where an edge is nearest: the distance and the points of the sampled
+// reference.
+GTEST_TEST(SegmentToPolyhedronTest, SegmentsOverAFaceAndAcrossItsBorderMatchTheReference) {
+  const ConvexPolyhedron box = ConvexPolyhedron::MakeBox({0.2, 0.2, 0.1}, MakePose({0, 0, -0.05})).value();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int over = 0, across = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const bool cross = trial % 2 == 1;
+    const Eigen::Vector3d a(0.09 * u(rng), 0.09 * u(rng), 0.004 + 0.002 * u(rng));
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), 0.0).normalized();
+    // Over: the other end within the face, up to 1 mm higher or lower. Across: beyond the
+    // border (x or y > 0.1) and down to 6 mm below the top plane.
+    const Eigen::Vector3d b = cross ? Eigen::Vector3d(a + 0.3 * dir + Eigen::Vector3d(0, 0, -0.005 * (1.2 + u(rng))))
+                                    : Eigen::Vector3d(a + 0.005 * dir + Eigen::Vector3d(0, 0, 0.001 * u(rng)));
+    auto cp = SegmentToPolyhedron(a, b, box, 1.0);
+    ASSERT_TRUE(cp.has_value());
+    if (cp->penetrating) continue;
+    double ref = 1e9;
+    constexpr int kSamples = 4000;
+    for (int k = 0; k <= kSamples; ++k) ref = std::min(ref, PointToPolyhedron(a + (b - a) * (double(k) / kSamples), box));
+    EXPECT_LE(cp->distance, ref + 1e-9) << "trial " << trial;
+    EXPECT_GE(cp->distance, ref - 1e-4 * (b - a).norm()) << "trial " << trial;
+    EXPECT_NEAR((cp->p_WX - cp->p_WY).norm(), cp->distance, 1e-9);
+    EXPECT_NEAR(box.SignedPlaneDistance(cp->p_WY), 0.0, 1e-9);
+    (cross ? across : over) += 1;
+  }
+  EXPECT_GT(over, 150);
+  EXPECT_GT(across, 150);
+}
+
 // A point (a == b) outside, on an edge's and a vertex's Voronoi region, and inside.
 GTEST_TEST(SegmentToPolyhedronTest, PointQueriesFindFaceEdgeAndVertex) {
   auto box = ConvexPolyhedron::MakeBox({0.2, 0.2, 0.2}, Pose::Identity());
