@@ -1,5 +1,7 @@
 #include "server/live_session.h"
 
+#include <pthread.h>
+
 #include <chrono>
 
 namespace virep::server {
@@ -54,6 +56,9 @@ Result<std::unique_ptr<LiveSession>> LiveSession::Open(std::uint32_t id, io::Loa
   if (!teaching.ok()) return teaching.status();
   s->teaching_ = *std::move(teaching);
   s->thread_ = std::thread([p = s.get()] { p->Loop(); });
+  // Named for top -H, perf and gdb ("virep-tick-12"; at most 15 characters).
+  const std::string name = "virep-tick-" + std::to_string(id % 10000);
+  pthread_setname_np(s->thread_.native_handle(), name.c_str());
   return s;
 }
 

@@ -19,6 +19,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/io/demo_csv.h"
 #include "common/io/file.h"
 #include "common/io/scene_io.h"
 #include "proto/dds/bus.h"
@@ -149,7 +150,10 @@ void Print(const char* name, const Figures& f) {
 
 // Capacity: N sessions on the elastic paper scene with a 50-segment cable, all streamed from one
 // thread at 1 kHz; per session the gaps between its force messages, late by more than 1 ms
-// (p99 of the lateness), and the process CPU per session.
+// (p99 of the lateness), and the process CPU per session. `demo` null: every station holds the
+// scene's initial gripper pose (the cable rests on the block, grasped: 51 contacts, the
+// heaviest state of the paper's demonstration); else station i plays the demonstration forth
+// and back from sample i L / N on (the sessions in different phases of the teaching).
 struct Capacity {
   double late_p99_ms{0};
   double late_share{0};
@@ -157,7 +161,7 @@ struct Capacity {
   int interrupted{0};         // sessions the server interrupted (their station seemed silent)
 };
 
-Capacity RunSessions(int n, int domain, const std::string& scene_json, double seconds) {
+Capacity RunSessions(int n, int domain, const std::string& scene_json, double seconds, const teach::Demonstration* demo) {
   server::ServerOptions so;
   so.db = "/tmp/virep-bench-cap-" + std::to_string(::getpid()) + ".db";
   so.bus.domain = domain;
@@ -211,10 +215,16 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   std::thread streamer([&] {
     std::uint64_t seq = 0;
     auto next = Clock::now();
+    const long L = demo ? static_cast<long>(demo->samples.size()) : 1;
+    const long period = std::max(1L, 2 * (L - 1));
     while (streaming.load()) {
       next += std::chrono::milliseconds(1);
       ++seq;
-      for (std::uint32_t id : ids) pose->Write(proto::PoseToWire(id, seq, NowNs(), home, true));
+      for (size_t i = 0; i < ids.size(); ++i) {
+        const long m = (static_cast<long>(seq) + static_cast<long>(i) * L / n) % period;
+        const teach::DemoSample* at = demo ? &demo->samples[m < L ? m : period - m] : nullptr;
+        pose->Write(proto::PoseToWire(ids[i], seq, NowNs(), at ? at->X_WD : home, at ? at->grip : true));
+      }
       std::this_thread::sleep_until(next);
     }
   });
@@ -320,15 +330,20 @@ int main(int argc, char** argv) {
   const std::string key = "\"segments\":";
   const size_t at = fifty.find(key);
   if (at != std::string::npos) fifty.replace(at + key.size(), fifty.find_first_of(",}", at) - at - key.size(), "50");
-  std::printf("\ncapacity, elastic paper scene with 50 segments, %.0f s each (late = force gap beyond 2 ms):\n",
-              capacity_seconds);
-  for (int n : session_counts) {
-    const Capacity c = RunSessions(n, domain + 3 + n % 16, fifty, capacity_seconds);
-    std::printf("  %2d sessions: lateness p99 %6.2f ms, late gaps %5.2f %%, process CPU %.3f cores per session", n,
-                c.late_p99_ms, 100.0 * c.late_share, c.cpu_per_session);
-    // A result built on a failure says so: an interrupted session sent no more forces.
-    if (c.interrupted > 0) std::printf("  -- INVALID: %d of %d sessions interrupted (overloaded)", c.interrupted, n);
-    std::printf("\n");
+  const teach::Demonstration paper = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
+  for (const teach::Demonstration* demo : {static_cast<const teach::Demonstration*>(nullptr), &paper}) {
+    std::printf("\ncapacity, elastic paper scene with 50 segments, %s, %.0f s each (late = force gap beyond 2 ms):\n",
+                demo ? "stations replaying the paper demonstration in different phases"
+                     : "grippers held at the start (the cable resting on the block)",
+                capacity_seconds);
+    for (int n : session_counts) {
+      const Capacity c = RunSessions(n, domain + 3 + n % 16, fifty, capacity_seconds, demo);
+      std::printf("  %2d sessions: lateness p99 %6.2f ms, late gaps %5.2f %%, process CPU %.3f cores per session", n,
+                  c.late_p99_ms, 100.0 * c.late_share, c.cpu_per_session);
+      // A result built on a failure says so: an interrupted session sent no more forces.
+      if (c.interrupted > 0) std::printf("  -- INVALID: %d of %d sessions interrupted (overloaded)", c.interrupted, n);
+      std::printf("\n");
+    }
   }
   return 0;
 }
