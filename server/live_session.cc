@@ -118,17 +118,19 @@ void LiveSession::WaitForTick(Clock::time_point previous, bool may_pull_in) {
 }
 
 void LiveSession::SpinForPose(std::unique_lock<std::mutex>& lock, Clock::time_point latest) {
-  const Clock::time_point due{std::chrono::nanoseconds(expected_ns_) + kTick};
+  Clock::time_point due{std::chrono::nanoseconds(expected_ns_) + kTick};
+  // Poses lost since: the next one is due on the same phase (a few ticks at most: streaming).
+  for (const auto now = Clock::now(); due + kSpinTail < now;) due += kTick;
   pose_cv_.wait_until(lock, std::min(due - kSpinLead, latest), [&] { return fresh_pose_ || quit_.load(); });
-  if (fresh_pose_ || quit_.load()) return;
-  const std::uint64_t seen = arrivals_.load(std::memory_order_relaxed);
   const Clock::time_point until = std::min(due + kSpinTail, latest);
+  if (fresh_pose_ || quit_.load() || Clock::now() >= until) return;
+  const std::uint64_t seen = arrivals_.load(std::memory_order_relaxed);
+  ++stats_.spins;
   lock.unlock();
   while (arrivals_.load(std::memory_order_acquire) == seen && !quit_.load(std::memory_order_relaxed) &&
          Clock::now() < until) {
     std::this_thread::yield();  // Lets a DDS thread bringing the pose run on this core.
   }
-  ++stats_.spins;
   lock.lock();
 }
 
