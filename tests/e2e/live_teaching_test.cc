@@ -3,8 +3,8 @@
 // re-analysed, gives exactly the live session's runs and program; the live runs have the states
 // of `virep analyze` on the original CSV, their boundaries within a few samples.
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <thread>
 
@@ -76,10 +76,15 @@ struct PolledWaits {
 };
 PolledWaits PolledWaitsOf(const std::string& log) {
   PolledWaits w;
-  static const std::regex line(R"(late ticks \d+ of (\d+), stalls \d+, polled waits (\d+))");
-  for (auto it = std::sregex_iterator(log.begin(), log.end(), line); it != std::sregex_iterator(); ++it) {
-    w.ticks += std::stol((*it)[1]);
-    w.polled += std::stol((*it)[2]);
+  const std::string key = "late ticks ";
+  for (size_t at = log.find(key); at != std::string::npos; at = log.find(key, at + 1)) {
+    long late = 0, ticks = 0, stalls = 0, polled = 0;
+    if (std::sscanf(log.c_str() + at, "late ticks %ld of %ld, stalls %ld, polled waits %ld", &late, &ticks, &stalls,
+                    &polled) != 4) {
+      continue;
+    }
+    w.ticks += ticks;
+    w.polled += polled;
     ++w.demonstrations;
   }
   return w;
