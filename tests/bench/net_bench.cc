@@ -12,7 +12,9 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -111,6 +113,49 @@ msg::SessionReply Call(proto::Writer<msg::SessionRequest>& req, proto::Reader<ms
   return reply;
 }
 
+// A virep-server in this process on `domain`, serving until destroyed (then its archive file
+// is removed), and a station participant's request/reply pair matched to it.
+class BenchServer {
+ public:
+  BenchServer(server::ServerOptions so, const std::string& name) : db_(so.db) {
+    srv_ = server::Server::Start(so).value();
+    serve_ = std::thread([this] { srv_->Run(stop_); });
+    proto::BusOptions o;
+    o.domain = so.bus.domain;
+    o.participant_name = name;
+    station_ = proto::Bus::Create(o).value();
+    req_ = station_->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
+    rep_ = station_->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
+  }
+  ~BenchServer() {
+    stop_ = true;
+    serve_.join();
+    srv_.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((db_ + suffix).c_str());
+  }
+  proto::Bus& station() { return *station_; }
+  /// Waits (10 s at most) until the requests, and whatever else `ready` asks, are matched.
+  void WaitMatched(const std::function<bool()>& ready) {
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    while (Clock::now() < deadline && (req_->matched() == 0 || rep_->counters().matched == 0 || !ready())) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  msg::SessionReply Call(std::uint8_t kind, std::uint32_t session, const std::string& json) {
+    return ::Call(*req_, *rep_, kind, session, ++corr_, json);
+  }
+
+ private:
+  std::string db_;
+  std::unique_ptr<server::Server> srv_;
+  std::atomic<bool> stop_{false};
+  std::thread serve_;
+  std::unique_ptr<proto::Bus> station_;
+  std::unique_ptr<proto::Writer<msg::SessionRequest>> req_;
+  std::unique_ptr<proto::Reader<msg::SessionReply>> rep_;
+  std::uint64_t corr_{0};
+};
+
 // One session on the paper scene: the round trip of poses streamed at 1 kHz. `spin_sessions`
 // as ServerOptions.
 Figures ServerRoundTrip(int domain, const std::string& scene_json, int samples, const geometry::Pose& home,
@@ -119,27 +164,12 @@ Figures ServerRoundTrip(int domain, const std::string& scene_json, int samples, 
   so.db = "/tmp/virep-bench-net-" + std::to_string(::getpid()) + ".db";
   so.bus.domain = domain;
   so.spin_sessions = spin_sessions;
-  auto srv = server::Server::Start(so).value();
-  std::atomic<bool> stop{false};
-  std::thread serve([&] { srv->Run(stop); });
-  proto::BusOptions o;
-  o.domain = domain;
-  o.participant_name = "station";
-  auto station = proto::Bus::Create(o).value();
-  auto req = station->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
-  auto rep = station->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
-  const auto deadline = Clock::now() + std::chrono::seconds(10);
-  while (Clock::now() < deadline && (req->matched() == 0 || rep->counters().matched == 0)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  const msg::SessionReply open = Call(*req, *rep, msg::kOpen, 0, 1, scene_json);
-  Call(*req, *rep, msg::kStart, open.session_id(), 2, "");
-  const Figures f = Stream(*station, open.session_id(), samples, home);
-  Call(*req, *rep, msg::kAbort, open.session_id(), 3, "");
-  stop = true;
-  serve.join();
-  srv.reset();
-  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((so.db + suffix).c_str());
+  BenchServer bench(so, "station");
+  bench.WaitMatched([] { return true; });
+  const msg::SessionReply open = bench.Call(msg::kOpen, 0, scene_json);
+  bench.Call(msg::kStart, open.session_id(), "");
+  const Figures f = Stream(bench.station(), open.session_id(), samples, home);
+  bench.Call(msg::kAbort, open.session_id(), "");
   return f;
 }
 
@@ -166,24 +196,12 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   so.db = "/tmp/virep-bench-cap-" + std::to_string(::getpid()) + ".db";
   so.bus.domain = domain;
   so.max_sessions = 64;
-  auto srv = server::Server::Start(so).value();
-  std::atomic<bool> stop{false};
-  std::thread serve([&] { srv->Run(stop); });
-  proto::BusOptions o;
-  o.domain = domain;
-  o.participant_name = "stations";
-  auto station = proto::Bus::Create(o).value();
-  auto req = station->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest).value();
-  auto rep = station->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply).value();
-  auto pose = station->MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
-  auto force = station->MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
-  const auto deadline = Clock::now() + std::chrono::seconds(10);
-  while (Clock::now() < deadline && (req->matched() == 0 || rep->counters().matched == 0 || pose->matched() == 0)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  std::uint64_t corr_next = 0;
+  BenchServer bench(so, "stations");
+  auto pose = bench.station().MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
+  auto force = bench.station().MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
+  bench.WaitMatched([&] { return pose->matched() > 0; });
   auto call = [&](std::uint8_t kind, std::uint32_t session, const std::string& json) {
-    return Call(*req, *rep, kind, session, ++corr_next, json);
+    return bench.Call(kind, session, json);
   };
 
   std::vector<std::uint32_t> ids;
@@ -255,10 +273,6 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   for (std::uint32_t id : ids) interrupted += call(msg::kAbort, id, "").ok() ? 0 : 1;
   streaming = false;
   streamer.join();
-  stop = true;
-  serve.join();
-  srv.reset();
-  for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((so.db + suffix).c_str());
   Capacity c;
   std::lock_guard<std::mutex> lock(mu);
   std::vector<double> all = late_ms;
