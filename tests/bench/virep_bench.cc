@@ -404,6 +404,29 @@ void BM_DloFramePaperHeld(benchmark::State& st) {
 }
 BENCHMARK(BM_DloFramePaperHeld)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond)->Iterations(3000);
 
+// The same frame of range(1) held cables stepped in turn on one thread, as one core of a server
+// with 2 x range(1) sessions runs them: each frame finds the caches holding the other cables'
+// working sets (16 sessions on this 2-core machine make 8 per core). Per-frame p50/p99.
+void BM_DloFramePaperHeldInTurn(benchmark::State& st) {
+  const world::Scene scene = PaperElastic(static_cast<int>(st.range(0)));
+  const dlo::DloModel model = dlo::DloModel::FromSpec(scene.dlo()).value();
+  std::vector<dlo::DloState> states;
+  for (int k = 0; k < st.range(1); ++k) states.push_back(dlo::MakeInitialState(model, scene.dlo().initial_gripper));
+  std::vector<double> all;
+  all.reserve(st.max_iterations);
+  size_t i = 0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(dlo::Step(model, dlo::StepInput{scene.dlo().initial_gripper, true, 1e-3, &scene}, &states[i]));
+    all.push_back(Micros(t0));
+    i = (i + 1) % states.size();
+  }
+  const Percentiles a = Summarize(std::move(all));
+  st.counters["p50_us"] = a.p50;
+  st.counters["p99_us"] = a.p99;
+}
+BENCHMARK(BM_DloFramePaperHeldInTurn)->Args({50, 1})->Args({50, 8})->Unit(benchmark::kMicrosecond)->Iterations(8000);
+
 std::string FreshDb(const char* name);
 
 // The whole server tick on the paper demonstration, as virep-server runs it: the teaching

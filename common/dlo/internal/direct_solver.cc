@@ -31,28 +31,34 @@ constexpr double kEngageTolerance = 1e-9;
 // Envelope blocks reserved per block row (a rod constraint needs 3; contacts widen a few).
 constexpr int kEnvelopeWidth = 8;
 
-// One scalar constraint row.
+// One scalar constraint row. (Kept small: a frame writes and reads ~3 per constraint, and
+// a server steps many rods in turn on one core, so the solver's working set is its speed.)
 struct Row {
-  double compliance{0};  // alpha~ / (1 + gamma): XPBD damping divided through (keeps A symmetric)
-  double rhs{0};         // -(C + alpha~ lambda + gamma dC) / (1 + gamma)
-  double* lambda{nullptr};  // null for the two padding rows of a contact
-  int contact{-1};       // index into DloState::contacts, or -1
-  double gap{0};         // contact rows: C at the last build (normal: n . (x - p) - r,
-                         // tangential: t . (x - anchor))
-  double contact_compliance{0};  // contact rows: alpha~ of the engaged contact
-  Eigen::Vector3d grad_a{Eigen::Vector3d::Zero()}, grad_b{Eigen::Vector3d::Zero()};  // d C / d x
-  Eigen::Vector3d grad_c{Eigen::Vector3d::Zero()};  // d C / d theta of the edge frame (rolling)
+  double compliance;  // alpha~ / (1 + gamma): XPBD damping divided through (keeps A symmetric)
+  double rhs;         // -(C + alpha~ lambda + gamma dC) / (1 + gamma)
+  double* lambda;     // the multiplier accumulated over the substep's Newton steps
+};
+
+// What a contact candidate's three rows (normal, two tangents) need to be switched in place.
+struct ContactRows {
+  double gap[3];      // C at the last build (normal: n . (x - p) - r, tangential: t . (x - anchor))
+  double compliance;  // alpha~ of the engaged contact
+  Vector3d grad_a[3], grad_b[3];  // d C / d x of the edge's nodes
+  Vector3d grad_c[3];             // d C / d theta of the edge frame (rolling)
 };
 
 // A constraint of 3 rows and its 3x3 gradient blocks on up to three bodies (row i of G[b] is
 // the gradient of row i on body b). A contact is one row padded with two decoupled rows (zero
-// gradient, unit compliance) so that every block of the system is 3x3.
+// gradient, unit compliance) so that every block of the system is 3x3. Built field by field
+// (no zeroing constructor: a frame builds ~2 per edge).
 struct Group {
-  int row0{0}, nb{0};
-  int contact_nb{2};  // bodies of an engaged contact: its two nodes (and its frame, rolling)
+  Group() {}  // NOLINT: leaves the members to BuildRows
+  int row0, nb;
+  int contact;     // index into DloState::contacts, or -1
+  int contact_nb;  // bodies of an engaged contact: its two nodes (and its frame, rolling)
   int body[kMaxSlots];
+  double scalar[kMaxSlots];  // G[b] = scalar[b] I when nonzero (node blocks; G[b] is not set)
   Matrix3d G[kMaxSlots];
-  double scalar[kMaxSlots];  // G[b] = scalar[b] I when nonzero (node blocks: the common case)
 };
 
 // An elastic rod's contact is a spring of stiffness k_n times the length of cable it stands
@@ -75,21 +81,21 @@ Vector3d BendTwist(const Quaterniond& omega, const Quaterniond& rest) {
 // Couples one row of a contact group (its gradient, compliance and right-hand side) or
 // decouples it in place (zero gradient, unit compliance, right-hand side -lambda: its multiplier
 // goes to 0), so switching never rebuilds the system's structure.
-void SetContactRow(bool on, int i, Group* g, Row* r) {
-  g->G[0].row(i) = on ? Eigen::RowVector3d(r->grad_a.transpose()) : Eigen::RowVector3d::Zero();
-  g->G[1].row(i) = on ? Eigen::RowVector3d(r->grad_b.transpose()) : Eigen::RowVector3d::Zero();
-  g->G[2].row(i) = on ? Eigen::RowVector3d(r->grad_c.transpose()) : Eigen::RowVector3d::Zero();
-  r->compliance = on ? r->contact_compliance : 1.0;
-  r->rhs = on ? -(r->gap + r->contact_compliance * *r->lambda) : -*r->lambda;
+void SetContactRow(bool on, int i, const ContactRows& c, Group* g, Row* r) {
+  g->G[0].row(i) = on ? Eigen::RowVector3d(c.grad_a[i].transpose()) : Eigen::RowVector3d::Zero();
+  g->G[1].row(i) = on ? Eigen::RowVector3d(c.grad_b[i].transpose()) : Eigen::RowVector3d::Zero();
+  g->G[2].row(i) = on ? Eigen::RowVector3d(c.grad_c[i].transpose()) : Eigen::RowVector3d::Zero();
+  r->compliance = on ? c.compliance : 1.0;
+  r->rhs = on ? -(c.gap[i] + c.compliance * *r->lambda) : -*r->lambda;
 }
 
 // A contact group (rows r[0..2]: normal, two tangents) off, sliding (normal row only) or
 // sticking (all three).
-void SetContactMode(bool active, bool stick, Group* g, Row* r) {
+void SetContactMode(bool active, bool stick, const ContactRows& c, Group* g, Row* r) {
   g->nb = active ? (stick ? g->contact_nb : 2) : 0;  // A sliding contact does not turn the frame.
-  SetContactRow(active, 0, g, &r[0]);
-  SetContactRow(active && stick, 1, g, &r[1]);
-  SetContactRow(active && stick, 2, g, &r[2]);
+  SetContactRow(active, 0, c, g, &r[0]);
+  SetContactRow(active && stick, 1, c, g, &r[1]);
+  SetContactRow(active && stick, 2, c, g, &r[2]);
 }
 
 Matrix3d Skew(const Vector3d& v) {
@@ -115,6 +121,7 @@ Matrix3d RelativeJacobian(const Quaterniond& q0, const Quaterniond& omega) {
 struct DirectWorkspace {
   std::vector<Row> rows;
   std::vector<Group> groups;
+  std::vector<ContactRows> contact_rows;  // by contact index (DloState::contacts)
   std::vector<int> first;
   std::vector<int> body_start, body_fill;
   std::vector<std::pair<int, int>> body_groups;  // (group, slot) by body, groups ascending
@@ -152,6 +159,7 @@ void PrepareDirect(const DloModel& model, DloState* s) {
     ws.first.reserve(max_groups);
     ws.x.reserve(max_groups);
     ws.contact_order.reserve(s->contacts.capacity());
+    ws.contact_rows.reserve(s->contacts.capacity());
     ws.lam.reserve(max_groups);
     ws.ldlt.Reserve(max_groups, kEnvelopeWidth);
   }
@@ -159,6 +167,7 @@ void PrepareDirect(const DloModel& model, DloState* s) {
   for (const auto& ct : s->contacts) ++ws.contact_start[ct.edge + 1];
   for (int j = 0; j < n; ++j) ws.contact_start[j + 1] += ws.contact_start[j];
   ws.contact_order.resize(s->contacts.size());
+  ws.contact_rows.resize(s->contacts.size());
   ws.body_fill.assign(n, 0);
   for (size_t i = 0; i < s->contacts.size(); ++i) {
     const int e = s->contacts[i].edge;
@@ -207,10 +216,12 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
     Group& g = ws->groups.emplace_back();
     g.row0 = static_cast<int>(ws->rows.size());
     g.nb = nb;
+    g.contact = -1;
+    g.contact_nb = 0;
     for (int b = 0; b < nb; ++b) {
       g.body[b] = ids[b];
-      g.G[b] = G[b];
       g.scalar[b] = scalar ? scalar[b] : 0.0;
+      if (g.scalar[b] == 0.0) g.G[b] = G[b];
     }
     for (int i = 0; i < 3; ++i) {
       Row r;
@@ -287,6 +298,7 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       const double C = ct.n_W.dot(x - ct.p_WY) - m.radius();
       Group& g = ws->groups.emplace_back();
       g.row0 = static_cast<int>(ws->rows.size());
+      g.contact = idx;
       g.body[0] = j;
       g.body[1] = j + 1;
       g.body[2] = B.Frame(j);
@@ -300,18 +312,16 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       const Vector3d shift = roll ? SurfaceShift(*s, ct, m.radius()) : Vector3d::Zero();
       const double alpha = ContactCompliance(m, c, ct);
       const Vector3d dirs[3] = {ct.n_W, ct.t1, ct.t2};
+      ContactRows& cr = ws->contact_rows[idx];
+      cr.compliance = alpha;
       for (int i = 0; i < 3; ++i) {
-        Row r;
-        r.lambda = i == 0 ? &ct.lambda_n : &ct.lambda_t[i - 1];
-        r.contact = i == 0 ? idx : -1;
-        r.gap = i == 0 ? C : dirs[i].dot(x + shift - ct.anchor);
-        r.contact_compliance = alpha;
-        r.grad_a = (1 - ct.s) * dirs[i];
-        r.grad_b = ct.s * dirs[i];
-        if (roll && i > 0) r.grad_c = dirs[i].dot(d3_cross_a) * d3;
-        ws->rows.push_back(r);
+        cr.gap[i] = i == 0 ? C : dirs[i].dot(x + shift - ct.anchor);
+        cr.grad_a[i] = (1 - ct.s) * dirs[i];
+        cr.grad_b[i] = ct.s * dirs[i];
+        cr.grad_c[i] = roll && i > 0 ? Vector3d(dirs[i].dot(d3_cross_a) * d3) : Vector3d::Zero();
+        ws->rows.push_back(Row{0.0, 0.0, i == 0 ? &ct.lambda_n : &ct.lambda_t[i - 1]});
       }
-      SetContactMode(ct.active, ct.stick, &g, &ws->rows[g.row0]);
+      SetContactMode(ct.active, ct.stick, cr, &g, &ws->rows[g.row0]);
     }
     // With an interior grasp the two edges at the grasp node bend against the gripper instead.
     if (j + 1 < n && !(ctx.grip && InteriorGrasp(m) && j == k - 1)) {
@@ -327,6 +337,47 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
     }
     if (k == n && j == n - 1) gripper_block();
   }
+}
+
+// a += w G_p G_q^T for two gradient blocks on one body (either a multiple of I or a full
+// block). Written out: Eigen's product stored w G_p and read it back across the stores (a
+// store-forwarding stall, ~15 % of the assembly). The sums keep the order of Eigen 3.4's 3x3
+// product (rows 0-1 as one packet, row 2 by reduction) and a multiple of I drops only exact
+// zero terms, so the numbers are those of the product it replaces, bit for bit.
+void AddBlock(double w, const Group& P, int bp, const Group& Q, int bq, Matrix3d* a) {
+  const double sp = P.scalar[bp], sq = Q.scalar[bq];
+  if (sp != 0.0 && sq != 0.0) {
+    a->diagonal().array() += w * sp * sq;
+    return;
+  }
+  if (sp != 0.0 || sq != 0.0) {
+    // (w s I) G^T or (w G) (s I)^T.
+    const Matrix3d& full = sp != 0.0 ? Q.G[bq] : P.G[bp];
+    for (int c = 0; c < 3; ++c) {
+      for (int r = 0; r < 3; ++r) {
+        (*a)(r, c) += sp != 0.0 ? (w * sp) * full(c, r) : (w * full(r, c)) * sq;
+      }
+    }
+    return;
+  }
+  const Matrix3d& gp = P.G[bp];
+  const Matrix3d& gq = Q.G[bq];
+  double wg[3][3];  // w G_p by rows, in registers (an Eigen temporary is stored and re-read)
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) wg[r][k] = w * gp(r, k);
+  }
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      const double p0 = wg[r][0] * gq(c, 0), p1 = wg[r][1] * gq(c, 1), p2 = wg[r][2] * gq(c, 2);
+      (*a)(r, c) += r == 2 ? p0 + (p1 + p2) : (p0 + p1) + p2;
+    }
+  }
+}
+
+// G^T v for a gradient block (a multiple of I or full).
+Vector3d TransposedTimes(const Group& g, int b, const Vector3d& v) {
+  if (g.scalar[b] != 0.0) return g.scalar[b] * v;
+  return g.G[b].transpose() * v;
 }
 
 // Assembles J W J^T + compliance on the envelope of the rows, factors it and solves for dlambda.
@@ -367,16 +418,9 @@ bool Solve(const SubstepContext& ctx, const DloState& s, DirectWorkspace* ws) {
       const auto [gp, bp] = ws->body_groups[p];
       if (gp < from) continue;  // Block row kept (with its factor).
       const Group& P = ws->groups[gp];
-      const Matrix3d WGp = w * P.G[bp];
       for (int q = begin; q <= p; ++q) {
         const auto [gq, bq] = ws->body_groups[q];
-        const Group& Q = ws->groups[gq];
-        if (P.scalar[bp] != 0.0 && Q.scalar[bq] != 0.0) {
-          // Both blocks are multiples of I.
-          A.At(gp, gq).diagonal().array() += w * P.scalar[bp] * Q.scalar[bq];
-        } else {
-          A.At(gp, gq).noalias() += WGp * Q.G[bq].transpose();
-        }
+        AddBlock(w, P, bp, ws->groups[gq], bq, &A.At(gp, gq));
       }
     }
   }
@@ -407,7 +451,7 @@ void BodyCorrections(const SubstepContext& ctx, const DloState& s, DirectWorkspa
   ws->dx.assign(B.Count(), Vector3d::Zero());
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     const Group& g = ws->groups[gi];
-    for (int b = 0; b < g.nb; ++b) ws->dx[g.body[b]].noalias() += g.G[b].transpose() * ws->x[gi];
+    for (int b = 0; b < g.nb; ++b) ws->dx[g.body[b]] += TransposedTimes(g, b, ws->x[gi]);
   }
   for (int id = 0; id < B.Count(); ++id) ws->dx[id] *= InverseMass(B, ctx, s, id);
 }
@@ -429,18 +473,19 @@ bool EngagePenetrating(const SubstepContext& ctx, DloState* s, DirectWorkspace* 
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     Group& g = ws->groups[gi];
     Row* r = &ws->rows[g.row0];
-    if (r->contact < 0 || g.nb > 0) continue;
-    const double gap = r->gap + r->grad_a.dot(ws->dx[g.body[0]]) + r->grad_b.dot(ws->dx[g.body[1]]);
+    if (g.contact < 0 || g.nb > 0) continue;
+    ContactRows& cr = ws->contact_rows[g.contact];
+    const double gap = cr.gap[0] + cr.grad_a[0].dot(ws->dx[g.body[0]]) + cr.grad_b[0].dot(ws->dx[g.body[1]]);
     if (gap >= -kEngageTolerance) continue;
-    SimContact& ct = s->contacts[r->contact];
+    SimContact& ct = s->contacts[g.contact];
     // A contact that slipped in this substep slides on (else release and engage could cycle).
     ct.stick = !ct.slipped && ctx.model->position_friction();
     ct.anchor = ct.x0;
     const Vector3d x = (1 - ct.s) * s->p_WN[ct.edge] + ct.s * s->p_WN[ct.edge + 1];
     const Vector3d shift = g.contact_nb == 3 ? SurfaceShift(*s, ct, ctx.model->radius()) : Vector3d::Zero();
-    r[1].gap = ct.t1.dot(x + shift - ct.anchor);
-    r[2].gap = ct.t2.dot(x + shift - ct.anchor);
-    SetContactMode(true, ct.stick, &g, r);
+    cr.gap[1] = ct.t1.dot(x + shift - ct.anchor);
+    cr.gap[2] = ct.t2.dot(x + shift - ct.anchor);
+    SetContactMode(true, ct.stick, cr, &g, r);
     MarkDirty(static_cast<int>(gi), ws);
     any = true;
   }
@@ -454,15 +499,15 @@ bool ReleaseSlipping(DloState* s, DirectWorkspace* ws) {
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     Group& g = ws->groups[gi];
     Row* r = &ws->rows[g.row0];
-    if (r->contact < 0 || g.nb == 0) continue;
-    SimContact& ct = s->contacts[r->contact];
+    if (g.contact < 0 || g.nb == 0) continue;
+    SimContact& ct = s->contacts[g.contact];
     if (!ct.stick) continue;
     const double fn = *r[0].lambda + ws->x[gi][0];
     const double ft = std::hypot(*r[1].lambda + ws->x[gi][1], *r[2].lambda + ws->x[gi][2]);
     if (ft <= ct.mu_s * fn) continue;
     ct.stick = false;
     ct.slipped = true;
-    SetContactMode(true, false, &g, r);
+    SetContactMode(true, false, ws->contact_rows[g.contact], &g, r);
     MarkDirty(static_cast<int>(gi), ws);
     any = true;
   }
@@ -474,22 +519,22 @@ bool ReleaseSlipping(DloState* s, DirectWorkspace* ws) {
 bool StepTowardSolution(DloState* s, DirectWorkspace* ws) {
   double t = 1.0;
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
-    if (ws->rows[ws->groups[gi].row0].contact < 0 || ws->groups[gi].nb == 0) continue;
+    if (ws->groups[gi].contact < 0 || ws->groups[gi].nb == 0) continue;
     const double target = Multiplier(*ws, static_cast<int>(gi)), cur = ws->lam[gi];
     if (target < 0) t = std::min(t, cur / (cur - target));
   }
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     Group& g = ws->groups[gi];
     Row& r = ws->rows[g.row0];
-    if (r.contact < 0 || g.nb == 0) continue;
+    if (g.contact < 0 || g.nb == 0) continue;
     const double target = Multiplier(*ws, static_cast<int>(gi));
     ws->lam[gi] += t * (target - ws->lam[gi]);
     // Only a pulling contact can block the step (a just engaged one starts at 0 and pushes).
     if (target < 0 && ws->lam[gi] <= 1e-12 * (1 + std::abs(target))) {
       ws->lam[gi] = 0;
-      SetContactMode(false, false, &g, &r);
+      SetContactMode(false, false, ws->contact_rows[g.contact], &g, &r);
       MarkDirty(static_cast<int>(gi), ws);
-      s->contacts[r.contact].slipped = true;  // Engaged again in this substep, it slides.
+      s->contacts[g.contact].slipped = true;  // Engaged again in this substep, it slides.
     }
   }
   return t >= 1.0;
@@ -503,12 +548,12 @@ bool ReleasePulling(DloState* s, DirectWorkspace* ws) {
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     Group& g = ws->groups[gi];
     Row* r = &ws->rows[g.row0];
-    if (r->contact < 0 || g.nb == 0) continue;
+    if (g.contact < 0 || g.nb == 0) continue;
     const double target = Multiplier(*ws, static_cast<int>(gi));
     ws->lam[gi] = std::max(0.0, target);
     if (target >= 0) continue;
-    SimContact& ct = s->contacts[r->contact];
-    SetContactMode(ct.stick, false, &g, r);
+    SimContact& ct = s->contacts[g.contact];
+    SetContactMode(ct.stick, false, ws->contact_rows[g.contact], &g, r);
     MarkDirty(static_cast<int>(gi), ws);
     ct.stick = false;
     ct.slipped = true;  // Engaged again in this substep, it slides.
@@ -524,8 +569,8 @@ void KeepActiveSet(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) 
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     const Group& g = ws->groups[gi];
     const Row& r = ws->rows[g.row0];
-    if (r.contact < 0) continue;
-    s->contacts[r.contact].active = g.nb > 0;
+    if (g.contact < 0) continue;
+    s->contacts[g.contact].active = g.nb > 0;
     if (g.nb > 0 && ws->x[gi][0] < -*r.lambda) {
       ws->x[gi][0] = -*r.lambda;
       clamped = true;
@@ -622,7 +667,8 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
     const Group& g = ws.groups[group];
     for (int b = 0; b < g.nb; ++b) {
       if (g.body[b] != id) continue;
-      for (int i = 0; i < 3; ++i) f += *ws.rows[g.row0 + i].lambda * g.G[b].row(i).transpose();
+      const Vector3d lambda(*ws.rows[g.row0].lambda, *ws.rows[g.row0 + 1].lambda, *ws.rows[g.row0 + 2].lambda);
+      f += TransposedTimes(g, b, lambda);
     }
     return Vector3d(f / h2);
   };
