@@ -6,7 +6,7 @@
 namespace virep::proto {
 
 void ForceToWire(std::uint32_t session, const PoseIn& used, std::int64_t tick, const dlo::StepOutput& out,
-                 double stiffness, bool recording, msg::ForceFeedback* m) {
+                 double stiffness, const Eigen::Vector3d& stiffness_axis, bool recording, msg::ForceFeedback* m) {
   m->session_id(session);
   m->seq_echo(used.seq);
   m->pose_stamp_ns(used.stamp_ns);
@@ -14,6 +14,7 @@ void ForceToWire(std::uint32_t session, const PoseIn& used, std::int64_t tick, c
   m->force({out.device.force.x(), out.device.force.y(), out.device.force.z()});
   m->torque({out.device.torque.x(), out.device.torque.y(), out.device.torque.z()});
   m->stiffness(stiffness);
+  m->stiffness_axis({stiffness_axis.x(), stiffness_axis.y(), stiffness_axis.z()});
   std::uint32_t flags = recording ? kRecording : 0u;
   if (out.input_rejected) flags |= kInputRejected;
   if (out.recovered) flags |= kSolverRecovered;

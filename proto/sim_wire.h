@@ -9,7 +9,7 @@
 namespace virep::proto {
 
 void ForceToWire(std::uint32_t session, const PoseIn& used, std::int64_t tick, const dlo::StepOutput& out,
-                 double stiffness, bool recording, msg::ForceFeedback* m);
+                 double stiffness, const Eigen::Vector3d& stiffness_axis, bool recording, msg::ForceFeedback* m);
 
 /// Fills a scene frame in place (its sequences keep their capacity between frames).
 void FrameToWire(std::uint32_t session, std::int64_t tick, double t, const dlo::DloState& dlo,

@@ -174,10 +174,11 @@ void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
   const double t = static_cast<double>(k) * kDt;
   teach::TeachOutput out = teaching_->Step(teach::TeachInput{t, pose.X_WD, pose.grip});
   const dlo::DloState& dlo = teaching_->dlo_state();
-  // Local stiffness for client-side rendering over slow links: the coupling's, in contact.
+  // Local stiffness for client-side rendering over slow links: the coupling's, in contact,
+  // along the direction in which the contacts push.
   const double stiffness = out.state->contacts.empty() ? 0.0 : teaching_->model().options().coupling_stiffness;
   out.dlo.input_rejected = out.dlo.input_rejected || out.input != teach::PoseVerdict::kOk;
-  proto::ForceToWire(id_, pose, k, out.dlo, stiffness, true, &force_msg_);
+  proto::ForceToWire(id_, pose, k, out.dlo, stiffness, dlo::ContactPushDirection(dlo), true, &force_msg_);
   out_.force->Write(force_msg_);
   // The recording holds the pose the step used (the held or caught-up one when the gate
   // refused the device's), so that replaying it takes the very same steps.

@@ -5,20 +5,27 @@
 
 namespace virep::client {
 
-void LocalForceModel::Update(const Eigen::Vector3d& w0, const Eigen::Vector3d& x0, double stiffness) {
+void LocalForceModel::Update(const Eigen::Vector3d& w0, const Eigen::Vector3d& x0, double stiffness,
+                             const Eigen::Vector3d& axis) {
   const bool usable = std::isfinite(stiffness) && stiffness >= 0.0;
   refused_ += !usable;
   w0_ = w0.allFinite() ? w0 : Eigen::Vector3d::Zero();
   x0_ = x0;
   k_ = usable ? stiffness : 0.0;
+  const bool unit = axis.allFinite() && std::abs(axis.norm() - 1.0) < 1e-6;
+  const bool no_axis = axis.allFinite() && axis.isZero(0.0);
+  refused_axis_ += !unit && !no_axis;
+  axis_ = unit ? axis : Eigen::Vector3d::Zero();
 }
 
 Eigen::Vector3d LocalForceModel::Render(const Eigen::Vector3d& x) const {
   const double f0 = w0_.norm();
-  if (f0 <= 0.0 || k_ == 0.0 || !x.allFinite()) return w0_;
-  const Eigen::Vector3d n = w0_ / f0;
-  const double f = std::max(0.0, f0 - k_ * n.dot(x - x0_));  // Pressed further: more; let go: less, never a pull.
-  return f * n;
+  if (k_ == 0.0 || !x.allFinite()) return w0_;
+  if (axis_.isZero(0.0) && f0 <= 0.0) return w0_;
+  const Eigen::Vector3d n = axis_.isZero(0.0) ? Eigen::Vector3d(w0_ / f0) : axis_;
+  // Pressed further: more push; let go: at most the push w0 has along n is taken away.
+  const double push = std::max(0.0, w0_.dot(n));
+  return w0_ + std::max(-k_ * n.dot(x - x0_), -push) * n;
 }
 
 Eigen::Vector3d WithLocalCorrection(const Eigen::Vector3d& f_safe, const LocalForceModel& model, const Eigen::Vector3d& x,

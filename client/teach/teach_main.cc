@@ -120,6 +120,9 @@ class Streamer {
         impaired_(impairment.active()), status_(status) {}
   /// The largest force the local model added to the server's (N).
   double max_local_correction() const { return max_local_; }
+  /// Stiffness values or axes from the server the local model refused (not finite, negative,
+  /// not a unit axis): it rendered without them.
+  long refused_local() const { return refused_local_.load(std::memory_order_relaxed); }
   const client::PassivityController& passivity() const { return passivity_; }
   double max_commanded() const { return max_commanded_; }
   void Start() { thread_ = std::thread([this] { Loop(); }); }
@@ -175,8 +178,9 @@ class Streamer {
       const double t = static_cast<double>(NowNs() - t0) * 1e-9;
       while (st_->forces->Take(&force)) {
         if (force.session_id() != st_->session) continue;
+        const auto& axis = force.stiffness_axis();
         const ForceUpdate u{Eigen::Vector3d(force.force()[0], force.force()[1], force.force()[2]), force.seq_echo(),
-                            force.stiffness()};
+                            force.stiffness(), Eigen::Vector3d(axis[0], axis[1], axis[2])};
         if (impaired_) {
           link_.Send(t, u);  // A slow link, simulated (tests).
         } else {
@@ -186,7 +190,8 @@ class Streamer {
       if (impaired_) update = link_.Receive(t);
       if (update && local_rendering_) {
         // Anchored where the device was when it sent the pose the server used.
-        local_.Update(update->force, sent_.At(update->seq, s.X_WD.translation()), update->stiffness);
+        local_.Update(update->force, sent_.At(update->seq, s.X_WD.translation()), update->stiffness, update->axis);
+        refused_local_.store(local_.refused_stiffness() + local_.refused_axis(), std::memory_order_relaxed);
       }
       // Safety first (clamp, slew, watchdog), then passivity against the device's velocity.
       const Eigen::Vector3d v = have_last_ ? Eigen::Vector3d((s.X_WD.translation() - last_p_) / kPeriod)
@@ -239,6 +244,7 @@ class Streamer {
     Eigen::Vector3d force;
     std::uint64_t seq;
     double stiffness;
+    Eigen::Vector3d axis;  // of the stiffness (unit; zero: the force's direction)
   };
 
   Station* st_;
@@ -250,6 +256,7 @@ class Streamer {
   bool local_rendering_;
   client::LocalForceModel local_;
   std::atomic<double> max_local_{0};
+  std::atomic<long> refused_local_{0};
   bool impaired_;
   client::StationStatus* status_;  // For the view (atomics only: no lock on this loop).
   long last_passivity_{0};
@@ -379,6 +386,10 @@ int RunDemonstration(const Demo& d) {
               "%.6f J; largest commanded force %.2f N; the local model added up to %.2f N\n",
               p.active_periods(), p.max_damping(), p.energy(), d.streamer->max_commanded(),
               d.streamer->max_local_correction());
+  if (d.streamer->refused_local() > 0) {
+    std::printf("virep-teach: the local model refused %ld stiffness values or axes from the server (not finite, "
+                "negative or not unit) and rendered without them\n", d.streamer->refused_local());
+  }
   if (d.streamer->stalls() > 0) {
     std::printf("virep-teach: the station's loop stalled %ld times (longest gap %.1f ms); a replay goes on where it was\n",
                 d.streamer->stalls(), d.streamer->longest_gap() * 1e3);

@@ -96,6 +96,19 @@ StepOutput Step(const DloModel& model, const StepInput& input, DloState* state) 
   return out;
 }
 
+Eigen::Vector3d ContactPushDirection(const DloState& state) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double total = 0;
+  for (const auto& ct : state.contacts) {
+    if (!(ct.lambda_n > 0)) continue;
+    sum += ct.lambda_n * ct.n_W;
+    total += ct.lambda_n;
+  }
+  // Pushes that cancel (a cable pinched between two faces) leave no direction.
+  if (!(total > 0) || !sum.allFinite() || sum.norm() <= 1e-6 * total) return Eigen::Vector3d::Zero();
+  return sum.normalized();
+}
+
 Wrench PayloadCompensated(const geometry::Pose& X_WG, const Wrench& w, double mass, const Eigen::Vector3d& com_G,
                           const Eigen::Vector3d& gravity) {
   const Eigen::Matrix3d R = X_WG.linear();

@@ -255,6 +255,13 @@ struct StepOutput {
   bool force_clamped{false};   ///< |device force| exceeded max_force and was clamped.
 };
 
+/// The direction in which the contacts of the last step push the DLO (world frame, unit): their
+/// normal forces summed, sum lambda_n n; zero without a pushing contact (and for the kinematic
+/// RLO, which has no contact forces). A haptic station renders its local stiffness along it:
+/// the contacts' normal, not the total force, which also carries the cable's weight, friction
+/// and inertia.
+Eigen::Vector3d ContactPushDirection(const DloState& state);
+
 /// The state of a DLO held at rest by a gripper at X_WG (the scene's initial state), lying
 /// straight along the gripper's +x axis.
 DloState MakeInitialState(const DloModel& model, const geometry::Pose& X_WG);

@@ -129,6 +129,33 @@ GTEST_TEST(LocalForceModelTest, RendersTheServersForcePlusTheStiffnessAlongItNev
   EXPECT_EQ(m.refused_stiffness(), 2);
 }
 
+// With the server's axis (where the contacts push), the stiffness acts along it and not along
+// the force: a force leaning by friction does not stiffen the sliding direction; a cable's
+// weight pulling against the push gets no extra pull when the hand lifts (only less push, down
+// to none); pressed in, the push grows by K per metre; an axis that is not a unit vector is
+// refused (counted) and the force's direction used.
+GTEST_TEST(LocalForceModelTest, RendersTheStiffnessAlongTheServersAxis) {
+  LocalForceModel m;
+  const Eigen::Vector3d up(0, 0, 1), x0(0, 0, 0.1);
+  m.Update(Eigen::Vector3d(0.8, 0, 2.0), x0, 1000.0, up);  // friction leans the force along +x
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0.01, 0, 0.1)).isApprox(Eigen::Vector3d(0.8, 0, 2.0)));  // slid 1 cm
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0, 0, 0.099)).isApprox(Eigen::Vector3d(0.8, 0, 3.0)));   // 1 mm in
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0, 0, 0.2)).isApprox(Eigen::Vector3d(0.8, 0, 0.0)));     // let go
+  // The hanging cable's tip on the table: the weight pulls down, the table pushes up.
+  m.Update(Eigen::Vector3d(0, 0, -0.3), x0, 1000.0, up);
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0, 0, 0.101)).isApprox(Eigen::Vector3d(0, 0, -0.3)));  // lifted: no pull added
+  EXPECT_TRUE(m.Render(Eigen::Vector3d(0, 0, 0.0995)).isApprox(Eigen::Vector3d(0, 0, 0.2)));  // pressed: more push
+  EXPECT_EQ(m.refused_axis(), 0);
+  for (const Eigen::Vector3d& bad : {Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(NAN, 0, 1), Eigen::Vector3d(0, 0.1, 0.9)}) {
+    m.Update(Eigen::Vector3d(0.8, 0, 2.0), x0, 1000.0, bad);
+    // Along the force's direction, as without an axis.
+    const Eigen::Vector3d n = Eigen::Vector3d(0.8, 0, 2.0).normalized();
+    EXPECT_TRUE(m.Render(x0 - 1e-3 * n).isApprox(Eigen::Vector3d(0.8, 0, 2.0) + n));
+  }
+  EXPECT_EQ(m.refused_axis(), 3);
+  EXPECT_EQ(m.refused_stiffness(), 0);
+}
+
 // The anchor of the local model: the position sent with the echoed seq, as long as it is
 // kept; an echo older than the ring, or of a seq never sent, anchors where the device is now.
 GTEST_TEST(LocalForceModelTest, TheEchoedSeqFindsThePositionOfThePoseTheServerUsed) {

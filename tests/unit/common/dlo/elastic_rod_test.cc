@@ -640,6 +640,35 @@ GTEST_TEST(RigidProxyTest, PressedIntoAFaceDoesNotPenetrate) {
   EXPECT_NEAR(s.X_WG.translation().z(), 0.1, 2e-3);
 }
 
+// Where the contacts push (the station's local stiffness axis): the face's normal, also when
+// friction tilts the force the hand feels (the proxy pressed onto the top face and dragged
+// sideways: the force leans by the friction angle); nothing in free space.
+GTEST_TEST(RigidProxyTest, ContactsPushAlongTheFacesNormalWhateverTheForceLeans) {
+  world::DloSpec spec = Cable(0.2, 1);
+  spec.model = "rigid";
+  spec.proxy = true;
+  const world::Scene scene = BlockScene(spec);
+  const DloModel m = DloModel::FromSpec(spec).value();
+  const double press = 10 * m.mass() * 9.81 / m.options().coupling_stiffness;
+  DloState s = MakeInitialState(m, geometry::MakePose({0.1, 0, 0.054}));
+  EXPECT_TRUE(ContactPushDirection(s).isZero());
+  StepOutput out;
+  for (int i = 0; i < 1000; ++i) {
+    const double dz = press * std::min(1.0, i / 300.0), y = i < 500 ? 0.0 : 1e-4 * (i - 500);  // 0.1 m/s
+    out = Step(m, StepInput{geometry::MakePose({0.1, y, 0.054 - dz}), true, 1e-3, &scene}, &s);
+  }
+  const Eigen::Vector3d push = ContactPushDirection(s), f = out.device.force.normalized();
+  const double push_deg = std::acos(std::min(1.0, push.z())) * 180 / M_PI;
+  const double force_deg = std::acos(std::min(1.0, f.z())) * 180 / M_PI;
+  std::printf("dragged: the force leans %.1f deg, the push %.3f deg\n", force_deg, push_deg);
+  EXPECT_NEAR(push.norm(), 1.0, 1e-12);
+  EXPECT_LT(push_deg, 0.5);
+  EXPECT_GT(force_deg, 10.0);
+  // Lifted off: no push.
+  for (int i = 0; i < 500; ++i) Step(m, StepInput{geometry::MakePose({0.1, 0.05, 0.2}), true, 1e-3, &scene}, &s);
+  EXPECT_TRUE(ContactPushDirection(s).isZero());
+}
+
 // No tunnelling at hand speeds: a cable swung at 1 m/s into a 1 cm thin plate (the device goes
 // on through it) stays in front of the plate.
 GTEST_TEST(ElasticContactTest, OneMeterPerSecondImpactDoesNotTunnel) {
