@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/dlo/internal/block3.h"
 #include "common/dlo/internal/envelope_ldlt.h"
 #include "common/dlo/internal/rod.h"
 
@@ -340,10 +341,8 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
 }
 
 // a += w G_p G_q^T for two gradient blocks on one body (either a multiple of I or a full
-// block). Written out: Eigen's product stored w G_p and read it back across the stores (a
-// store-forwarding stall, ~15 % of the assembly). The sums keep the order of Eigen 3.4's 3x3
-// product (rows 0-1 as one packet, row 2 by reduction) and a multiple of I drops only exact
-// zero terms, so the numbers are those of the product it replaces, bit for bit.
+// block; block3.h: Eigen's product stored w G_p and read it back across the stores). A
+// multiple of I drops only exact zero terms: the numbers are those of the full product.
 void AddBlock(double w, const Group& P, int bp, const Group& Q, int bq, Matrix3d* a) {
   const double sp = P.scalar[bp], sq = Q.scalar[bq];
   if (sp != 0.0 && sq != 0.0) {
@@ -360,18 +359,7 @@ void AddBlock(double w, const Group& P, int bp, const Group& Q, int bq, Matrix3d
     }
     return;
   }
-  const Matrix3d& gp = P.G[bp];
-  const Matrix3d& gq = Q.G[bq];
-  double wg[3][3];  // w G_p by rows, in registers (an Eigen temporary is stored and re-read)
-  for (int r = 0; r < 3; ++r) {
-    for (int k = 0; k < 3; ++k) wg[r][k] = w * gp(r, k);
-  }
-  for (int c = 0; c < 3; ++c) {
-    for (int r = 0; r < 3; ++r) {
-      const double p0 = wg[r][0] * gq(c, 0), p1 = wg[r][1] * gq(c, 1), p2 = wg[r][2] * gq(c, 2);
-      (*a)(r, c) += r == 2 ? p0 + (p1 + p2) : (p0 + p1) + p2;
-    }
-  }
+  AccumulateProductTransposed<1>(P.G[bp].data(), w, Q.G[bq].data(), a->data());
 }
 
 // G^T v for a gradient block (a multiple of I or full).

@@ -4,6 +4,8 @@
 
 #include <Eigen/LU>
 
+#include "common/dlo/internal/block3.h"
+
 namespace virep::dlo::internal {
 
 using Eigen::Matrix3d;
@@ -45,34 +47,6 @@ bool InverseIfPositiveDefinite(const Matrix3d& D, Matrix3d* inv) {
 }
 }  // namespace
 
-namespace {
-// 3x3 blocks as column-major arrays (Eigen's layout), products written out: Eigen's
-// expressions copied blocks through the stack in pieces that later loads straddled (a
-// store-forwarding stall on every block). The sums keep the order of Eigen 3.4's 3x3 product
-// (rows 0-1 as one packet: (p0 + p1) + p2; row 2 by reduction: p0 + (p1 + p2)), so the factor
-// is the one the Eigen expressions gave, bit for bit.
-inline double Sum3(int r, double p0, double p1, double p2) { return r == 2 ? p0 + (p1 + p2) : (p0 + p1) + p2; }
-
-// out = a b, or a b^T when kTransposed.
-template <bool kTransposed>
-inline void Product(const double* a, const double* b, double* out) {
-  for (int c = 0; c < 3; ++c) {
-    for (int r = 0; r < 3; ++r) {
-      const double b0 = kTransposed ? b[c] : b[3 * c], b1 = kTransposed ? b[3 + c] : b[3 * c + 1],
-                   b2 = kTransposed ? b[6 + c] : b[3 * c + 2];
-      out[3 * c + r] = Sum3(r, a[r] * b0, a[3 + r] * b1, a[6 + r] * b2);
-    }
-  }
-}
-
-// acc -= a b^T.
-inline void SubtractProductTransposed(const double* a, const double* b, double* acc) {
-  double p[9];
-  Product<true>(a, b, p);
-  for (int i = 0; i < 9; ++i) acc[i] -= p[i];
-}
-}  // namespace
-
 bool BlockEnvelopeLdlt::Factor(int from) {
   const int n = size();
   Matrix3d* t = scratch_.data();  // t[c] = L(r, c) D(c) of the current block row
@@ -80,15 +54,17 @@ bool BlockEnvelopeLdlt::Factor(int from) {
     const int fr = first_[r];
     Matrix3d* Lr = values_.data() + base_[r];  // indexed at columns >= fr only
     double d[9];
-    std::copy_n(Lr[r].data(), 9, d);
+    Copy3(Lr[r].data(), d);
     for (int c = fr; c < r; ++c) {
       const Matrix3d* Lc = values_.data() + base_[c];
       double sum[9];
-      std::copy_n(Lr[c].data(), 9, sum);
-      for (int k = std::max(fr, first_[c]); k < c; ++k) SubtractProductTransposed(t[k].data(), Lc[k].data(), sum);
-      std::copy_n(sum, 9, t[c].data());
-      Product<false>(sum, dinv_[c].data(), Lr[c].data());
-      SubtractProductTransposed(sum, Lr[c].data(), d);
+      Copy3(Lr[c].data(), sum);
+      for (int k = std::max(fr, first_[c]); k < c; ++k) {
+        AccumulateProductTransposed<-1>(t[k].data(), 1.0, Lc[k].data(), sum);
+      }
+      Copy3(sum, t[c].data());
+      Product3<false>(sum, 1.0, dinv_[c].data(), Lr[c].data());
+      AccumulateProductTransposed<-1>(sum, 1.0, Lr[c].data(), d);
     }
     Matrix3d sym;
     for (int j = 0; j < 3; ++j) {
