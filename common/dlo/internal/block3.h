@@ -54,4 +54,31 @@ inline void AccumulateProductTransposed(const double* a, double s, const double*
   }
 }
 
+/// acc += sign M x for a 3-vector x (rows 0-1 as a packet, as Eigen's 3x3 times 3x1).
+template <int kSign>
+inline void AccumulateMatrixVector(const double* m, const double* x, double* acc) {
+  const Packet2 p = (Load2(m) * x[0] + Load2(m + 3) * x[1]) + Load2(m + 6) * x[2];
+  const double r2 = m[2] * x[0] + (m[5] * x[1] + m[8] * x[2]);
+  Store2(acc, kSign > 0 ? Load2(acc) + p : Load2(acc) - p);
+  acc[2] = kSign > 0 ? acc[2] + r2 : acc[2] - r2;
+}
+
+/// out = M x (out must not alias x).
+inline void MatrixVector(const double* m, const double* x, double* out) {
+  Store2(out, (Load2(m) * x[0] + Load2(m + 3) * x[1]) + Load2(m + 6) * x[2]);
+  out[2] = m[2] * x[0] + (m[5] * x[1] + m[8] * x[2]);
+}
+
+/// acc += sign M^T x (each row a column of M dotted with x, in order, as Eigen's
+/// M.transpose() * x).
+template <int kSign>
+inline void AccumulateTransposedMatrixVector(const double* m, const double* x, double* acc) {
+  const double r0 = (m[0] * x[0] + m[1] * x[1]) + m[2] * x[2];
+  const double r1 = (m[3] * x[0] + m[4] * x[1]) + m[5] * x[2];
+  const double r2 = (m[6] * x[0] + m[7] * x[1]) + m[8] * x[2];
+  const Packet2 r01 = {r0, r1};
+  Store2(acc, kSign > 0 ? Load2(acc) + r01 : Load2(acc) - r01);
+  acc[2] = kSign > 0 ? acc[2] + r2 : acc[2] - r2;
+}
+
 }  // namespace virep::dlo::internal

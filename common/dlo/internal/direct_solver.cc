@@ -439,7 +439,17 @@ void BodyCorrections(const SubstepContext& ctx, const DloState& s, DirectWorkspa
   ws->dx.assign(B.Count(), Vector3d::Zero());
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     const Group& g = ws->groups[gi];
-    for (int b = 0; b < g.nb; ++b) ws->dx[g.body[b]] += TransposedTimes(g, b, ws->x[gi]);
+    for (int b = 0; b < g.nb; ++b) {
+      double* dx = ws->dx[g.body[b]].data();
+      const double* x = ws->x[gi].data();
+      if (g.scalar[b] != 0.0) {
+        const double sc = g.scalar[b];
+        Store2(dx, Load2(dx) + Packet2{sc * x[0], sc * x[1]});
+        dx[2] += sc * x[2];
+      } else {
+        AccumulateTransposedMatrixVector<1>(g.G[b].data(), x, dx);
+      }
+    }
   }
   for (int id = 0; id < B.Count(); ++id) ws->dx[id] *= InverseMass(B, ctx, s, id);
 }

@@ -80,15 +80,19 @@ void BlockEnvelopeLdlt::Solve(std::vector<Vector3d>* bp) const {
   const int n = size();
   for (int r = 0; r < n; ++r) {
     const Matrix3d* Lr = values_.data() + base_[r];
-    Vector3d sum = b[r];
-    for (int c = first_[r]; c < r; ++c) sum.noalias() -= Lr[c] * b[c];
-    b[r] = sum;
+    double* br = b[r].data();
+    for (int c = first_[r]; c < r; ++c) AccumulateMatrixVector<-1>(Lr[c].data(), b[c].data(), br);
   }
-  for (int r = 0; r < n; ++r) b[r] = dinv_[r] * b[r];
+  for (int r = 0; r < n; ++r) {
+    double y[3];
+    MatrixVector(dinv_[r].data(), b[r].data(), y);
+    Store2(b[r].data(), Load2(y));
+    b[r][2] = y[2];
+  }
   for (int r = n - 1; r >= 0; --r) {
     const Matrix3d* Lr = values_.data() + base_[r];
-    const Vector3d x = b[r];
-    for (int c = first_[r]; c < r; ++c) b[c].noalias() -= Lr[c].transpose() * x;
+    const double x[3] = {b[r][0], b[r][1], b[r][2]};
+    for (int c = first_[r]; c < r; ++c) AccumulateTransposedMatrixVector<-1>(Lr[c].data(), x, b[c].data());
   }
 }
 
