@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "common/dlo/dlo.h"
+#include "common/dlo/internal/block3.h"
 
 namespace virep::dlo::internal {
 
@@ -22,10 +23,13 @@ inline Eigen::Quaterniond Pure(const Eigen::Vector3d& v) {
   return Eigen::Quaterniond(0, v.x(), v.y(), v.z());
 }
 
-/// Director d3 = q e3 q* in closed form.
+/// Director d3 = q e3 q* in closed form. (x and y are stored as one packet: Eigen reads them
+/// so, and two scalar stores read back as one packet stall; block3.h.)
 inline Eigen::Vector3d D3(const Eigen::Quaterniond& q) {
-  return Eigen::Vector3d(2 * (q.x() * q.z() + q.w() * q.y()), 2 * (q.y() * q.z() - q.w() * q.x()),
-                         q.w() * q.w() - q.x() * q.x() - q.y() * q.y() + q.z() * q.z());
+  Eigen::Vector3d d;
+  Store2(d.data(), Packet2{2 * (q.x() * q.z() + q.w() * q.y()), 2 * (q.y() * q.z() - q.w() * q.x())});
+  d.z() = q.w() * q.w() - q.x() * q.x() - q.y() * q.y() + q.z() * q.z();
+  return d;
 }
 
 /// a + s b on the quaternion coefficients.
