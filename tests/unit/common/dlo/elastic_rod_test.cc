@@ -616,10 +616,16 @@ GTEST_TEST(ElasticContactTest, PressingHardDoesNotPenetrate) {
 
 // The rigid RLO as a proxy: pressed into a face with 10x its weight it stays on the face, and
 // the device force is what the face pushes back with; a kinematic RLO would sink with the device.
-GTEST_TEST(RigidProxyTest, PressedIntoAFaceDoesNotPenetrate) {
+// A 0.2 m rigid RLO as a proxy body over the block.
+world::DloSpec RigidProxy() {
   world::DloSpec spec = Cable(0.2, 1);
   spec.model = "rigid";
   spec.proxy = true;
+  return spec;
+}
+
+GTEST_TEST(RigidProxyTest, PressedIntoAFaceDoesNotPenetrate) {
+  const world::DloSpec spec = RigidProxy();
   const world::Scene scene = BlockScene(spec);
   const DloModel m = DloModel::FromSpec(spec).value();
   const double weight = m.mass() * 9.81;
@@ -644,9 +650,7 @@ GTEST_TEST(RigidProxyTest, PressedIntoAFaceDoesNotPenetrate) {
 // friction tilts the force the hand feels (the proxy pressed onto the top face and dragged
 // sideways: the force leans by the friction angle); nothing in free space.
 GTEST_TEST(RigidProxyTest, ContactsPushAlongTheFacesNormalWhateverTheForceLeans) {
-  world::DloSpec spec = Cable(0.2, 1);
-  spec.model = "rigid";
-  spec.proxy = true;
+  const world::DloSpec spec = RigidProxy();
   const world::Scene scene = BlockScene(spec);
   const DloModel m = DloModel::FromSpec(spec).value();
   const double press = 10 * m.mass() * 9.81 / m.options().coupling_stiffness;
