@@ -28,12 +28,7 @@ using Clock = std::chrono::steady_clock;
 
 int Domain(int offset) { return 100 + (::getpid() + 37 + offset) % 100; }
 
-// Timing bounds hold for optimised builds; a sanitizer build runs 2-3x slower, and CI sets
-// VIREP_TIMING_SLACK (a factor) for it.
-double Slack() {
-  const char* s = std::getenv("VIREP_TIMING_SLACK");
-  return s ? std::max(1.0, std::atof(s)) : 1.0;
-}
+double Slack() { return testing::TimingSlack(); }
 
 std::unique_ptr<Process> StartServer(const std::string& db, int domain) {
   auto p = std::make_unique<Process>(

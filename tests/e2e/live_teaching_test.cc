@@ -120,10 +120,12 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
   auto store = StopAndOpenArchive(&live, "ada", &id);
   ASSERT_GE(id, 0);
   // Alone on a server with a spare core, the session's loop polls for its poses (spin mode).
+  // It polls when it wakes before the pose: a sanitized build wakes later, so fewer of its
+  // waits poll (8 % of the ticks seen under ASan, 37-76 % optimised; never is the rule broken).
   const PolledWaits waits = PolledWaitsOf(live.server->Output());
   ASSERT_EQ(waits.demonstrations, 1) << live.server->Output();
   if (std::thread::hardware_concurrency() >= 2) {
-    EXPECT_GT(waits.polled, waits.ticks / 10) << live.server->Output();
+    EXPECT_GT(waits.polled, waits.ticks / (10 * testing::TimingSlack())) << live.server->Output();
   }
   const auto live_runs = store->GetRuns(id).value();
   const auto live_program = store->ListPrograms(id).value().at(0);

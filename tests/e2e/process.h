@@ -8,7 +8,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -84,5 +86,12 @@ class Process {
   bool exited_{false};
   int code_{-1};
 };
+
+/// Timing bounds hold for optimised builds; a sanitizer build runs 2-3x slower, and CI sets
+/// VIREP_TIMING_SLACK (a factor) for it.
+inline double TimingSlack() {
+  const char* s = std::getenv("VIREP_TIMING_SLACK");
+  return s ? std::max(1.0, std::atof(s)) : 1.0;
+}
 
 }  // namespace virep::testing
