@@ -178,7 +178,8 @@ void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
   // along the direction in which the contacts push.
   const double stiffness = out.state->contacts.empty() ? 0.0 : teaching_->model().options().coupling_stiffness;
   out.dlo.input_rejected = out.dlo.input_rejected || out.input != teach::PoseVerdict::kOk;
-  proto::ForceToWire(id_, pose, k, out.dlo, stiffness, dlo::ContactPushDirection(dlo), true, &force_msg_);
+  const Eigen::Vector3d axis = stiffness > 0 ? dlo::ContactPushDirection(dlo) : Eigen::Vector3d::Zero();
+  proto::ForceToWire(id_, pose, k, out.dlo, stiffness, axis, true, &force_msg_);
   out_.force->Write(force_msg_);
   // The recording holds the pose the step used (the held or caught-up one when the gate
   // refused the device's), so that replaying it takes the very same steps.

@@ -20,9 +20,9 @@ void LocalForceModel::Update(const Eigen::Vector3d& w0, const Eigen::Vector3d& x
 
 Eigen::Vector3d LocalForceModel::Render(const Eigen::Vector3d& x) const {
   const double f0 = w0_.norm();
-  if (k_ == 0.0 || !x.allFinite()) return w0_;
-  if (axis_.isZero(0.0) && f0 <= 0.0) return w0_;
-  const Eigen::Vector3d n = axis_.isZero(0.0) ? Eigen::Vector3d(w0_ / f0) : axis_;
+  const bool along_force = axis_.isZero(0.0);
+  if (k_ == 0.0 || !x.allFinite() || (along_force && f0 <= 0.0)) return w0_;
+  const Eigen::Vector3d n = along_force ? Eigen::Vector3d(w0_ / f0) : axis_;
   // Pressed further: more push; let go: at most the push w0 has along n is taken away.
   const double push = std::max(0.0, w0_.dot(n));
   return w0_ + std::max(-k_ * n.dot(x - x0_), -push) * n;

@@ -362,10 +362,15 @@ void AddBlock(double w, const Group& P, int bp, const Group& Q, int bq, Matrix3d
   AccumulateProductTransposed<1>(P.G[bp].data(), w, Q.G[bq].data(), a->data());
 }
 
-// G^T v for a gradient block (a multiple of I or full).
-Vector3d TransposedTimes(const Group& g, int b, const Vector3d& v) {
-  if (g.scalar[b] != 0.0) return g.scalar[b] * v;
-  return g.G[b].transpose() * v;
+// acc += G^T v for a gradient block (a multiple of I or full).
+void AddTransposedTimes(const Group& g, int b, const Vector3d& v, Vector3d* acc) {
+  if (g.scalar[b] != 0.0) {
+    const double sc = g.scalar[b];
+    Store2(acc->data(), Load2(acc->data()) + Packet2{sc * v[0], sc * v[1]});
+    (*acc)[2] += sc * v[2];
+  } else {
+    AccumulateTransposedMatrixVector<1>(g.G[b].data(), v.data(), acc->data());
+  }
 }
 
 // Assembles J W J^T + compliance on the envelope of the rows, factors it and solves for dlambda.
@@ -439,17 +444,7 @@ void BodyCorrections(const SubstepContext& ctx, const DloState& s, DirectWorkspa
   ws->dx.assign(B.Count(), Vector3d::Zero());
   for (size_t gi = 0; gi < ws->groups.size(); ++gi) {
     const Group& g = ws->groups[gi];
-    for (int b = 0; b < g.nb; ++b) {
-      double* dx = ws->dx[g.body[b]].data();
-      const double* x = ws->x[gi].data();
-      if (g.scalar[b] != 0.0) {
-        const double sc = g.scalar[b];
-        Store2(dx, Load2(dx) + Packet2{sc * x[0], sc * x[1]});
-        dx[2] += sc * x[2];
-      } else {
-        AccumulateTransposedMatrixVector<1>(g.G[b].data(), x, dx);
-      }
-    }
+    for (int b = 0; b < g.nb; ++b) AddTransposedTimes(g, b, ws->x[gi], &ws->dx[g.body[b]]);
   }
   for (int id = 0; id < B.Count(); ++id) ws->dx[id] *= InverseMass(B, ctx, s, id);
 }
@@ -666,7 +661,7 @@ bool ProjectDirect(const SubstepContext& ctx, DloState* s, SubstepForces* forces
     for (int b = 0; b < g.nb; ++b) {
       if (g.body[b] != id) continue;
       const Vector3d lambda(*ws.rows[g.row0].lambda, *ws.rows[g.row0 + 1].lambda, *ws.rows[g.row0 + 2].lambda);
-      f += TransposedTimes(g, b, lambda);
+      AddTransposedTimes(g, b, lambda, &f);
     }
     return Vector3d(f / h2);
   };
