@@ -5,7 +5,9 @@
 // over the samples, then the capacity runs.
 //
 //   build/tests/bench/virep-bench-net [--samples N] [--domain D] [--sessions 1 4 8 16]
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -178,35 +180,54 @@ void Print(const char* name, const Figures& f) {
               f.max, f.n, f.sent);
 }
 
-// Capacity: N sessions on the elastic paper scene with a 50-segment cable, all streamed from one
-// thread at 1 kHz; per session the gaps between its force messages, late by more than 1 ms
-// (p99 of the lateness), and the process CPU per session. `demo` null: every station holds the
-// scene's initial gripper pose (the cable rests on the block, grasped: 51 contacts, the
-// heaviest state of the paper's demonstration); else station i plays the demonstration forth
-// and back from sample i L / N on (the sessions in different phases of the teaching).
+// Capacity: N sessions on the elastic paper scene with a 50-segment cable. The stations run in
+// a child process (`--station-child`), as stations run on other machines: they stream every
+// session's poses from one thread at 1 kHz and take the force messages; per session the gaps
+// between its force messages, late by more than 1 ms (p99 of the lateness). The server's CPU
+// (this process) and the stations' (the child) are measured apart over the same window.
+// `replay` false: every station holds the scene's initial gripper pose (the cable rests on the
+// block, grasped: 51 contacts, the heaviest state of the paper's demonstration); true: station
+// i plays the paper demonstration forth and back from sample i L / N on (the sessions in
+// different phases of the teaching).
 struct Capacity {
   double late_p99_ms{0};
   double late_share{0};
-  double cpu_per_session{0};  // cores
-  int interrupted{0};         // sessions the server interrupted (their station seemed silent)
+  double server_cpu_per_session{0};   // cores
+  double station_cpu_per_session{0};  // cores
+  int interrupted{0};                 // sessions the server interrupted (their station seemed silent)
+  bool station_failed{false};
 };
 
-Capacity RunSessions(int n, int domain, const std::string& scene_json, double seconds, const teach::Demonstration* demo) {
-  server::ServerOptions so;
-  so.db = "/tmp/virep-bench-cap-" + std::to_string(::getpid()) + ".db";
-  so.bus.domain = domain;
-  so.max_sessions = 64;
-  BenchServer bench(so, "stations");
-  auto pose = bench.station().MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
-  auto force = bench.station().MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
-  bench.WaitMatched([&] { return pose->matched() > 0; });
-  auto call = [&](std::uint8_t kind, std::uint32_t session, const std::string& json) {
-    return bench.Call(kind, session, json);
-  };
+double CpuSeconds() {
+  rusage r{};
+  ::getrusage(RUSAGE_SELF, &r);
+  return r.ru_utime.tv_sec + r.ru_stime.tv_sec + 1e-6 * (r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+}
 
-  std::vector<std::uint32_t> ids;
-  for (int i = 0; i < n; ++i) ids.push_back(call(msg::kOpen, 0, scene_json).session_id());
-  const geometry::Pose home = io::ParseScene(scene_json, "s").value().scene.dlo().initial_gripper;
+std::string FiftySegmentScene() {
+  auto scene = io::ParseScene(io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"), 1 << 26).value(), "s").value();
+  std::string fifty = scene.canonical_json;
+  const std::string key = "\"segments\":";
+  const size_t at = fifty.find(key);
+  if (at != std::string::npos) fifty.replace(at + key.size(), fifty.find_first_of(",}", at) - at - key.size(), "50");
+  return fifty;
+}
+
+// The child: streams poses for `ids` until told to quit on stdin ('m' starts measuring, 'e'
+// ends it and prints "late_p99_ms late_share cpu_cores", 'q' quits). @returns the exit code.
+int StationChild(int domain, const std::vector<std::uint32_t>& ids, bool replay) {
+  proto::BusOptions o;
+  o.domain = domain;
+  o.participant_name = "stations";
+  auto bus = proto::Bus::Create(o).value();
+  auto pose = bus->MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
+  auto force = bus->MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline && (pose->matched() == 0 || force->counters().matched == 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const geometry::Pose home = io::ParseScene(FiftySegmentScene(), "s").value().scene.dlo().initial_gripper;
+  const teach::Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
   std::mutex mu;
   std::map<std::uint32_t, std::int64_t> last;
   std::vector<double> late_ms;
@@ -226,62 +247,127 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
       last[f.session_id()] = now;
     }
   });
-  // The stations stream from their own thread all along, as real ones do while their
-  // requests are pending (streaming from the requesting thread starved the first sessions of
-  // poses while the later ones started: they were interrupted as silent).
   std::atomic<bool> streaming{true};
   std::thread streamer([&] {
     std::uint64_t seq = 0;
     auto next = Clock::now();
-    const long L = demo ? static_cast<long>(demo->samples.size()) : 1;
+    const long L = replay ? static_cast<long>(demo.samples.size()) : 1;
     const long period = std::max(1L, 2 * (L - 1));
+    const long n = static_cast<long>(ids.size());
     while (streaming.load()) {
       next += std::chrono::milliseconds(1);
       ++seq;
       for (size_t i = 0; i < ids.size(); ++i) {
         const long m = (static_cast<long>(seq) + static_cast<long>(i) * L / n) % period;
-        const teach::DemoSample* at = demo ? &demo->samples[m < L ? m : period - m] : nullptr;
+        const teach::DemoSample* at = replay ? &demo.samples[m < L ? m : period - m] : nullptr;
         pose->Write(proto::PoseToWire(ids[i], seq, NowNs(), at ? at->X_WD : home, at ? at->grip : true));
       }
       std::this_thread::sleep_until(next);
     }
   });
-  auto sleep_s = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
-  sleep_s(0.2);
-  for (std::uint32_t id : ids) call(msg::kStart, id, "");
-  sleep_s(0.2);  // every loop recording
-  rusage r0{};
-  ::getrusage(RUSAGE_SELF, &r0);
-  const auto t0 = Clock::now();
-  {
+  std::printf("ready\n");
+  std::fflush(stdout);
+  double cpu0 = 0;
+  Clock::time_point t0;
+  for (int c; (c = std::getchar()) != EOF && c != 'q';) {
     std::lock_guard<std::mutex> lock(mu);
-    measuring = true;
+    if (c == 'm') {
+      measuring = true;
+      cpu0 = CpuSeconds();
+      t0 = Clock::now();
+    } else if (c == 'e') {
+      measuring = false;
+      const double cores = (CpuSeconds() - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
+      std::vector<double> all = late_ms;
+      all.resize(std::max(gaps, late_ms.size()), 0.0);  // on-time gaps count as 0 lateness
+      std::sort(all.begin(), all.end());
+      const double p99 = all.empty() ? 0.0 : all[std::min(all.size() - 1, all.size() * 99 / 100)];
+      std::printf("%.6f %.6f %.6f\n", p99, gaps ? static_cast<double>(late_ms.size()) / gaps : 0.0, cores);
+      std::fflush(stdout);
+    }
   }
-  sleep_s(seconds);
-  {
-    std::lock_guard<std::mutex> lock(mu);
-    measuring = false;
-  }
-  rusage r1{};
-  ::getrusage(RUSAGE_SELF, &r1);
-  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  const auto cpu = [](const rusage& r) {
-    return r.ru_utime.tv_sec + r.ru_stime.tv_sec + 1e-6 * (r.ru_utime.tv_usec + r.ru_stime.tv_usec);
-  };
   force->OnData(nullptr);
-  int interrupted = 0;  // An abort of a recording the server already ended: it interrupted it.
-  for (std::uint32_t id : ids) interrupted += call(msg::kAbort, id, "").ok() ? 0 : 1;
   streaming = false;
   streamer.join();
+  return 0;
+}
+
+// The child process and the pipes to its stdin and stdout.
+class Child {
+ public:
+  explicit Child(const std::vector<std::string>& args) {
+    int in[2], out[2];
+    if (::pipe(in) != 0 || ::pipe(out) != 0) return;
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, in[0], 0);
+    posix_spawn_file_actions_adddup2(&fa, out[1], 1);
+    for (int fd : {in[0], in[1], out[0], out[1]}) posix_spawn_file_actions_addclose(&fa, fd);
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, "/proc/self/exe", &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(in[0]);
+    ::close(out[1]);
+    to_ = ::fdopen(in[1], "w");
+    from_ = ::fdopen(out[0], "r");
+  }
+  ~Child() {
+    if (to_) std::fclose(to_);  // EOF: the child quits
+    if (from_) std::fclose(from_);
+    if (pid_ > 0) ::waitpid(pid_, nullptr, 0);
+  }
+  bool Send(char c) { return to_ && std::fputc(c, to_) != EOF && std::fflush(to_) == 0; }
+  std::string ReadLine() {
+    char line[256];
+    return from_ && std::fgets(line, sizeof line, from_) ? std::string(line) : std::string();
+  }
+
+ private:
+  pid_t pid_{-1};
+  FILE* to_{nullptr};
+  FILE* from_{nullptr};
+};
+
+Capacity RunSessions(int n, int domain, const std::string& scene_json, double seconds, bool replay) {
+  server::ServerOptions so;
+  so.db = "/tmp/virep-bench-cap-" + std::to_string(::getpid()) + ".db";
+  so.bus.domain = domain;
+  so.max_sessions = 64;
+  BenchServer bench(so, "requests");
+  bench.WaitMatched([] { return true; });
+  std::vector<std::uint32_t> ids;
+  std::string list;
+  for (int i = 0; i < n; ++i) {
+    ids.push_back(bench.Call(msg::kOpen, 0, scene_json).session_id());
+    list += (i ? "," : "") + std::to_string(ids.back());
+  }
   Capacity c;
-  std::lock_guard<std::mutex> lock(mu);
-  std::vector<double> all = late_ms;
-  all.resize(std::max(gaps, late_ms.size()), 0.0);  // on-time gaps count as 0 lateness
-  std::sort(all.begin(), all.end());
-  if (!all.empty()) c.late_p99_ms = all[std::min(all.size() - 1, all.size() * 99 / 100)];
-  c.late_share = gaps ? static_cast<double>(late_ms.size()) / gaps : 0.0;
-  c.cpu_per_session = (cpu(r1) - cpu(r0)) / wall / n;
-  c.interrupted = interrupted;
+  // The stations stream from their start on, as real ones do while their requests are pending
+  // (a station that is not streaming yet would be interrupted as silent).
+  Child stations({"virep-bench-net", "--station-child", "--domain", std::to_string(domain), "--ids", list,
+                  "--replay", replay ? "1" : "0"});
+  if (stations.ReadLine() != "ready\n") {
+    c.station_failed = true;
+    return c;
+  }
+  auto sleep_s = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+  sleep_s(0.2);
+  for (std::uint32_t id : ids) bench.Call(msg::kStart, id, "");
+  sleep_s(0.2);  // every loop recording
+  const double cpu0 = CpuSeconds();
+  const auto t0 = Clock::now();
+  stations.Send('m');
+  sleep_s(seconds);
+  stations.Send('e');
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double server_cores = (CpuSeconds() - cpu0) / wall;
+  double station_cores = 0;
+  c.station_failed = std::sscanf(stations.ReadLine().c_str(), "%lf %lf %lf", &c.late_p99_ms, &c.late_share, &station_cores) != 3;
+  for (std::uint32_t id : ids) c.interrupted += bench.Call(msg::kAbort, id, "").ok() ? 0 : 1;
+  c.server_cpu_per_session = server_cores / n;
+  c.station_cpu_per_session = station_cores / n;
   return c;
 }
 
@@ -296,7 +382,14 @@ int main(int argc, char** argv) {
   double capacity_seconds = 3.0;
   app.add_option("--sessions", session_counts, "session counts of the capacity run");
   app.add_option("--capacity-seconds", capacity_seconds, "seconds per capacity run")->check(CLI::Range(0.5, 60.0));
+  // Internal: the capacity run's stations, in a process of their own.
+  bool station_child = false, replay = false;
+  std::vector<std::uint32_t> ids;
+  app.add_flag("--station-child", station_child)->group("");
+  app.add_option("--ids", ids)->delimiter(',')->group("");
+  app.add_option("--replay", replay)->group("");
   CLI11_PARSE(app, argc, argv);
+  if (station_child) return StationChild(domain, ids, replay);
   const std::string scene_json = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
   const geometry::Pose home = geometry::MakePose({0.6, 0.0, 0.105});
 
@@ -338,22 +431,23 @@ int main(int argc, char** argv) {
   ratio("virep-server, loop polls (default)", spin);
   ratio("virep-server, loop sleeps", sleep);
 
-  // Capacity on the elastic paper scene with 50 segments (stations in this process too).
-  auto scene = io::ParseScene(io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"), 1 << 26).value(), "s").value();
-  std::string fifty = scene.canonical_json;
-  const std::string key = "\"segments\":";
-  const size_t at = fifty.find(key);
-  if (at != std::string::npos) fifty.replace(at + key.size(), fifty.find_first_of(",}", at) - at - key.size(), "50");
-  const teach::Demonstration paper = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
-  for (const teach::Demonstration* demo : {static_cast<const teach::Demonstration*>(nullptr), &paper}) {
-    std::printf("\ncapacity, elastic paper scene with 50 segments, %s, %.0f s each (late = force gap beyond 2 ms):\n",
-                demo ? "stations replaying the paper demonstration in different phases"
-                     : "grippers held at the start (the cable resting on the block)",
+  // Capacity on the elastic paper scene with 50 segments (the stations in a child process).
+  const std::string fifty = FiftySegmentScene();
+  for (const bool replaying : {false, true}) {
+    std::printf("\ncapacity, elastic paper scene with 50 segments, %s, %.0f s each (late = force gap beyond 2 ms;"
+                " stations in another process):\n",
+                replaying ? "stations replaying the paper demonstration in different phases"
+                          : "grippers held at the start (the cable resting on the block)",
                 capacity_seconds);
     for (int n : session_counts) {
-      const Capacity c = RunSessions(n, domain + 3 + n % 16, fifty, capacity_seconds, demo);
-      std::printf("  %2d sessions: lateness p99 %6.2f ms, late gaps %5.2f %%, process CPU %.3f cores per session", n,
-                  c.late_p99_ms, 100.0 * c.late_share, c.cpu_per_session);
+      const Capacity c = RunSessions(n, domain + 3 + n % 16, fifty, capacity_seconds, replaying);
+      if (c.station_failed) {
+        std::printf("  %2d sessions: -- FAILED: the stations' process did not report\n", n);
+        continue;
+      }
+      std::printf("  %2d sessions: lateness p99 %6.2f ms, late gaps %5.2f %%, CPU per session: server %.3f cores,"
+                  " stations %.3f", n, c.late_p99_ms, 100.0 * c.late_share, c.server_cpu_per_session,
+                  c.station_cpu_per_session);
       // A result built on a failure says so: an interrupted session sent no more forces.
       if (c.interrupted > 0) std::printf("  -- INVALID: %d of %d sessions interrupted (overloaded)", c.interrupted, n);
       std::printf("\n");
