@@ -93,7 +93,10 @@ void ComposeInPlace(const world::Scene& scene, std::vector<SingleContact>* conta
   order.resize(cs.size());
   for (size_t i = 0; i < cs.size(); ++i) order[i] = static_cast<int>(i);
   const auto place = [&](int i) { return std::pair<int, int>(cs[i].object_index, cs[i].segment); };
-  std::sort(order.begin(), order.end(), [&](int x, int y) { return std::pair(place(x), x) < std::pair(place(y), y); });
+  // The keys are unique (the index breaks ties), so an order found sorted is the sorted one:
+  // contacts come in segment order for each object, usually sorted already.
+  const auto by_place = [&](int x, int y) { return std::pair(place(x), x) < std::pair(place(y), y); };
+  if (!std::is_sorted(order.begin(), order.end(), by_place)) std::sort(order.begin(), order.end(), by_place);
   // In index order, each contact against the not yet absorbed ones on its object and the same
   // or an adjacent segment (whether a absorbs is an "any" over them: their order is free).
   for (size_t a = 0; a < cs.size(); ++a) {

@@ -53,8 +53,11 @@ const ContactState& ContactSelector::Update(const std::vector<Eigen::Vector3d>& 
     next_tracks_.push_back({key, LabelHint{c->dlo, c->kind, c->feature, c->cls}});
     state_.contacts.push_back(*c);
   }
-  std::sort(next_tracks_.begin(), next_tracks_.end(),
-            [](const Track& a, const Track& b) { return a.first < b.first; });
+  // Keys are unique and come in segment order for each object: usually sorted already.
+  const auto by_key = [](const Track& a, const Track& b) { return a.first < b.first; };
+  if (!std::is_sorted(next_tracks_.begin(), next_tracks_.end(), by_key)) {
+    std::sort(next_tracks_.begin(), next_tracks_.end(), by_key);
+  }
   tracks_.swap(next_tracks_);
   ComposeInPlace(scene_, &state_.contacts, &compose_);
   return state_;
