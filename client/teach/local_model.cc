@@ -9,9 +9,11 @@ void LocalForceModel::Update(const Eigen::Vector3d& w0, const Eigen::Vector3d& x
                              const Eigen::Vector3d& axis) {
   const bool usable = std::isfinite(stiffness) && stiffness >= 0.0;
   refused_ += !usable;
-  w0_ = w0.allFinite() ? w0 : Eigen::Vector3d::Zero();
-  x0_ = x0;
-  k_ = usable ? stiffness : 0.0;
+  // A force that is not finite leaves nothing to render, not even the local spring.
+  const bool force = w0.allFinite() && x0.allFinite();
+  w0_ = force ? w0 : Eigen::Vector3d::Zero();
+  x0_ = force ? x0 : Eigen::Vector3d::Zero();
+  k_ = usable && force ? stiffness : 0.0;
   const bool unit = axis.allFinite() && std::abs(axis.norm() - 1.0) < 1e-6;
   const bool no_axis = axis.allFinite() && axis.isZero(0.0);
   refused_axis_ += !unit && !no_axis;

@@ -21,9 +21,10 @@ namespace virep::client {
 
 class LocalForceModel {
  public:
-  /// The server's force w0 (N) for the device position x0 (m), its stiffness (N/m; not finite
-  /// or negative: 0, and counted) and the stiffness's axis (unit; zero: along w0; not finite or
-  /// not unit: along w0, and counted).
+  /// The server's force w0 (N) for the device position x0 (m; either not finite: nothing is
+  /// rendered until the next update), its stiffness (N/m; not finite or negative: 0, and
+  /// counted) and the stiffness's axis (unit; zero: along w0; not finite or not unit: along
+  /// w0, and counted).
   void Update(const Eigen::Vector3d& w0, const Eigen::Vector3d& x0, double stiffness,
               const Eigen::Vector3d& axis = Eigen::Vector3d::Zero());
   /// The force at device position x.

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -154,6 +155,33 @@ GTEST_TEST(LocalForceModelTest, RendersTheStiffnessAlongTheServersAxis) {
   }
   EXPECT_EQ(m.refused_axis(), 3);
   EXPECT_EQ(m.refused_stiffness(), 0);
+}
+
+// What the model takes from the wire: a stiffness of 0 (free space) is valid, one that is
+// negative or not finite is refused and counted; no axis (zero) is valid, a bad one counted; a
+// force or anchor that is not finite renders nothing; a device position that is not finite renders the
+// server's force unchanged (never a NaN to the motors).
+GTEST_TEST(LocalForceModelTest, TakesWhatIsValidCountsWhatIsNotAndNeverRendersNaN) {
+  LocalForceModel m;
+  const Eigen::Vector3d w0(0, 0, 2.0), x0(0, 0, 0.1), deep(0, 0, 0.099);
+  m.Update(w0, x0, 0.0);
+  m.Update(w0, x0, 1000.0, Eigen::Vector3d::Zero());
+  EXPECT_EQ(m.refused_stiffness(), 0);
+  EXPECT_EQ(m.refused_axis(), 0);
+  EXPECT_TRUE(m.Render(deep).isApprox(Eigen::Vector3d(0, 0, 3.0)));
+  m.Update(w0, x0, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(m.refused_stiffness(), 1);
+  EXPECT_TRUE(m.Render(deep).isApprox(w0));
+  m.Update(Eigen::Vector3d(NAN, 0, 2.0), x0, 1000.0, Eigen::Vector3d::UnitZ());
+  EXPECT_TRUE(m.Render(deep).isZero());
+  EXPECT_TRUE(m.w0().isZero());
+  m.Update(w0, Eigen::Vector3d(0, 0, NAN), 1000.0, Eigen::Vector3d::UnitZ());
+  EXPECT_TRUE(m.Render(deep).isZero());
+  m.Update(w0, x0, 1000.0, Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d f = m.Render(Eigen::Vector3d(0, NAN, 0.099));
+  EXPECT_TRUE(f.allFinite());
+  EXPECT_TRUE(f.isApprox(w0));
+  EXPECT_TRUE(WithLocalCorrection(w0, m, Eigen::Vector3d(NAN, 0, 0), 10.0).isApprox(w0));
 }
 
 // The anchor of the local model: the position sent with the echoed seq, as long as it is

@@ -673,6 +673,31 @@ GTEST_TEST(RigidProxyTest, ContactsPushAlongTheFacesNormalWhateverTheForceLeans)
   EXPECT_TRUE(ContactPushDirection(s).isZero());
 }
 
+// The rule of the push direction: sum lambda_n n over the contacts that push (lambda_n > 0),
+// normalised; a contact that does not push (lambda_n <= 0, a NaN) adds nothing; pushes that
+// cancel (a cable pinched between two opposite faces) leave no direction; none: zero.
+GTEST_TEST(RigidProxyTest, PushDirectionIsTheWeightedSumOfThePushingNormals) {
+  const DloModel m = DloModel::FromSpec(RigidProxy()).value();
+  DloState s = MakeInitialState(m, geometry::MakePose({0.1, 0, 0.054}));
+  auto contact = [](const Eigen::Vector3d& n, double lambda) {
+    SimContact c;
+    c.n_W = n.normalized();
+    c.lambda_n = lambda;
+    return c;
+  };
+  s.contacts = {contact({0, 0, 1}, 3.0), contact({1, 0, 0}, 1.0), contact({0, 1, 0}, -5.0), contact({0, -1, 0}, 0.0),
+                contact({0, 1, 0}, NAN)};
+  EXPECT_TRUE(ContactPushDirection(s).isApprox(Eigen::Vector3d(1, 0, 3).normalized(), 1e-12));
+  s.contacts = {contact({0, 0, 1}, 2.0), contact({0, 0, -1}, 2.0)};
+  EXPECT_TRUE(ContactPushDirection(s).isZero());
+  s.contacts = {contact({0, 0, 1}, 2.0), contact({0, 0, -1}, 2.0 * (1 - 1e-9))};  // all but cancelled
+  EXPECT_TRUE(ContactPushDirection(s).isZero());
+  s.contacts = {contact({0, 0, 1}, -1.0)};
+  EXPECT_TRUE(ContactPushDirection(s).isZero());
+  s.contacts.clear();
+  EXPECT_TRUE(ContactPushDirection(s).isZero());
+}
+
 // No tunnelling at hand speeds: a cable swung at 1 m/s into a 1 cm thin plate (the device goes
 // on through it) stays in front of the plate.
 GTEST_TEST(ElasticContactTest, OneMeterPerSecondImpactDoesNotTunnel) {
