@@ -19,12 +19,18 @@ const char* SafetyStateName(SafetyState s) {
 namespace {
 // An update older than this (s) is being held: three ticks at 1 kHz (one late packet is normal).
 constexpr double kLateUpdate = 0.003;
+// Ages are differences of clock readings: the tick at the fade age trips even when rounding
+// makes the difference a few ulps short of it.
+constexpr double kAgeRounding = 1e-9;  // s
 }  // namespace
 
 ForceSafety::ForceSafety(SafetyLimits limits) : limits_(limits) {}
 
 Eigen::Vector3d ForceSafety::Tick(double t, const std::optional<Eigen::Vector3d>& update) {
-  const double dt = std::max(0.0, t - last_t_);
+  // Time never goes back: a clock stepping back is held at the last tick's time (it gave a
+  // negative ramp scale, a reversed force, and with no ramp a NaN).
+  t = std::max(t, last_t_);
+  const double dt = t - last_t_;
   last_t_ = t;
   if (update && update->allFinite()) {
     if (state_ == SafetyState::kTripped) rearm_start_ = t;  // Updates resume: ramp back in.
@@ -34,7 +40,7 @@ Eigen::Vector3d ForceSafety::Tick(double t, const std::optional<Eigen::Vector3d>
   }
   const double age = t - last_update_;
   double scale = 1.0;
-  if (!ever_updated_ || age >= limits_.fade) {
+  if (!ever_updated_ || age >= limits_.fade - kAgeRounding) {
     state_ = SafetyState::kTripped;
     scale = 0.0;
   } else if (age > limits_.hold) {

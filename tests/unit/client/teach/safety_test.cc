@@ -46,6 +46,42 @@ GTEST_TEST(ForceSafetyTest, HoldsAtMost20msFadesToZeroBy100msAndRearms) {
   EXPECT_LT(f.x(), 0.1);
 }
 
+// The cut is never slew-limited: with a slew limit slower than the fade (20 N/s against 10 N
+// over 80 ms) the force still lags the fade, and is zero at 100 ms all the same.
+GTEST_TEST(ForceSafetyTest, ZeroBy100msWhateverTheSlewLimit) {
+  SafetyLimits limits;
+  limits.max_slew = 20.0;
+  limits.rearm = 0.0;
+  ForceSafety s(limits);
+  double t = 0;
+  EXPECT_NEAR(Feed(&s, &t, 1000, {10, 0, 0}).x(), 10.0, 1e-9);
+  const double last_update = t;
+  Eigen::Vector3d f;
+  while (t < last_update + 0.100 - 1e-9) {
+    f = s.Tick(t += kDt, std::nullopt);
+    if (s.state() == SafetyState::kFading) EXPECT_GT(f.x(), 5.0);  // the slew limit holds it back ...
+  }
+  EXPECT_EQ(s.state(), SafetyState::kTripped);
+  EXPECT_EQ(f, Eigen::Vector3d::Zero());  // ... not the cut.
+}
+
+// Late updates are reported (holding) with the force unchanged; a clock that steps back gives
+// no slew budget.
+GTEST_TEST(ForceSafetyTest, ReportsHoldingAndTakesNoSlewFromAClockSteppingBack) {
+  SafetyLimits limits;
+  limits.rearm = 0.0;
+  ForceSafety s(limits);
+  double t = 0;
+  Feed(&s, &t, 100, {1, 0, 0});
+  EXPECT_EQ(s.state(), SafetyState::kOk);
+  for (int i = 0; i < 5; ++i) s.Tick(t += kDt, std::nullopt);
+  EXPECT_EQ(s.state(), SafetyState::kHolding);
+  EXPECT_NEAR(s.Tick(t += kDt, std::nullopt).x(), 1.0, 1e-12);
+  const Eigen::Vector3d before = Feed(&s, &t, 1, {1, 0, 0});
+  const Eigen::Vector3d back = s.Tick(t - 0.5, Eigen::Vector3d(9, 0, 0));  // 0.5 s earlier
+  EXPECT_NEAR((back - before).norm(), 0.0, 1e-12);
+}
+
 GTEST_TEST(ForceSafetyTest, ClampsTheMagnitudeAndTheSlew) {
   SafetyLimits limits;
   limits.rearm = 0.0;
