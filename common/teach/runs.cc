@@ -25,48 +25,26 @@ std::vector<Run> RemoveFlicker(std::vector<Run> runs, const std::vector<double>&
   };
 
   // 1. Chatter between two lasting runs P and Q: a stretch of short runs whose states are all
-  //    P's or Q's is tremor around one change (or none). It becomes P up to the first short run
-  //    in Q's state and Q from there on (the first touch, or the first loss), or all P if P and
-  //    Q are equal. A short run in a third state is a real state and keeps the stretch as is.
+  //    P's or Q's is tremor around one change. Adjacent runs differ, so the stretch alternates
+  //    Q, P, Q, ... and Q starts at its first sample (the first touch, or the first loss). A
+  //    short run in a third state is a real state and keeps the stretch as is.
   std::vector<Run> out;
   size_t i = 0;
   while (i < runs.size()) {
     out.push_back(runs[i]);
-    if (duration(runs[i]) < window && i != 0) {
-      ++i;
-      continue;
-    }
+    const bool lasting = i == 0 || duration(runs[i]) >= window;  // The first run counts as lasting.
     size_t q = i + 1;
-    while (q < runs.size() && duration(runs[q]) < window) ++q;
-    if (q >= runs.size() || q == i + 1) {
+    while (lasting && q < runs.size() && duration(runs[q]) < window) ++q;
+    bool chatter = lasting && q < runs.size();  // (With no short run between, a no-op.)
+    for (size_t k = i + 1; chatter && k < q; ++k) {
+      chatter = runs[k].state == runs[i].state || runs[k].state == runs[q].state;
+    }
+    if (!chatter) {
       ++i;
       continue;
     }
-    const contact::CompositeState& a = runs[i].state;
-    const contact::CompositeState& b = runs[q].state;
-    bool two_states = true;
-    for (size_t k = i + 1; k < q; ++k) two_states &= runs[k].state == a || runs[k].state == b;
-    if (!two_states) {
-      ++i;
-      continue;
-    }
-    size_t first_b = q;
-    if (a != b) {
-      for (size_t k = i + 1; k < q; ++k) {
-        if (runs[k].state == b) {
-          first_b = k;
-          break;
-        }
-      }
-    }
-    out.back().last = runs[first_b].first - 1;
-    if (a == b) out.back().last = runs[q].last;
-    Run next = runs[q];
-    next.first = runs[first_b].first;
-    if (a != b) {
-      runs[q] = next;
-    }
-    i = a == b ? q + 1 : q;
+    runs[q].first = runs[i + 1].first;
+    i = q;
   }
   runs.swap(out);
 

@@ -23,13 +23,14 @@ struct Run {
 std::vector<Run> BuildRuns(const std::vector<contact::CompositeState>& states);
 
 /// Removes flicker in two passes. (1) A stretch of runs shorter than `window` seconds between
-/// two lasting runs P and Q, whose states are all P's or Q's, is tremor around one change: it
-/// becomes P up to the first short run in Q's state (the first touch or first loss) and Q from
-/// there, or all P when P and Q are equal. (2) Then, repeatedly, the shortest remaining run B
-/// lasting less than `window` between equal neighbours (A, B, A -> A) is merged away. A short
-/// run in a third state between different states is a real state and survives (Table 1's
-/// E/F,4 lasts two samples); the first and last runs are never removed.
+/// two lasting runs P and Q (the first run counts as lasting), whose states are all P's or
+/// Q's, is tremor around one change: it becomes Q, which so starts where P ends (the first
+/// touch or first loss). (2) Then, repeatedly, the shortest remaining run B lasting less than
+/// `window` between equal neighbours (A, B, A -> A; of equally short ones the earliest) is
+/// merged away. A short run in a third state between different states is a real state and
+/// survives (Table 1's E/F,4 lasts two samples); the first and last runs are never removed.
 /// `t` holds the sample times (s); a run lasts t[last + 1] - t[first] (the last run to t[last]).
+/// @pre `runs` as BuildRuns gives them: contiguous, adjacent states different.
 std::vector<Run> RemoveFlicker(std::vector<Run> runs, const std::vector<double>& t, double window);
 
 }  // namespace virep::teach

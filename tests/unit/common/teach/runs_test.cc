@@ -32,6 +32,13 @@ GTEST_TEST(RunsTest, BuildRunsKeepsIndices) {
   EXPECT_EQ(runs[1].first, 3);
   EXPECT_EQ(runs[1].last, 4);
   EXPECT_EQ(runs[2].length(), 1);
+  // A run is stable when its state is (V/E is not: contact-states.md).
+  EXPECT_TRUE(runs[1].stable);
+  const auto unstable = BuildRuns(Expand({{"V/E,1", 2}, {"E/F,1 & V/E,2", 1}, {"E/F,1", 1}}));
+  ASSERT_EQ(unstable.size(), 3u);
+  EXPECT_FALSE(unstable[0].stable);
+  EXPECT_FALSE(unstable[1].stable);
+  EXPECT_TRUE(unstable[2].stable);
 }
 
 // Tremor flicker (A, B, A with B short) goes; a short run between different states stays
@@ -67,6 +74,31 @@ GTEST_TEST(RunsTest, AlternatingTremorCollapsesToOneChange) {
   const auto clean = RemoveFlicker(BuildRuns(states),
                                    Times(states.size(), 1e-3), 0.1);
   EXPECT_EQ(Join(clean), "N | V/F,4");
+  EXPECT_EQ(clean[1].first, 400);  // the first touch, not a later one
+}
+
+// The rule's edges, with times exact in binary (0.5 s steps, a 5 s window): the first run is
+// never flicker, however short, and a stretch after it starts Q at Q's first short run; a run
+// lasting exactly the window is lasting (only shorter ones are flicker); of two equally short
+// candidates A, B, A the earlier goes first.
+GTEST_TEST(RunsTest, FlickerRuleEdges) {
+  const double dt = 0.5, window = 5.0;
+  const auto short_first = Expand({{"N", 2}, {"V/F,1", 2}, {"N", 2}, {"V/F,1", 40}});
+  const auto a = RemoveFlicker(BuildRuns(short_first), Times(short_first.size(), dt), window);
+  ASSERT_EQ(Join(a), "N | V/F,1");
+  EXPECT_EQ(a[0].first, 0);
+  EXPECT_EQ(a[1].first, 2);
+  // N lasts exactly 5 s: a lift, not flicker; the 1.5 s touch before it is the flicker.
+  const auto exact = Expand({{"N", 40}, {"V/F,1", 3}, {"N", 10}, {"V/F,1", 40}});
+  const auto b = RemoveFlicker(BuildRuns(exact), Times(exact.size(), dt), window);
+  ASSERT_EQ(Join(b), "N | V/F,1");
+  EXPECT_EQ(b[1].first, 53);
+  // Ties: A B A B C with B, A, B equally short: the first B goes, then nothing pairs.
+  const auto ties = Expand({{"N", 40}, {"V/F,1", 3}, {"N", 3}, {"V/F,1", 3}, {"E/F,2", 40}});
+  const auto c = RemoveFlicker(BuildRuns(ties), Times(ties.size(), dt), window);
+  ASSERT_EQ(Join(c), "N | V/F,1 | E/F,2");
+  EXPECT_EQ(c[1].first, 46);
+  EXPECT_EQ(c[1].last, 48);
 }
 
 // The window boundary: a run lasts from its first sample to the next run's first (t[last + 1] -
