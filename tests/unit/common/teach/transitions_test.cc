@@ -136,8 +136,10 @@ GTEST_TEST(TransitionsTest, SimultaneousChangesWithinOneGroupAreOneEvent) {
   EXPECT_EQ(ts[0].changes.size(), 2u);
   EXPECT_TRUE(ts[0].note.empty()) << ts[0].note;
   EXPECT_EQ(Describe(ts[1]), "E/F,3 & E/F,4 -> N");
-  // The same change on two objects of no common group is split.
-  EXPECT_EQ(ExtractTransitions(Runs({"N", "E/F,1 & E/F,2"}), Cell()).size(), 2u);
+  // The same change on two objects of no common group is split, and says so.
+  const auto two = ExtractTransitions(Runs({"N", "E/F,1 & E/F,2"}), Cell());
+  ASSERT_EQ(two.size(), 2u);
+  for (const auto& t : two) EXPECT_NE(t.note.find("split"), std::string::npos) << t.note;
 }
 
 GTEST_TEST(TransitionsTest, ImpossibleChangeIsFlagged) {
@@ -173,6 +175,31 @@ GTEST_TEST(TransitionsTest, GraphHasExactlyTheDesignedEdgesBothWays) {
   EXPECT_EQ(adjacent, 2 * static_cast<int>(edges.size()));
   EXPECT_EQ(MissedIntermediate(C::kVF, C::kEE2), C::kVE);
   EXPECT_EQ(MissedIntermediate(C::kEE2, C::kEE2), C::kEV);
+  // The rule over every non-adjacent pair: the intermediate is adjacent to both ends, the same
+  // either way round, and keeps the DLO feature when one can (a tip, V, if either end is a
+  // tip class; else a body, E); none is given only when no single class lies between.
+  const std::vector<C> mids = {C::kVE, C::kVV, C::kEE1, C::kEV};
+  for (const MaybeClass& a : all) {
+    for (const MaybeClass& b : all) {
+      if (ClassesAdjacent(a, b)) continue;
+      const std::string pair = std::string(a ? contact::ClassName(*a) : "N") + " - " + (b ? contact::ClassName(*b) : "N");
+      const MaybeClass m = MissedIntermediate(a, b);
+      EXPECT_EQ(m, MissedIntermediate(b, a)) << pair;
+      std::vector<C> between;
+      for (C c : mids) {
+        if (ClassesAdjacent(a, c) && ClassesAdjacent(c, b)) between.push_back(c);
+      }
+      if (between.empty()) {
+        EXPECT_FALSE(m.has_value()) << pair;
+        continue;
+      }
+      ASSERT_TRUE(m.has_value()) << pair;
+      EXPECT_TRUE(ClassesAdjacent(a, *m) && ClassesAdjacent(*m, b)) << pair;
+      const bool tip = (a && contact::IsVertexClass(*a)) || (b && contact::IsVertexClass(*b));
+      const bool kept_possible = std::any_of(between.begin(), between.end(), [&](C c) { return contact::IsVertexClass(c) == tip; });
+      if (kept_possible) EXPECT_EQ(contact::IsVertexClass(*m), tip) << pair;
+    }
+  }
 }
 
 // A direct edge never gets an intermediate: N -> E/E-1 -> N is one 3-state transition.
@@ -189,6 +216,20 @@ GTEST_TEST(TransitionsTest, FeatureIncidence) {
   EXPECT_TRUE(FeaturesIncident(poly, Key(ContactClass::kVF, f.top), Key(ContactClass::kVE, f.top_edge)));
   EXPECT_FALSE(FeaturesIncident(poly, Key(ContactClass::kVF, f.top), Key(ContactClass::kVE, f.bottom_edge)));
   EXPECT_TRUE(FeaturesIncident(poly, Key(ContactClass::kEE2, f.top_edge), Key(ContactClass::kEV, f.vertex)));
+  // Both ends of an edge are on it, a vertex of the bottom edge is not (either order).
+  const auto& edge = poly.edges()[f.top_edge];
+  EXPECT_TRUE(FeaturesIncident(poly, Key(ContactClass::kEE2, f.top_edge), Key(ContactClass::kEV, edge.v[1])));
+  EXPECT_TRUE(FeaturesIncident(poly, Key(ContactClass::kEV, edge.v[1]), Key(ContactClass::kEE2, f.top_edge)));
+  const auto& bottom = poly.edges()[f.bottom_edge];
+  for (int v : bottom.v) {
+    EXPECT_FALSE(FeaturesIncident(poly, Key(ContactClass::kEE2, f.top_edge), Key(ContactClass::kEV, v)));
+    // Face and vertex: the top face's vertices are on it, the bottom edge's are not.
+    EXPECT_FALSE(FeaturesIncident(poly, Key(ContactClass::kVF, f.top), Key(ContactClass::kEV, v)));
+  }
+  for (int v : poly.faces()[f.top].vertices) {
+    EXPECT_TRUE(FeaturesIncident(poly, Key(ContactClass::kVF, f.top), Key(ContactClass::kEV, v)));
+    EXPECT_TRUE(FeaturesIncident(poly, Key(ContactClass::kEV, v), Key(ContactClass::kVF, f.top)));
+  }
   EXPECT_TRUE(FeaturesIncident(poly, Key(ContactClass::kVF, f.top), Key(ContactClass::kEF, f.top)));
   EXPECT_FALSE(FeaturesIncident(poly, Key(ContactClass::kVF, f.top), Key(ContactClass::kEF, f.side)));
   EXPECT_TRUE(FeaturesIncident(poly, Key(ContactClass::kVF, f.top), Key(ContactClass::kEF, -1)));
