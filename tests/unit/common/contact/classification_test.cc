@@ -157,5 +157,88 @@ GTEST_TEST(ClassifyTest, SeamOfCoplanarPartsGivesTwoFaceContacts) {
             "E/E-1,3 & E/F,4");
 }
 
+
+// Label hysteresis (contact-states.md §6.5, mu = 2 deg): a segment across the cube's top/+x
+// edge, its contact normal leaning alpha from the top face's normal towards the side. Without
+// history the face snaps up to theta_n = 10 deg; a contact that was on the face stays there
+// up to theta_n + 2 mu = 14 deg, one that was on the edge stays there down to theta_n - mu =
+// 8 deg. Slightly off the surface (0.3 mm) the normal is the true direction, not a face's.
+std::vector<Vector3d> AcrossTheEdge(double alpha_deg, double gap = 0.0) {
+  const Vector3d n(std::sin(Deg(alpha_deg)), 0, std::cos(Deg(alpha_deg)));
+  const Vector3d u(std::cos(Deg(alpha_deg)), 0, -std::sin(Deg(alpha_deg)));
+  return Centred(kEdge + (kR + gap) * n, u);
+}
+
+std::string AfterHistory(const world::Scene& scene, const std::vector<std::vector<Vector3d>>& frames) {
+  const dlo::DloModel model = dlo::DloModel::FromSpec(scene.dlo()).value();
+  ContactSelector selector(scene, model, ContactParams{});
+  std::string last;
+  for (const auto& f : frames) last = selector.Update(f).ToString();
+  return last;
+}
+
+GTEST_TEST(ClassifyTest, FaceEdgeLabelHysteresis) {
+  const world::Scene cube = Cube();
+  EXPECT_EQ(StateOf(cube, AcrossTheEdge(5)), "E/F,7");
+  EXPECT_EQ(StateOf(cube, AcrossTheEdge(9)), "E/F,7");
+  EXPECT_EQ(StateOf(cube, AcrossTheEdge(12)), "E/E-2,7");
+  EXPECT_EQ(StateOf(cube, AcrossTheEdge(30)), "E/E-2,7");
+  EXPECT_EQ(AfterHistory(cube, {AcrossTheEdge(5), AcrossTheEdge(12)}), "E/F,7");    // kept up to 14
+  EXPECT_EQ(AfterHistory(cube, {AcrossTheEdge(5), AcrossTheEdge(16)}), "E/E-2,7");  // left beyond
+  EXPECT_EQ(AfterHistory(cube, {AcrossTheEdge(30), AcrossTheEdge(9)}), "E/E-2,7");  // kept down to 8
+  EXPECT_EQ(AfterHistory(cube, {AcrossTheEdge(30), AcrossTheEdge(6)}), "E/F,7");    // left below
+  // 0.3 mm off the surface, inside delta_on, or overlapping it by 1.5 mm (the axis 0.5 mm from
+  // the edge): the normal is the direction from the edge to the axis, 30 deg, an edge contact.
+  EXPECT_EQ(StateOf(cube, AcrossTheEdge(30, 0.0003)), "E/E-2,7");
+  EXPECT_EQ(StateOf(cube, AcrossTheEdge(30, -0.0015)), "E/E-2,7");
+}
+
+// E/E-1 (lined up with the edge, theta_par = 5 deg) against E/E-2, with its hysteresis: an
+// E/E-1 stays up to theta_par + mu = 7 deg, an E/E-2 becomes E/E-1 only below theta_par -
+// 2 mu = 1 deg.
+std::vector<Vector3d> AlongTheEdge(double beta_deg) {
+  const Vector3d u = std::cos(Deg(beta_deg)) * Vector3d(0, 1, 0) + std::sin(Deg(beta_deg)) * kW;
+  return Centred(Vector3d(0.05, 0.0, 0.05) + kR * kBisector, u);
+}
+
+GTEST_TEST(ClassifyTest, EdgeEdgeAlignmentHysteresis) {
+  const world::Scene cube = Cube();
+  EXPECT_EQ(StateOf(cube, AlongTheEdge(3)), "E/E-1,7");
+  EXPECT_EQ(StateOf(cube, AlongTheEdge(6)), "E/E-2,7");
+  EXPECT_EQ(AfterHistory(cube, {AlongTheEdge(0), AlongTheEdge(6)}), "E/E-1,7");
+  EXPECT_EQ(AfterHistory(cube, {AlongTheEdge(0), AlongTheEdge(8)}), "E/E-2,7");
+  EXPECT_EQ(AfterHistory(cube, {AlongTheEdge(30), AlongTheEdge(3)}), "E/E-2,7");
+  EXPECT_EQ(AfterHistory(cube, {AlongTheEdge(30), AlongTheEdge(0.5)}), "E/E-1,7");
+}
+
+// A gripped end is no free tip: pushed into the face end-on it is a body contact (E/F), at
+// either end of the cable; the free end so pushed is V/F. The E/F line flag says whether the
+// segment lies along the face (within theta_n).
+GTEST_TEST(ClassifyTest, OnlyAFreeEndIsATipAndTheLineFlagFollowsTheSegment) {
+  const Vector3d down_tilted(std::cos(Deg(30)), 0, std::sin(Deg(30)));
+  const Vector3d end(0, 0, 0.05 + kR);
+  world::DloSpec at_v0 = Cube().dlo();
+  at_v0.grasp = 0.0;
+  const world::Scene gripped_v0 = world::Scene::Make("g0", Cube().gravity(), Cube().objects(), at_v0).value();
+  EXPECT_EQ(StateOf(Cube(), Rlo(end, down_tilted)), "V/F,7");          // V0 free (V1 gripped)
+  EXPECT_EQ(StateOf(gripped_v0, Rlo(end, down_tilted)), "E/F,7");     // V0 gripped
+  EXPECT_EQ(StateOf(gripped_v0, {end + kL * down_tilted, end}), "V/F,7");  // V1 free
+  EXPECT_EQ(StateOf(Cube(), {end + kL * down_tilted, end}), "E/F,7");      // V1 gripped
+  const world::Scene cube3 = Cube(3);  // The selector references its scene.
+  const dlo::DloModel model = dlo::DloModel::FromSpec(cube3.dlo()).value();
+  auto line_of = [&](const std::vector<Vector3d>& p) {
+    ContactSelector selector(cube3, model, ContactParams{});
+    const ContactState& st = selector.Update(p);
+    EXPECT_EQ(st.ToString(), "E/F,7");
+    return !st.contacts.empty() && st.contacts[0].line;
+  };
+  const double h = 0.05 + kR, l = kL / 3;
+  EXPECT_TRUE(line_of({{-1.5 * l, 0, h}, {-0.5 * l, 0, h}, {0.5 * l, 0, h}, {1.5 * l, 0, h}}));
+  // A V whose middle segment lies flat, its outer ones rising 40 deg: the body touches along
+  // the middle segment (line); raised 20 deg at the middle node instead: no line.
+  const double up = std::tan(Deg(20)) * l;
+  EXPECT_FALSE(line_of({{-1.5 * l, 0, h + up + 0.02}, {-0.5 * l, 0, h + up}, {0.5 * l, 0, h}, {1.5 * l, 0, h + up}}));
+}
+
 }  // namespace
 }  // namespace virep::contact
