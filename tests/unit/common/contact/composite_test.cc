@@ -1,5 +1,7 @@
 #include "common/contact/composite.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "tests/utilities/scenes.h"
@@ -103,6 +105,72 @@ GTEST_TEST(FormatStateTest, MatchesToStringAndCutsVisibly) {
   EXPECT_EQ(std::string(small), "V/F,1 & ~");
   FormatState(ContactState{}, buf, sizeof(buf));
   EXPECT_EQ(std::string(buf), "N");
+}
+
+
+// The absorption rule over every pair of the box's features: a body contact on an edge or a
+// vertex next to one on a face or an edge (adjacent segments, one object) is absorbed exactly
+// when its feature bounds the other's, i.e. the other's faces are a proper subset of its own
+// (an edge has its two faces, a vertex the faces around it; computed here from the faces'
+// vertex loops).
+GTEST_TEST(ComposeTest, AFeatureIsAbsorbedExactlyByWhatItBounds) {
+  const world::Scene scene = ThreeBoxes();
+  const auto& box = scene.objects()[0].shape;
+  auto faces_of = [&](FeatureKind kind, int feature) {
+    std::vector<int> out;
+    if (kind == FeatureKind::kFace) return std::vector<int>{feature};
+    if (kind == FeatureKind::kEdge) return std::vector<int>{box.edges()[feature].f[0], box.edges()[feature].f[1]};
+    for (int f = 0; f < static_cast<int>(box.faces().size()); ++f) {
+      const auto& vs = box.faces()[f].vertices;
+      if (std::find(vs.begin(), vs.end(), feature) != vs.end()) out.push_back(f);
+    }
+    return out;
+  };
+  auto proper_subset = [](std::vector<int> a, std::vector<int> b) {  // a within b, a != b
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    return a.size() < b.size() && std::includes(b.begin(), b.end(), a.begin(), a.end());
+  };
+  auto cls = [](FeatureKind k) {
+    return k == FeatureKind::kFace ? ContactClass::kEF : k == FeatureKind::kEdge ? ContactClass::kEE2 : ContactClass::kEV;
+  };
+  int absorbed = 0, pairs = 0;
+  for (FeatureKind ka : {FeatureKind::kEdge, FeatureKind::kVertex}) {
+    const int na = ka == FeatureKind::kEdge ? static_cast<int>(box.edges().size()) : static_cast<int>(box.vertices().size());
+    for (int a = 0; a < na; ++a) {
+      for (FeatureKind kb : {FeatureKind::kFace, FeatureKind::kEdge}) {
+        const int nb = kb == FeatureKind::kFace ? static_cast<int>(box.faces().size()) : static_cast<int>(box.edges().size());
+        for (int b = 0; b < nb; ++b) {
+          if (ka == kb && a == b) continue;
+          const bool expected = ka != kb && proper_subset(faces_of(kb, b), faces_of(ka, a));
+          for (const bool a_first : {true, false}) {  // either order of the input
+            std::vector<SingleContact> in = {Make(0, 5, DloFeature::kE, kb, b, cls(kb), 0),
+                                             Make(0, 5, DloFeature::kE, ka, a, cls(ka), 1)};
+            if (a_first) std::swap(in[0], in[1]);
+            const ContactState s = Compose(scene, in);
+            ASSERT_EQ(s.contacts.size(), expected ? 1u : 2u) << int(ka) << " " << a << " / " << int(kb) << " " << b;
+            if (expected) EXPECT_EQ(s.contacts[0].feature, b);
+          }
+          absorbed += expected;
+          ++pairs;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(absorbed, 12 * 2 + 8 * 3 + 8 * 3);  // edge: its 2 faces; vertex: 3 faces, 3 edges
+  EXPECT_GT(pairs, 300);
+}
+
+// Absorbed contacts absorb nothing: a vertex next to an edge that a face beyond absorbed
+// stays (it is compared with what is left, and the face is not on an adjacent segment).
+GTEST_TEST(ComposeTest, AnAbsorbedContactAbsorbsNothing) {
+  const world::Scene scene = ThreeBoxes();
+  const auto& box = scene.objects()[0].shape;
+  const int face = 5, edge = box.faces()[face].edges[0], vertex = box.edges()[edge].v[0];
+  const ContactState s = Compose(scene, {Make(0, 5, DloFeature::kE, FeatureKind::kFace, face, ContactClass::kEF, 0),
+                                         Make(0, 5, DloFeature::kE, FeatureKind::kEdge, edge, ContactClass::kEE2, 1),
+                                         Make(0, 5, DloFeature::kE, FeatureKind::kVertex, vertex, ContactClass::kEV, 2)});
+  EXPECT_EQ(s.ToString(), "E/F,5 & E/V,5");
 }
 
 }  // namespace
