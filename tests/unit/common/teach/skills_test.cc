@@ -67,12 +67,29 @@ GTEST_TEST(SkillForTest, GroupEvents) {
   EXPECT_EQ(SkillFor(T({Ch(N, C::kEF, 3), Ch(N, C::kEF, 4)})), "EstablishContact");
   EXPECT_EQ(SkillFor(T({Ch(C::kEF, N, 3), Ch(C::kEF, N, 4)})), "ReleaseContact");
   EXPECT_EQ(SkillFor(T({Ch(C::kEF, N, 3), Ch(N, C::kEF, 4)})), "ChangeContact");
+  // One part laid down as the other lifts is a change, not the first part's skill.
+  EXPECT_EQ(SkillFor(T({Ch(C::kVF, C::kEF, 3), Ch(C::kEF, C::kVF, 4)})), "ChangeContact");
 }
 
 program::Program PaperProgram(const PipelineParams& params) {
   const io::LoadedScene scene = io::ReadSceneFile(testing::SourcePath("deploy/scenes/paper-fig4.json")).value();
   const Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
   return Analyze(scene.scene, "", demo, params).value().program;
+}
+
+// A timeout means the motion stalled, never that it was slow: every step may take twice its
+// travel at its speed plus the settling time, which follows the parameter.
+GTEST_TEST(SkillParamsTest, TimeoutsAreTwiceTheTravelTimePlusTheSettlingTime) {
+  for (double settle : {1.0, 0.25}) {
+    PipelineParams params;
+    params.skill.settle_time = settle;
+    const program::Program prog = PaperProgram(params);
+    ASSERT_FALSE(prog.steps.empty());
+    for (const program::Step& st : prog.steps) {
+      ASSERT_GT(st.speed, 0.0) << st.skill;
+      EXPECT_NEAR(st.timeout, 2.0 * st.max_travel / st.speed + settle, 1e-12) << st.skill;
+    }
+  }
 }
 
 // alpha is the matched filter of the expected wrench change against the sensor's noise: with a
