@@ -110,6 +110,24 @@ GTEST_TEST(ExecuteTest, BlockedTransitionRunsTheFailureRoutineAndSaysSo) {
   EXPECT_NE(r.failure.find("step 2 (EstablishContact): not_detected"), std::string::npos) << r.failure;
 }
 
+// A step's timeout ends its move where it is (a stalled robot): given 50 ms, the approach to
+// the front post stops short of it, undetected, and the failure routine runs as for a missing
+// post.
+GTEST_TEST(ExecuteTest, AStepThatTimesOutStopsThereAndFails) {
+  const Paper& p = PaperRigid();
+  program::Program prog = p.program;
+  ASSERT_GE(prog.steps.size(), 3u);
+  ASSERT_EQ(Execute(p.scene.scene, prog, {}).value().skills[2].outcome, Outcome::kOk);
+  prog.steps[2].timeout = 0.05;
+  const ExecResult r = Execute(p.scene.scene, prog, {}).value();
+  EXPECT_FALSE(r.success);
+  ASSERT_GE(r.skills.size(), 3u);
+  EXPECT_EQ(r.skills[2].outcome, Outcome::kNotDetected);
+  EXPECT_FALSE(r.skills[2].detected);
+  // At most 50 ms of travel at the step's speed, plus the braking.
+  EXPECT_LT(r.skills[2].travel, prog.steps[2].speed * 0.05 + 0.01) << r.skills[2].travel;
+}
+
 GTEST_TEST(ExecuteTest, RunsAndPerturbationsAreDeterministicPerSeed) {
   const Paper& p = PaperRigid();
   const world::Scene a = Perturb(p.scene.scene, {7, 0.005, 0.05}).value();
