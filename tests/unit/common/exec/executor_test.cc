@@ -128,6 +128,23 @@ GTEST_TEST(ExecuteTest, AStepThatTimesOutStopsThereAndFails) {
   EXPECT_LT(r.skills[2].travel, prog.steps[2].speed * 0.05 + 0.01) << r.skills[2].travel;
 }
 
+// A sensed release waits for kUnloadFraction of its load to go, not just the threshold: a
+// release is sensed only when that fraction is at least twice the threshold, so what it
+// needed is at least that, and what it saw at least what it needed.
+GTEST_TEST(ExecuteTest, ASensedReleaseWaitsForMostOfItsLoadToGo) {
+  const Paper& p = PaperRigid();
+  const ExecResult r = Execute(p.scene.scene, p.program, {}).value();
+  int sensed = 0;
+  for (size_t i = 0; i < r.skills.size(); ++i) {
+    const program::Step& st = p.program.steps[i];
+    if (st.detect.rule != "unload" || !r.skills[i].sensed) continue;
+    ++sensed;
+    EXPECT_GE(r.skills[i].needed, 2.0 * st.detect.threshold - 1e-12) << i;
+    EXPECT_GE(r.skills[i].signal, r.skills[i].needed) << i;
+  }
+  EXPECT_GT(sensed, 0);
+}
+
 GTEST_TEST(ExecuteTest, RunsAndPerturbationsAreDeterministicPerSeed) {
   const Paper& p = PaperRigid();
   const world::Scene a = Perturb(p.scene.scene, {7, 0.005, 0.05}).value();
