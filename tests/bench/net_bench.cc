@@ -59,15 +59,20 @@ Figures Summarize(std::vector<double> v, size_t sent) {
   return f;
 }
 
+// Waits (10 s at most) until a station's pose writer and force reader are matched.
+void WaitMatched(proto::Writer<msg::HapticPose>& pose, proto::Reader<msg::ForceFeedback>& force) {
+  const auto deadline = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < deadline && (pose.matched() == 0 || force.counters().matched == 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 // The station side: streams poses at 1 kHz on session `session`, collects the round trip of
 // each pose sequence number the first time a force echoes it (us).
 Figures Stream(proto::Bus& bus, std::uint32_t session, int samples, const geometry::Pose& X) {
   auto pose = bus.MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
   auto force = bus.MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
-  const auto deadline = Clock::now() + std::chrono::seconds(10);
-  while (Clock::now() < deadline && (pose->matched() == 0 || force->counters().matched == 0)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  WaitMatched(*pose, *force);
   std::mutex mu;
   std::vector<double> rtt;
   rtt.reserve(samples);
@@ -222,10 +227,7 @@ int StationChild(int domain, const std::vector<std::uint32_t>& ids, bool replay)
   auto bus = proto::Bus::Create(o).value();
   auto pose = bus->MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose).value();
   auto force = bus->MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback).value();
-  const auto deadline = Clock::now() + std::chrono::seconds(10);
-  while (Clock::now() < deadline && (pose->matched() == 0 || force->counters().matched == 0)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  WaitMatched(*pose, *force);
   const geometry::Pose home = io::ParseScene(FiftySegmentScene(), "s").value().scene.dlo().initial_gripper;
   const teach::Demonstration demo = io::ReadDemoFile(testing::SourcePath("deploy/demos/paper-fig4.csv")).value();
   std::mutex mu;
