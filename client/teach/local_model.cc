@@ -9,7 +9,7 @@ void LocalForceModel::Update(const Eigen::Vector3d& w0, const Eigen::Vector3d& x
                              const Eigen::Vector3d& axis) {
   const bool usable = std::isfinite(stiffness) && stiffness >= 0.0;
   refused_ += !usable;
-  // A force that is not finite leaves nothing to render, not even the local spring.
+  // A force or anchor that is not finite leaves nothing to render, not even the local spring.
   const bool force = w0.allFinite() && x0.allFinite();
   w0_ = force ? w0 : Eigen::Vector3d::Zero();
   x0_ = force ? x0 : Eigen::Vector3d::Zero();
