@@ -59,7 +59,9 @@ GTEST_TEST(ForceSafetyTest, ZeroBy100msWhateverTheSlewLimit) {
   Eigen::Vector3d f;
   while (t < last_update + 0.100 - 1e-9) {
     f = s.Tick(t += kDt, std::nullopt);
-    if (s.state() == SafetyState::kFading) EXPECT_GT(f.x(), 5.0);  // the slew limit holds it back ...
+    if (s.state() == SafetyState::kFading) {
+      EXPECT_GT(f.x(), 5.0);  // the slew limit holds it back ...
+    }
   }
   EXPECT_EQ(s.state(), SafetyState::kTripped);
   EXPECT_EQ(f, Eigen::Vector3d::Zero());  // ... not the cut.

@@ -149,7 +149,9 @@ GTEST_TEST(ComposeTest, AFeatureIsAbsorbedExactlyByWhatItBounds) {
             if (a_first) std::swap(in[0], in[1]);
             const ContactState s = Compose(scene, in);
             ASSERT_EQ(s.contacts.size(), expected ? 1u : 2u) << int(ka) << " " << a << " / " << int(kb) << " " << b;
-            if (expected) EXPECT_EQ(s.contacts[0].feature, b);
+            if (expected) {
+              EXPECT_EQ(s.contacts[0].feature, b);
+            }
           }
           absorbed += expected;
           ++pairs;

@@ -197,7 +197,9 @@ GTEST_TEST(TransitionsTest, GraphHasExactlyTheDesignedEdgesBothWays) {
       EXPECT_TRUE(ClassesAdjacent(a, *m) && ClassesAdjacent(*m, b)) << pair;
       const bool tip = (a && contact::IsVertexClass(*a)) || (b && contact::IsVertexClass(*b));
       const bool kept_possible = std::any_of(between.begin(), between.end(), [&](C c) { return contact::IsVertexClass(c) == tip; });
-      if (kept_possible) EXPECT_EQ(contact::IsVertexClass(*m), tip) << pair;
+      if (kept_possible) {
+        EXPECT_EQ(contact::IsVertexClass(*m), tip) << pair;
+      }
     }
   }
 }
