@@ -44,8 +44,10 @@ struct Row {
 struct ContactRows {
   double gap[3];      // C at the last build (normal: n . (x - p) - r, tangential: t . (x - anchor))
   double compliance;  // alpha~ of the engaged contact
-  Vector3d grad_a[3], grad_b[3];  // d C / d x of the edge's nodes
-  Vector3d grad_c[3];             // d C / d theta of the edge frame (rolling)
+  // Its bodies are its nodes (one at a node, the edge's two between them), then the edge's
+  // frame (rolling); grad[slot][i] = d C_i / d body(slot) (x for a node, theta for the frame).
+  int nodes;
+  Vector3d grad[kMaxSlots][3];
 };
 
 // A constraint of 3 rows and its 3x3 gradient blocks on up to three bodies (row i of G[b] is
@@ -56,7 +58,7 @@ struct Group {
   Group() {}  // NOLINT: leaves the members to BuildRows
   int row0, nb;
   int contact;     // index into DloState::contacts, or -1
-  int contact_nb;  // bodies of an engaged contact: its two nodes (and its frame, rolling)
+  int contact_nb;  // bodies of an engaged contact: its nodes (and its frame, rolling)
   int body[kMaxSlots];
   double scalar[kMaxSlots];  // G[b] = scalar[b] I when nonzero (node blocks; G[b] is not set)
   Matrix3d G[kMaxSlots];
@@ -83,9 +85,9 @@ Vector3d BendTwist(const Quaterniond& omega, const Quaterniond& rest) {
 // decouples it in place (zero gradient, unit compliance, right-hand side -lambda: its multiplier
 // goes to 0), so switching never rebuilds the system's structure.
 void SetContactRow(bool on, int i, const ContactRows& c, Group* g, Row* r) {
-  g->G[0].row(i) = on ? Eigen::RowVector3d(c.grad_a[i].transpose()) : Eigen::RowVector3d::Zero();
-  g->G[1].row(i) = on ? Eigen::RowVector3d(c.grad_b[i].transpose()) : Eigen::RowVector3d::Zero();
-  g->G[2].row(i) = on ? Eigen::RowVector3d(c.grad_c[i].transpose()) : Eigen::RowVector3d::Zero();
+  for (int b = 0; b < g->contact_nb; ++b) {
+    g->G[b].row(i) = on ? Eigen::RowVector3d(c.grad[b][i].transpose()) : Eigen::RowVector3d::Zero();
+  }
   r->compliance = on ? c.compliance : 1.0;
   r->rhs = on ? -(c.gap[i] + c.compliance * *r->lambda) : -*r->lambda;
 }
@@ -93,7 +95,7 @@ void SetContactRow(bool on, int i, const ContactRows& c, Group* g, Row* r) {
 // A contact group (rows r[0..2]: normal, two tangents) off, sliding (normal row only) or
 // sticking (all three).
 void SetContactMode(bool active, bool stick, const ContactRows& c, Group* g, Row* r) {
-  g->nb = active ? (stick ? g->contact_nb : 2) : 0;  // A sliding contact does not turn the frame.
+  g->nb = active ? (stick ? g->contact_nb : c.nodes) : 0;  // A sliding contact does not turn the frame.
   SetContactRow(active, 0, c, g, &r[0]);
   SetContactRow(active && stick, 1, c, g, &r[1]);
   SetContactRow(active && stick, 2, c, g, &r[2]);
@@ -272,9 +274,59 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
     if (InteriorGrasp(m)) ws->clamp2_group = clamp(k - 1, &s->lambda_cb2);
   };
 
+  // Every contact candidate of edge j is a group (at a node or, `at_node` false, between
+  // them); only the active ones are coupled to their bodies (the active-set rounds of
+  // ProjectDirect switch them in place).
+  auto contacts = [&](int j, const Vector3d& d3, bool at_node) {
+    for (int ci = ws->contact_start[j]; ci < ws->contact_start[j + 1]; ++ci) {
+      const int idx = ws->contact_order[ci];
+      SimContact& ct = s->contacts[idx];
+      if ((ct.s == 0.0 || ct.s == 1.0) != at_node) continue;
+      const double wa = s->w[j] * (1 - ct.s), wb = s->w[j + 1] * ct.s;
+      if (wa + wb <= 0) continue;
+      const Vector3d x = (1 - ct.s) * s->p_WN[j] + ct.s * s->p_WN[j + 1];
+      const double C = ct.n_W.dot(x - ct.p_WY) - m.radius();
+      Group& g = ws->groups.emplace_back();
+      g.row0 = static_cast<int>(ws->rows.size());
+      g.contact = idx;
+      ContactRows& cr = ws->contact_rows[idx];
+      // At a node the other node's gradient is zero: leaving it out keeps the group off that
+      // node's rows (a narrower band).
+      cr.nodes = at_node ? 1 : 2;
+      g.body[0] = at_node && ct.s == 1.0 ? j + 1 : j;
+      g.body[1] = j + 1;
+      g.body[cr.nodes] = B.Frame(j);
+      g.scalar[0] = g.scalar[1] = g.scalar[2] = 0.0;
+      // Rolling: the stick rows hold the surface point (a = -r n off the centre line), which
+      // the section's turn about the axis d3 moves by (dtheta . d3) d3 x a:
+      // d C_t / d theta = (t . (d3 x a)) d3.
+      const bool roll = m.rolling() && s->wq[j] > 0;
+      g.contact_nb = cr.nodes + (roll ? 1 : 0);
+      const Vector3d d3_cross_a = d3.cross(-m.radius() * ct.n_W);
+      const Vector3d shift = roll ? SurfaceShift(*s, ct, m.radius()) : Vector3d::Zero();
+      const Vector3d dirs[3] = {ct.n_W, ct.t1, ct.t2};
+      cr.compliance = ContactCompliance(m, c, ct);
+      for (int i = 0; i < 3; ++i) {
+        cr.gap[i] = i == 0 ? C : dirs[i].dot(x + shift - ct.anchor);
+        if (at_node) {
+          cr.grad[0][i] = dirs[i];
+        } else {
+          cr.grad[0][i] = (1 - ct.s) * dirs[i];
+          cr.grad[1][i] = ct.s * dirs[i];
+        }
+        cr.grad[cr.nodes][i] = roll && i > 0 ? Vector3d(dirs[i].dot(d3_cross_a) * d3) : Vector3d::Zero();
+        ws->rows.push_back(Row{0.0, 0.0, i == 0 ? &ct.lambda_n : &ct.lambda_t[i - 1]});
+      }
+      SetContactMode(ct.active, ct.stick, cr, &g, &ws->rows[g.row0]);
+    }
+  };
+
+  // Per edge: the contacts at its node before its stretch (they share the node and the frame
+  // with the rows before: the band stays narrow), those between its nodes after it.
   for (int j = 0; j < n; ++j) {
     if (k != n && j == kf) gripper_block();
     const Vector3d d3 = D3(s->q[j]);  // Edge j's director (stretch-shear, rolling contacts).
+    contacts(j, d3, true);
     {
       // Stretch-shear: C = (x_b - x_a) / l - d3(q_j); d d3 = dtheta x d3.
       const Vector3d C = (s->p_WN[j + 1] - s->p_WN[j]) / c.l - d3;
@@ -288,42 +340,7 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
       if (j == k - 1) ws->stretch_group[0] = row;
       if (j == k) ws->stretch_group[1] = row;
     }
-    // Every contact candidate of edge j is a group; only the active ones are coupled to their
-    // bodies (the active-set rounds of ProjectDirect switch them in place).
-    for (int ci = ws->contact_start[j]; ci < ws->contact_start[j + 1]; ++ci) {
-      const int idx = ws->contact_order[ci];
-      SimContact& ct = s->contacts[idx];
-      const double wa = s->w[j] * (1 - ct.s), wb = s->w[j + 1] * ct.s;
-      if (wa + wb <= 0) continue;
-      const Vector3d x = (1 - ct.s) * s->p_WN[j] + ct.s * s->p_WN[j + 1];
-      const double C = ct.n_W.dot(x - ct.p_WY) - m.radius();
-      Group& g = ws->groups.emplace_back();
-      g.row0 = static_cast<int>(ws->rows.size());
-      g.contact = idx;
-      g.body[0] = j;
-      g.body[1] = j + 1;
-      g.body[2] = B.Frame(j);
-      g.scalar[0] = g.scalar[1] = g.scalar[2] = 0.0;
-      // Rolling: the stick rows hold the surface point (a = -r n off the centre line), which
-      // the section's turn about the axis d3 moves by (dtheta . d3) d3 x a:
-      // d C_t / d theta = (t . (d3 x a)) d3.
-      const bool roll = m.rolling() && s->wq[j] > 0;
-      g.contact_nb = roll ? 3 : 2;
-      const Vector3d d3_cross_a = d3.cross(-m.radius() * ct.n_W);
-      const Vector3d shift = roll ? SurfaceShift(*s, ct, m.radius()) : Vector3d::Zero();
-      const double alpha = ContactCompliance(m, c, ct);
-      const Vector3d dirs[3] = {ct.n_W, ct.t1, ct.t2};
-      ContactRows& cr = ws->contact_rows[idx];
-      cr.compliance = alpha;
-      for (int i = 0; i < 3; ++i) {
-        cr.gap[i] = i == 0 ? C : dirs[i].dot(x + shift - ct.anchor);
-        cr.grad_a[i] = (1 - ct.s) * dirs[i];
-        cr.grad_b[i] = ct.s * dirs[i];
-        cr.grad_c[i] = roll && i > 0 ? Vector3d(dirs[i].dot(d3_cross_a) * d3) : Vector3d::Zero();
-        ws->rows.push_back(Row{0.0, 0.0, i == 0 ? &ct.lambda_n : &ct.lambda_t[i - 1]});
-      }
-      SetContactMode(ct.active, ct.stick, cr, &g, &ws->rows[g.row0]);
-    }
+    contacts(j, d3, false);
     // With an interior grasp the two edges at the grasp node bend against the gripper instead.
     if (j + 1 < n && !(ctx.grip && InteriorGrasp(m) && j == k - 1)) {
       const Quaterniond omega = s->q[j].conjugate() * s->q[j + 1];
@@ -468,14 +485,15 @@ bool EngagePenetrating(const SubstepContext& ctx, DloState* s, DirectWorkspace* 
     Row* r = &ws->rows[g.row0];
     if (g.contact < 0 || g.nb > 0) continue;
     ContactRows& cr = ws->contact_rows[g.contact];
-    const double gap = cr.gap[0] + cr.grad_a[0].dot(ws->dx[g.body[0]]) + cr.grad_b[0].dot(ws->dx[g.body[1]]);
+    double gap = cr.gap[0];
+    for (int b = 0; b < cr.nodes; ++b) gap += cr.grad[b][0].dot(ws->dx[g.body[b]]);
     if (gap >= -kEngageTolerance) continue;
     SimContact& ct = s->contacts[g.contact];
     // A contact that slipped in this substep slides on (else release and engage could cycle).
     ct.stick = !ct.slipped && ctx.model->position_friction();
     ct.anchor = ct.x0;
     const Vector3d x = (1 - ct.s) * s->p_WN[ct.edge] + ct.s * s->p_WN[ct.edge + 1];
-    const Vector3d shift = g.contact_nb == 3 ? SurfaceShift(*s, ct, ctx.model->radius()) : Vector3d::Zero();
+    const Vector3d shift = g.contact_nb > cr.nodes ? SurfaceShift(*s, ct, ctx.model->radius()) : Vector3d::Zero();
     cr.gap[1] = ct.t1.dot(x + shift - ct.anchor);
     cr.gap[2] = ct.t2.dot(x + shift - ct.anchor);
     SetContactMode(true, ct.stick, cr, &g, r);
