@@ -174,11 +174,13 @@ void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
   const double t = static_cast<double>(k) * kDt;
   teach::TeachOutput out = teaching_->Step(teach::TeachInput{t, pose.X_WD, pose.grip});
   const dlo::DloState& dlo = teaching_->dlo_state();
-  // Local stiffness for client-side rendering over slow links: the coupling's, in contact,
-  // along the direction in which the contacts push.
-  const double stiffness = out.state->contacts.empty() ? 0.0 : teaching_->model().options().coupling_stiffness;
+  // Local stiffness for client-side rendering over slow links: what the hand meets through the
+  // cable along the direction in which the contacts push (the kinematic RLO, which has no
+  // contact forces: the coupling's along the force), nothing when it lets go.
+  Eigen::Vector3d axis = dlo::ContactPushDirection(dlo);
+  const double stiffness = pose.grip ? dlo::HeldStiffness(teaching_->model(), dlo, axis) : 0.0;
+  if (stiffness == 0.0) axis.setZero();
   out.dlo.input_rejected = out.dlo.input_rejected || out.input != teach::PoseVerdict::kOk;
-  const Eigen::Vector3d axis = stiffness > 0 ? dlo::ContactPushDirection(dlo) : Eigen::Vector3d::Zero();
   proto::ForceToWire(id_, pose, k, out.dlo, stiffness, axis, true, &force_msg_);
   out_.force->Write(force_msg_);
   // The recording holds the pose the step used (the held or caught-up one when the gate

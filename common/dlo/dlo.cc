@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace virep::dlo {
 
@@ -107,6 +108,73 @@ Eigen::Vector3d ContactPushDirection(const DloState& state) {
   // Pushes that cancel (a cable pinched between two faces) leave no direction.
   if (!(total > 0) || !sum.allFinite() || sum.norm() <= 1e-6 * total) return Eigen::Vector3d::Zero();
   return sum.normalized();
+}
+
+namespace {
+
+// Compliance (m/N) along n at the grasp of the cable between arc position u_c (a contact at
+// x_c, u = edge + s) and the grasp node, pinned at the contact; each piece of an edge by
+// Simpson's rule (its moment is linear along it, so the rule is exact).
+double PathCompliance(const DloModel& m, const DloState& s, double u_c, const Eigen::Vector3d& x_c,
+                      const Eigen::Vector3d& n) {
+  if (m.kind() == DloKind::kRigid) return 0.0;
+  const double r2 = m.radius() * m.radius();
+  const double EI = m.youngs_modulus() * M_PI * r2 * r2 / 4, GJ = m.shear_modulus() * M_PI * r2 * r2 / 2;
+  const double axial = m.options().inextensible ? 0.0 : 1.0 / (m.youngs_modulus() * M_PI * r2);
+  const double lo = std::min(u_c, double(m.grasp_node())), hi = std::max(u_c, double(m.grasp_node()));
+  double c = 0;
+  for (int e = static_cast<int>(lo); e < hi && e < m.num_segments(); ++e) {
+    const double s0 = std::max(lo - e, 0.0), s1 = std::min(hi - e, 1.0);
+    const Eigen::Vector3d a = s.p_WN[e], d = s.p_WN[e + 1] - a;
+    const double len = d.norm() * (s1 - s0);
+    if (!(len > 0)) continue;
+    const Eigen::Vector3d t = d.normalized();
+    const auto density = [&](double u) {
+      const Eigen::Vector3d M = (a + u * d - x_c).cross(n);
+      const double twist = M.dot(t);
+      return (M.squaredNorm() - twist * twist) / EI + twist * twist / GJ;
+    };
+    c += len / 6 * (density(s0) + 4 * density(0.5 * (s0 + s1)) + density(s1));
+    c += len * n.dot(t) * n.dot(t) * axial;
+  }
+  return c;
+}
+
+}  // namespace
+
+double HeldStiffness(const DloModel& model, const DloState& state, const Eigen::Vector3d& axis) {
+  const ElasticOptions& o = model.options();
+  if (model.kind() == DloKind::kRigid && !o.rigid_proxy) return state.contacts.empty() ? 0.0 : o.coupling_stiffness;
+  if (!axis.allFinite() || std::abs(axis.norm() - 1) > 1e-6) return 0.0;
+  // The nearest pushing contact on each side of the grasp, by arc position.
+  const int k = model.grasp_node();
+  const SimContact* side[2] = {nullptr, nullptr};
+  double u_side[2] = {-1.0, model.num_segments() + 1.0};
+  for (const auto& ct : state.contacts) {
+    if (!(ct.lambda_n > 0)) continue;
+    const double u = ct.edge + ct.s;
+    if (u <= k && u > u_side[0]) side[0] = &ct, u_side[0] = u;
+    if (u >= k && u < u_side[1]) side[1] = &ct, u_side[1] = u;
+  }
+  if (side[0] == side[1]) side[1] = nullptr;  // A contact at the grasp counts once.
+  double k_env = 0;
+  for (int i = 0; i < 2; ++i) {
+    if (side[i] == nullptr) continue;
+    const SimContact& ct = *side[i];
+    const Eigen::Vector3d x_c = (1 - ct.s) * state.p_WN[ct.edge] + ct.s * state.p_WN[ct.edge + 1];
+    double c = PathCompliance(model, state, u_side[i], x_c, axis);
+    // The contact's spring: stiffness per length times the length it stands for (as solved).
+    const bool end = u_side[i] == 0.0 || u_side[i] == model.num_segments();
+    if (model.kind() == DloKind::kElastic && o.contact_stiffness > 0) {
+      c += 1.0 / (o.contact_stiffness * (end ? 0.5 : 1.0) * model.segment_length());
+    }
+    if (o.coupling && o.coupling_rotation && o.coupling_rot_stiffness > 0) {
+      c += (state.p_WN[k] - x_c).cross(axis).squaredNorm() / o.coupling_rot_stiffness;
+    }
+    k_env += c > 0 ? 1.0 / c : std::numeric_limits<double>::infinity();
+  }
+  if (k_env == 0) return 0.0;
+  return 1.0 / (1.0 / o.coupling_stiffness + 1.0 / k_env);
 }
 
 Wrench PayloadCompensated(const geometry::Pose& X_WG, const Wrench& w, double mass, const Eigen::Vector3d& com_G,

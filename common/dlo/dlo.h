@@ -262,6 +262,18 @@ struct StepOutput {
 /// and inertia.
 Eigen::Vector3d ContactPushDirection(const DloState& state);
 
+/// The quasi-static stiffness (N/m) the hand meets along `axis` (unit, world) through the
+/// cable it holds: the coupling in series with the cable from the grasp to its nearest pushing
+/// contact on each side (the sides in parallel). The cable is a rod pinned at the contact and
+/// loaded at the grasp, by the unit-load method: bending M_perp^2 / (E I), twist
+/// (M . t)^2 / (G J) and stretch (n . t)^2 / (E A) along it, M = (x - x_c) x n; plus the contact's
+/// own spring and, when the gripper's orientation is coupled, its rotational spring
+/// |(x_k - x_c) x n|^2 / K_rot. A resting cable's far end makes a soft spring, a contact at the
+/// grasp the coupling's. 0 without a pushing contact or for an axis that is not unit; the
+/// kinematic RLO (no contact forces): the coupling's when it touches anything. What a station
+/// renders locally over a slow link (dlo-and-haptics.md §5.3).
+double HeldStiffness(const DloModel& model, const DloState& state, const Eigen::Vector3d& axis);
+
 /// The state of a DLO held at rest by a gripper at X_WG (the scene's initial state), lying
 /// straight along the gripper's +x axis.
 DloState MakeInitialState(const DloModel& model, const geometry::Pose& X_WG);

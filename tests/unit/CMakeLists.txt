@@ -7,7 +7,7 @@ virep_add_test(geometry_tests
   DEPS virep::geometry)
 virep_add_test(world_tests SRCS common/world/scene_test.cc common/world/object_tree_test.cc DEPS virep::world)
 virep_add_test(dlo_tests
-  SRCS common/dlo/dlo_test.cc common/dlo/elastic_rod_test.cc common/dlo/contact_settling_test.cc common/dlo/internal/envelope_ldlt_test.cc
+  SRCS common/dlo/dlo_test.cc common/dlo/held_stiffness_test.cc common/dlo/elastic_rod_test.cc common/dlo/contact_settling_test.cc common/dlo/internal/envelope_ldlt_test.cc
   DEPS virep::dlo)
 virep_add_test(contact_tests
   SRCS common/contact/classification_test.cc common/contact/composite_test.cc
