@@ -379,7 +379,8 @@ int main(int argc, char** argv) {
   CLI::App app{"virep-bench-net: pose -> force round trip over loopback DDS"};
   int samples = 5000, domain = 190 + ::getpid() % 20;  // The bench uses domain .. domain + 18.
   app.add_option("--samples", samples, "poses per case")->check(CLI::Range(100, 1000000));
-  app.add_option("--domain", domain, "first DDS domain (the bench uses 19 from it)")->check(CLI::Range(0, 214));
+  // Checked after parsing: the stations' process gets one of the bench's domains (up to 232).
+  app.add_option("--domain", domain, "first DDS domain, at most 214 (the bench uses 19 from it)");
   std::vector<int> session_counts = {1, 4, 8, 16};
   double capacity_seconds = 3.0;
   app.add_option("--sessions", session_counts, "session counts of the capacity run");
@@ -391,6 +392,11 @@ int main(int argc, char** argv) {
   app.add_option("--ids", ids)->delimiter(',')->group("");
   app.add_option("--replay", replay)->group("");
   CLI11_PARSE(app, argc, argv);
+  if (domain < 0 || domain > (station_child ? 232 : 232 - 18)) {
+    std::fprintf(stderr, "--domain: %d is not a DDS domain the bench can use (0 .. %d)\n", domain,
+                 station_child ? 232 : 232 - 18);
+    return 2;
+  }
   if (station_child) return StationChild(domain, ids, replay);
   const std::string scene_json = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
   const geometry::Pose home = geometry::MakePose({0.6, 0.0, 0.105});
