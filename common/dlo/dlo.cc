@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/dlo/internal/rod.h"
+
 namespace virep::dlo {
 
 Result<DloModel> DloModel::FromSpec(const world::DloSpec& spec, const ElasticOptions& options) {
@@ -163,11 +165,8 @@ double HeldStiffness(const DloModel& model, const DloState& state, const Eigen::
     const SimContact& ct = *side[i];
     const Eigen::Vector3d x_c = (1 - ct.s) * state.p_WN[ct.edge] + ct.s * state.p_WN[ct.edge + 1];
     double c = PathCompliance(model, state, u_side[i], x_c, axis);
-    // The contact's spring: stiffness per length times the length it stands for (as solved).
-    const bool end = u_side[i] == 0.0 || u_side[i] == model.num_segments();
-    if (model.kind() == DloKind::kElastic && o.contact_stiffness > 0) {
-      c += 1.0 / (o.contact_stiffness * (end ? 0.5 : 1.0) * model.segment_length());
-    }
+    const double k_contact = internal::ContactStiffness(model, ct);  // The spring the solver uses.
+    if (k_contact > 0) c += 1.0 / k_contact;
     if (o.coupling && o.coupling_rotation && o.coupling_rot_stiffness > 0) {
       c += (state.p_WN[k] - x_c).cross(axis).squaredNorm() / o.coupling_rot_stiffness;
     }

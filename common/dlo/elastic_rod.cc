@@ -150,8 +150,7 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
   s->warm.clear();
   for (const auto& ct : s->contacts) {
     if (!ct.active) continue;
-    const bool node = ct.s == 0.0 || ct.s == 1.0;
-    s->warm.push_back({key(ct.object_index, node ? ct.edge + (ct.s == 1.0) : n + 1 + ct.edge), ct.stick, ct.anchor});
+    s->warm.push_back({key(ct.object_index, AtNode(ct) ? ct.edge + (ct.s == 1.0) : n + 1 + ct.edge), ct.stick, ct.anchor});
   }
   size_t warm = 0;
   s->contacts.clear();

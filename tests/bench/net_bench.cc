@@ -377,10 +377,12 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
 
 int main(int argc, char** argv) {
   CLI::App app{"virep-bench-net: pose -> force round trip over loopback DDS"};
-  int samples = 5000, domain = 190 + ::getpid() % 20;  // The bench uses domain .. domain + 18.
+  // The bench uses domain .. domain + kDomainSpan (the stations' process one of them); DDS
+  // domain ids go up to 232.
+  constexpr int kMaxDomain = 232, kDomainSpan = 18;
+  int samples = 5000, domain = 190 + ::getpid() % 20;
   app.add_option("--samples", samples, "poses per case")->check(CLI::Range(100, 1000000));
-  // Checked after parsing: the stations' process gets one of the bench's domains (up to 232).
-  app.add_option("--domain", domain, "first DDS domain, at most 214 (the bench uses 19 from it)");
+  app.add_option("--domain", domain, "first DDS domain, at most 214 (the bench uses 19 from it)");  // checked below
   std::vector<int> session_counts = {1, 4, 8, 16};
   double capacity_seconds = 3.0;
   app.add_option("--sessions", session_counts, "session counts of the capacity run");
@@ -392,9 +394,9 @@ int main(int argc, char** argv) {
   app.add_option("--ids", ids)->delimiter(',')->group("");
   app.add_option("--replay", replay)->group("");
   CLI11_PARSE(app, argc, argv);
-  if (domain < 0 || domain > (station_child ? 232 : 232 - 18)) {
-    std::fprintf(stderr, "--domain: %d is not a DDS domain the bench can use (0 .. %d)\n", domain,
-                 station_child ? 232 : 232 - 18);
+  const int max_domain = station_child ? kMaxDomain : kMaxDomain - kDomainSpan;
+  if (domain < 0 || domain > max_domain) {
+    std::fprintf(stderr, "--domain: %d is not a DDS domain the bench can use (0 .. %d)\n", domain, max_domain);
     return 2;
   }
   if (station_child) return StationChild(domain, ids, replay);

@@ -64,15 +64,12 @@ struct Group {
   Matrix3d G[kMaxSlots];
 };
 
-// An elastic rod's contact is a spring of stiffness k_n times the length of cable it stands
-// for (an end node half an edge, like its mass: so a uniform cable's contact forces are all in
-// the same ratio to its weight and the friction cone is met everywhere at once), in XPBD form
-// alpha~ = 1 / (k_n l h^2); the rigid proxy's contacts are hard.
+// A contact's spring (ContactStiffness: the same ratio of force to weight everywhere along a
+// uniform cable, so the friction cone is met everywhere at once) in XPBD form alpha~ =
+// 1 / (k h^2); the rigid proxy's contacts are hard.
 double ContactCompliance(const DloModel& m, const Constants& c, const SimContact& ct) {
-  const double k_n = m.kind() == DloKind::kElastic ? m.options().contact_stiffness : 0.0;
-  const bool end = (ct.edge == 0 && ct.s == 0.0) || (ct.edge == c.n - 1 && ct.s == 1.0);
-  const double share = end ? 0.5 * c.l : c.l;
-  return k_n > 0 ? 1.0 / (k_n * share) / (c.h * c.h) : 0.0;
+  const double k = ContactStiffness(m, ct);
+  return k > 0 ? 1.0 / k / (c.h * c.h) : 0.0;
 }
 
 // Bend-twist violation of the Darboux vector omega against the rest one (nearer sheet).
@@ -281,7 +278,7 @@ void BuildRows(const SubstepContext& ctx, DloState* s, DirectWorkspace* ws) {
     for (int ci = ws->contact_start[j]; ci < ws->contact_start[j + 1]; ++ci) {
       const int idx = ws->contact_order[ci];
       SimContact& ct = s->contacts[idx];
-      if ((ct.s == 0.0 || ct.s == 1.0) != at_node) continue;
+      if (AtNode(ct) != at_node) continue;
       const double wa = s->w[j] * (1 - ct.s), wb = s->w[j + 1] * ct.s;
       if (wa + wb <= 0) continue;
       const Vector3d x = (1 - ct.s) * s->p_WN[j] + ct.s * s->p_WN[j + 1];

@@ -74,6 +74,19 @@ inline Eigen::Vector3d SurfaceShift(const DloState& s, const SimContact& ct, dou
   return RotationBetween(s.q_prev[ct.edge], s.q[ct.edge]).dot(d3) * d3.cross(-radius * ct.n_W);
 }
 
+/// A contact at a node (its edge's end, s = 0 or 1) rather than between the edge's nodes.
+inline bool AtNode(const SimContact& ct) { return ct.s == 0.0 || ct.s == 1.0; }
+
+/// Spring stiffness (N/m) of an elastic rod's contact: contact_stiffness per length times the
+/// length of cable it stands for (an end node half an edge, like its mass, so a uniform cable's
+/// contact forces are all in the same ratio to its weight); 0: hard (the rigid proxy's).
+inline double ContactStiffness(const DloModel& m, const SimContact& ct) {
+  const double k_n = m.kind() == DloKind::kElastic ? m.options().contact_stiffness : 0.0;
+  const bool end = (ct.edge == 0 && ct.s == 0.0) || (ct.edge == m.num_segments() - 1 && ct.s == 1.0);
+  const double l = m.segment_length();
+  return k_n > 0 ? k_n * (end ? 0.5 * l : l) : 0.0;
+}
+
 /// Per-frame constants of the rod (SI units).
 struct Constants {
   int n;                    // edges

@@ -40,7 +40,8 @@ struct Straight {
   DloState state;
 };
 
-double Series(double c) { return 1.0 / c; }
+// The stiffness of a chain of compliances added in series (m/N).
+double Stiffness(double compliance) { return 1.0 / compliance; }
 
 // Pressed down at the grasp with its far end on a face: a pinned-guided beam, 3 E I / L^3, in
 // series with the contact's spring, the gripper's rotational coupling (the lever L) and the
@@ -53,16 +54,16 @@ GTEST_TEST(HeldStiffnessTest, AStraightCableOnItsFarEndIsAPinnedBeamInSeriesWith
   const double L = 0.3;
   const double across = 1 / o.coupling_stiffness + L * L * L / (3 * c.EI()) + c.ContactCompliance(true) +
                         L * L / o.coupling_rot_stiffness;
-  EXPECT_NEAR(HeldStiffness(c.model, c.state, Vector3d::UnitZ()), Series(across), 1e-9 * Series(across));
+  EXPECT_NEAR(HeldStiffness(c.model, c.state, Vector3d::UnitZ()), Stiffness(across), 1e-9 * Stiffness(across));
   const double along = 1 / o.coupling_stiffness + L / c.EA() + c.ContactCompliance(true);
-  EXPECT_NEAR(HeldStiffness(c.model, c.state, Vector3d::UnitX()), Series(along), 1e-9 * Series(along));
+  EXPECT_NEAR(HeldStiffness(c.model, c.state, Vector3d::UnitX()), Stiffness(along), 1e-9 * Stiffness(along));
   // Without the rotational coupling (a 3-DOF device: the orientation follows the device).
   ElasticOptions kinematic_turn;
   kinematic_turn.coupling_rotation = false;
   Straight k(kinematic_turn);
   k.Push(0, 0.0);
   const double clamped = 1 / o.coupling_stiffness + L * L * L / (3 * k.EI()) + k.ContactCompliance(true);
-  EXPECT_NEAR(HeldStiffness(k.model, k.state, Vector3d::UnitZ()), Series(clamped), 1e-9 * Series(clamped));
+  EXPECT_NEAR(HeldStiffness(k.model, k.state, Vector3d::UnitZ()), Stiffness(clamped), 1e-9 * Stiffness(clamped));
 }
 
 // Only the nearest pushing contact on a side counts (the cable beyond it carries nothing of a
@@ -76,7 +77,7 @@ GTEST_TEST(HeldStiffnessTest, TheNearestPushingContactOfASideCounts) {
   near.Push(20, 0.0, 0.0);  // nearer, but not pushing
   const double L = (30 - 14.5) * near.model.segment_length();
   const double c = 1 / o.coupling_stiffness + L * L * L / (3 * near.EI()) + near.ContactCompliance(false);
-  EXPECT_NEAR(HeldStiffness(near.model, near.state, Vector3d::UnitZ()), Series(c), 1e-9 * Series(c));
+  EXPECT_NEAR(HeldStiffness(near.model, near.state, Vector3d::UnitZ()), Stiffness(c), 1e-9 * Stiffness(c));
   // The same contacts in the other order.
   Straight swapped(o);
   swapped.Push(14, 0.5);
@@ -87,7 +88,7 @@ GTEST_TEST(HeldStiffnessTest, TheNearestPushingContactOfASideCounts) {
   Straight at(o);
   at.Push(29, 1.0);
   const double c_at = 1 / o.coupling_stiffness + at.ContactCompliance(true);
-  EXPECT_NEAR(HeldStiffness(at.model, at.state, Vector3d::UnitZ()), Series(c_at), 1e-9 * Series(c_at));
+  EXPECT_NEAR(HeldStiffness(at.model, at.state, Vector3d::UnitZ()), Stiffness(c_at), 1e-9 * Stiffness(c_at));
 }
 
 // Bent at a right angle (a = 0.15 m along x from the contact, then b = 0.15 m along y to the
@@ -102,7 +103,7 @@ GTEST_TEST(HeldStiffnessTest, ABentCableAlsoTwists) {
   const double GJ = c.model.shear_modulus() * M_PI * std::pow(0.003, 4) / 2;
   const double want = 1 / o.coupling_stiffness + (a * a * a + b * b * b) / (3 * c.EI()) + a * a * b / GJ +
                       c.ContactCompliance(true) + (a * a + b * b) / o.coupling_rot_stiffness;
-  EXPECT_NEAR(HeldStiffness(c.model, c.state, Vector3d::UnitZ()), Series(want), 1e-9 * Series(want));
+  EXPECT_NEAR(HeldStiffness(c.model, c.state, Vector3d::UnitZ()), Stiffness(want), 1e-9 * Stiffness(want));
 }
 
 GTEST_TEST(HeldStiffnessTest, NothingPushingOrABadAxisIsZero) {
