@@ -38,6 +38,17 @@ constexpr std::int64_t kMaxExtrapolatedPoses = 100;  // Beyond (lost poses, a re
 constexpr std::chrono::nanoseconds kSpinLead{120'000};
 constexpr std::chrono::nanoseconds kSpinTail{150'000};
 
+// The trace of a live demonstration of at most `max_samples` samples: raw runs and their
+// contacts scaled as the ten-minute default (20,000 runs and 8 contacts each per 600,000
+// samples), never fewer than 1,000 runs.
+teach::SessionOptions LiveOptions(long max_samples) {
+  teach::SessionOptions o;
+  o.limits.max_samples = max_samples;
+  o.limits.max_runs = std::min(max_samples, std::max(1000L, max_samples / 30));
+  o.limits.max_run_contacts = 8 * o.limits.max_runs;
+  return o;
+}
+
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
@@ -50,9 +61,9 @@ void CopyPose(const geometry::Pose& X, double* out) {
 }  // namespace
 
 Result<std::unique_ptr<LiveSession>> LiveSession::Open(std::uint32_t id, io::LoadedScene scene, Outputs outputs,
-                                                       double silence_timeout) {
+                                                       double silence_timeout, long max_samples) {
   std::unique_ptr<LiveSession> s(new LiveSession(id, std::move(scene), outputs, silence_timeout));
-  auto teaching = teach::TeachingSession::Create(s->scene_.scene, s->scene_.sha256, teach::SessionOptions{});
+  auto teaching = teach::TeachingSession::Create(s->scene_.scene, s->scene_.sha256, LiveOptions(max_samples));
   if (!teaching.ok()) return teaching.status();
   s->teaching_ = *std::move(teaching);
   s->thread_ = std::thread([p = s.get()] { p->Loop(); });
@@ -159,7 +170,7 @@ void LiveSession::Start(storage::RecorderStream* stream) {
 
 void LiveSession::Stop() {
   State expected = State::kRecording;
-  if (!state_.compare_exchange_strong(expected, State::kStopping)) return;
+  if (!state_.compare_exchange_strong(expected, State::kStopping)) return;  // Interrupted or full: over.
   while (state_.load() == State::kStopping) std::this_thread::sleep_for(std::chrono::microseconds(200));
 }
 
@@ -170,7 +181,7 @@ void LiveSession::Interrupt() {
   if (state_.compare_exchange_strong(expected, State::kInterrupted)) silence_detected_ms_ = static_cast<double>(age) * 1e-6;
 }
 
-void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
+bool LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
   const double t = static_cast<double>(k) * kDt;
   teach::TeachOutput out = teaching_->Step(teach::TeachInput{t, pose.X_WD, pose.grip});
   const dlo::DloState& dlo = teaching_->dlo_state();
@@ -202,11 +213,13 @@ void LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
   }
   rec_.buttons = pose.grip ? 1u : 0u;
   contact::FormatState(*out.state, rec_.state, sizeof(rec_.state));
-  if (!stream_->Push(rec_)) ++stats_.recorder_dropped;
   if (k % kFrameEvery == 0) {
     proto::FrameToWire(id_, k, t, dlo, *out.state, pose.X_WD, out.dlo.device.force, true, &frame_msg_);
     out_.frame->Write(frame_msg_);
   }
+  if (out.overflow) return false;
+  if (!stream_->Push(rec_)) ++stats_.recorder_dropped;
+  return true;
 }
 
 void LiveSession::Loop() {
@@ -247,8 +260,11 @@ void LiveSession::Loop() {
     if (s == State::kRecording) {
       if (age > silence_ns) {
         Interrupt();  // The client went silent: samples so far are kept.
+      } else if (teaching_->trace().size() >= teaching_->trace().limits().max_samples || !Tick(k, pose)) {
+        State expected = State::kRecording;
+        state_.compare_exchange_strong(expected, State::kFull);  // Ends at sample k - 1.
       } else {
-        Tick(k++, pose);
+        ++k;
       }
       // Sample k-1 stands for wall time (k-1) ms after the start.
       behind_ms_ = std::chrono::duration<double, std::milli>(now - recording_started_).count() - static_cast<double>(k - 1);

@@ -38,11 +38,14 @@ struct LoopStats {
 class LiveSession {
  public:
   VIREP_NO_COPY_NO_MOVE_NO_ASSIGN(LiveSession)
-  enum class State { kIdle, kStarting, kRecording, kStopping, kInterrupted };
+  /// kFull: the demonstration filled the session's trace and ended at its last sample (the
+  /// loop records no more; the request thread stores and analyses it).
+  enum class State { kIdle, kStarting, kRecording, kStopping, kInterrupted, kFull };
 
-  /// @returns InvalidArgument for an unusable scene.
+  /// A demonstration holds at most `max_samples` samples (1 ms each). @returns InvalidArgument
+  /// for an unusable scene or limit.
   static Result<std::unique_ptr<LiveSession>> Open(std::uint32_t id, io::LoadedScene scene, Outputs outputs,
-                                                   double silence_timeout);
+                                                   double silence_timeout, long max_samples);
   ~LiveSession();
 
   std::uint32_t id() const { return id_; }
@@ -60,8 +63,8 @@ class LiveSession {
   /// From the request thread: waits until a pose with a seq >= `seq` has come (at once for 0).
   /// @returns false after `timeout` s without one.
   bool WaitForPose(std::uint64_t seq, double timeout);
-  /// From the request thread: stops the loop's recording (waits for the tick to end).
-  /// Afterwards the teaching session may be finished by the caller.
+  /// From the request thread: stops the loop's recording (waits for the tick to end; at once
+  /// when the recording is full). Afterwards the teaching session may be finished by the caller.
   void Stop();
   State state() const { return state_.load(); }
   /// The writer id of the client's pose writer (0 until a pose arrived).
@@ -82,7 +85,9 @@ class LiveSession {
  private:
   LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout);
   void Loop();
-  void Tick(std::int64_t k, const proto::PoseIn& pose);
+  /// Steps sample k and records it; @returns false when the trace was full (the sample is not
+  /// recorded, here nor in the archive: the demonstration ends before it).
+  bool Tick(std::int64_t k, const proto::PoseIn& pose);
   proto::PoseIn LatestPose(std::int64_t* age_ns);
   void TakeFreshPose();
   /// With pose_mu_ held: sleeps until shortly before the next pose is due, then polls for it.

@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
   app.add_option("--silence-timeout", options.silence_timeout,
                  "seconds without a pose before a recording is interrupted")
       ->check(CLI::Range(0.005, 10.0));
+  app.add_option("--max-demo-seconds", options.max_demo_seconds,
+                 "longest demonstration; a full one ends there and is analysed (its trace: 65-113 MB per 1000 s)")
+      ->check(CLI::Range(1.0, 7200.0));
   app.add_option("--max-sessions", options.max_sessions, "concurrent sessions")->check(CLI::Range(1, 256));
   app.add_option("--spin-sessions", options.spin_sessions,
                  "up to this many sessions poll for their poses (least latency, CPU); -1: cores - 1, 0: never")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
@@ -49,12 +50,17 @@ void AddOverloadWarning(const LiveSession& s, teach::AnalysisResult* analysis) {
   analysis->warnings.emplace_back(line);
 }
 
+long MaxDemoSamples(const ServerOptions& o) { return std::lround(o.max_demo_seconds * 1000.0); }
+
 }  // namespace
 
 Server::Server(const ServerOptions& options) : options_(options) {}
 
 Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   if (options.db.empty()) return Status::InvalidArgument("--db must name an archive file");
+  if (!(options.max_demo_seconds >= 1.0 && options.max_demo_seconds <= 7200.0)) {
+    return Status::InvalidArgument("--max-demo-seconds must be in [1, 7200]");
+  }
   std::unique_ptr<Server> s(new Server(options));
   auto store = storage::OpenSqliteStore(options.db);
   if (!store.ok()) return store.status();
@@ -226,7 +232,8 @@ msg::SessionReply Server::Open(const msg::SessionRequest& req) {
   Result<io::LoadedScene> scene = io::ParseScene(given->canonical_json, "scene_json");
   if (!scene.ok()) return Error(r, scene.status().message());
   const std::uint32_t id = next_id_++;
-  auto session = LiveSession::Open(id, *std::move(scene), Outputs{force_.get(), frames_.get()}, options_.silence_timeout);
+  auto session = LiveSession::Open(id, *std::move(scene), Outputs{force_.get(), frames_.get()}, options_.silence_timeout,
+                                   MaxDemoSamples(options_));
   if (!session.ok()) return Error(r, session.status().message());
   {
     std::lock_guard<std::mutex> lock(sessions_mu_);
@@ -297,9 +304,17 @@ msg::SessionReply Server::StopDemo(const msg::SessionRequest& req, LiveSession* 
       EndRecording(s, abort || interrupted ? storage::DemoStatus::kInterrupted : storage::DemoStatus::kComplete);
   r.demonstration_id(demo);
   if (abort || interrupted) return interrupted && !abort ? Error(r, "the demonstration was interrupted") : r;
+  return AnalyseAndStore(s, demo, r);
+}
+
+msg::SessionReply Server::AnalyseAndStore(LiveSession* s, std::int64_t demo, msg::SessionReply r) {
   Result<teach::AnalysisResult> analysis = s->teaching().Finish("archive:" + std::to_string(demo), "");
-  if (!analysis.ok()) return Error(r, "demonstration " + std::to_string(demo) + " stored, not analysed: " +
-                                          analysis.status().message());
+  if (!analysis.ok()) {
+    const bool full = analysis.status().code() == StatusCode::kResourceExhausted;
+    return Error(r, "demonstration " + std::to_string(demo) + " stored, not analysed: " + analysis.status().message() +
+                        (full ? "; `virep archive reanalyze " + std::to_string(demo) + "` analyses the stored samples"
+                              : std::string()));
+  }
   std::int64_t program = 0;
   Status st = store_->InTransaction([&]() -> Status {
     Result<std::int64_t> p = storage::StoreAnalysis(*store_, demo, *analysis, {}, std::nullopt);
@@ -310,6 +325,12 @@ msg::SessionReply Server::StopDemo(const msg::SessionRequest& req, LiveSession* 
   if (!st.ok()) return Error(r, "demonstration " + std::to_string(demo) + " stored; program not stored: " + st.message());
   r.program_id(program);
   AddOverloadWarning(*s, &*analysis);
+  if (s->state() == LiveSession::State::kFull) {
+    char line[200];
+    std::snprintf(line, sizeof line, "the demonstration filled the session (--max-demo-seconds %g): it ends after "
+                  "%ld samples, later motion was not recorded", options_.max_demo_seconds, analysis->samples);
+    analysis->warnings.insert(analysis->warnings.begin(), line);
+  }
   std::string summary = io::AnalysisToText(*analysis);
   if (summary.size() > proto::kMaxSummary) summary.resize(proto::kMaxSummary);
   r.summary(summary);
@@ -360,12 +381,27 @@ msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
 }
 
 void Server::Housekeeping() {
-  std::vector<LiveSession*> lost;
+  std::vector<LiveSession*> lost, full;
   {
     std::lock_guard<std::mutex> lock(sessions_mu_);
     for (auto& [id, s] : sessions_) {
-      if (s->state() == LiveSession::State::kInterrupted && recordings_.count(id)) lost.push_back(s.get());
+      if (!recordings_.count(id)) continue;
+      if (s->state() == LiveSession::State::kInterrupted) lost.push_back(s.get());
+      if (s->state() == LiveSession::State::kFull) full.push_back(s.get());
     }
+  }
+  // A full demonstration ends as a stop would; the station learns it from a note.
+  for (LiveSession* s : full) {
+    msg::SessionReply note;
+    note.client_id(recordings_[s->id()].client);
+    note.session_id(s->id());
+    note.correlation_id(0);
+    note.ok(true);
+    const std::int64_t demo = EndRecording(s, storage::DemoStatus::kComplete);
+    spdlog::warn("session {}: demonstration {} filled the session ({} samples, --max-demo-seconds) and ended there",
+                 s->id(), demo, s->teaching().trace().size());
+    note.demonstration_id(demo);
+    replies_->Write(AnalyseAndStore(s, demo, note));
   }
   for (LiveSession* s : lost) {
     const std::string client = recordings_[s->id()].client;

@@ -28,6 +28,9 @@ struct ServerOptions {
   /// round trip, a part of a core each. More sessions sleep on their poses. -1: the cores
   /// beyond the first (1 on a 2-core machine); 0: never.
   int spin_sessions{-1};
+  /// Longest demonstration (s of samples at 1 kHz): a session's trace holds this many (65 B a
+  /// sample, 113 B with an elastic cable); a full one ends the demonstration there, analysed.
+  double max_demo_seconds{600.0};
 };
 
 class Server {
@@ -54,6 +57,8 @@ class Server {
   msg::SessionReply StopDemo(const msg::SessionRequest& req, LiveSession* s, bool abort);
   /// Ends the recording of `s` with `status`; returns the demonstration id.
   std::int64_t EndRecording(LiveSession* s, storage::DemoStatus status);
+  /// Finishes the stopped demonstration `demo` of `s` and stores its runs and program into r.
+  msg::SessionReply AnalyseAndStore(LiveSession* s, std::int64_t demo, msg::SessionReply r);
   void Housekeeping();
   void HandleArchiveRequests();
   msg::ArchiveReply RunArchive(const msg::ArchiveRequest& req);

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <mutex>
 #include <optional>
+#include <utility>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -49,8 +50,19 @@ struct Station {
   std::string client_id = "teach-" + std::to_string(::getpid()) + "-" + std::to_string(NowNs() % 1000000000);
   std::uint64_t next_correlation{0};
   std::atomic<std::uint32_t> session{0};
-  std::string interruption;  // an unsolicited note from the server
+  std::string interruption;  // an unsolicited note from the server: the demonstration failed
+  std::optional<msg::SessionReply> ended;  // one saying the server ended it (the session was full)
 };
+
+// An unsolicited note (correlation 0) for this station: an interruption or the server's end of
+// the demonstration with its result.
+void TakeNote(Station* st, const msg::SessionReply& note) {
+  if (note.ok()) {
+    st->ended = note;
+  } else {
+    st->interruption = note.error().to_string();
+  }
+}
 
 Status Connect(Station* st, const proto::BusOptions& options) {
   auto bus = proto::Bus::Create(options);
@@ -101,7 +113,7 @@ Result<msg::SessionReply> Call(Station* st, std::uint8_t kind, const std::string
     while (st->replies->Take(&reply)) {
       if (reply.client_id().to_string() != st->client_id) continue;
       if (reply.correlation_id() == 0) {
-        st->interruption = reply.error().to_string();
+        TakeNote(st, reply);
         continue;
       }
       if (reply.correlation_id() == req.correlation_id()) return reply;
@@ -350,7 +362,7 @@ int RunDemonstration(const Demo& d) {
   constexpr double kServerLost = 1.0;
   int command = client::StationStatus::kNone;
   const auto started = Clock::now();
-  while (!d.streamer->finished() && d.st->interruption.empty() && !g_quit.load() &&
+  while (!d.streamer->finished() && d.st->interruption.empty() && !d.st->ended && !g_quit.load() &&
          command == client::StationStatus::kNone) {
     // (Counted from the start at the earliest: between demonstrations, or on a session just
     // opened, the force may have been off for a while.)
@@ -362,9 +374,7 @@ int RunDemonstration(const Demo& d) {
     }
     msg::SessionReply note;
     while (d.st->replies->Take(&note)) {
-      if (note.client_id().to_string() == d.st->client_id && note.correlation_id() == 0) {
-        d.st->interruption = note.error().to_string();
-      }
+      if (note.client_id().to_string() == d.st->client_id && note.correlation_id() == 0) TakeNote(d.st, note);
     }
     command = d.status->command.exchange(client::StationStatus::kNone);
     if (command == client::StationStatus::kStart) command = client::StationStatus::kNone;
@@ -375,9 +385,14 @@ int RunDemonstration(const Demo& d) {
     d.status->phase = client::StationStatus::kFailed;
     return kRuntime;
   }
-  const bool abort = command == client::StationStatus::kAbort;
+  const bool abort = command == client::StationStatus::kAbort && !d.st->ended;
   d.status->phase = client::StationStatus::kFinishing;
-  auto stop = Call(d.st, abort ? msg::kAbort : msg::kStop, "", d.operator_name, 60.0);
+  if (d.st->ended) {
+    std::printf("virep-teach: the server ended the demonstration (its session is full: the server's "
+                "--max-demo-seconds)\n");
+  }
+  const Result<msg::SessionReply> stop = d.st->ended ? Result<msg::SessionReply>(*std::exchange(d.st->ended, std::nullopt))
+                                                    : Call(d.st, abort ? msg::kAbort : msg::kStop, "", d.operator_name, 60.0);
   const bool ok = stop.ok() && stop->ok();
   d.status->phase = !ok ? client::StationStatus::kFailed
                         : (abort ? client::StationStatus::kAborted : client::StationStatus::kStored);

@@ -42,6 +42,7 @@ class DemoTrace {
   void Clear();
 
   long size() const { return static_cast<long>(t_.size()); }
+  const TraceLimits& limits() const { return limits_; }
   double t(long k) const { return t_[k]; }
   const Eigen::Vector3d& position(long k) const { return p_[k]; }
   geometry::Pose X_WG(long k) const;

@@ -253,6 +253,45 @@ GTEST_TEST(LiveTeachingTest, EightConcurrentSessionsOnDifferentScenes) {
   ConcurrentSessions(8, "live-eight", 2, false);
 }
 
+// A demonstration longer than the server allows (--max-demo-seconds 2 against the paper's
+// 14 s) ends when the session is full: stored as complete with exactly its 2,000 samples,
+// analysed, the station told (it prints the result and exits 0); re-analysing the stored
+// samples gives the live result, so nothing past the limit was stored either.
+GTEST_TEST(LiveTeachingTest, AFullSessionEndsTheDemonstrationThereAndStoresWhatItAnalysed) {
+  const std::string domain = Domain(4);
+  Live live = StartServer("live-full", domain, {"--max-demo-seconds", "2"});
+  Process teach({VIREP_TEACH, "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
+                 testing::SourcePath("deploy/scenes/paper-fig4.json"), "--domain", domain, "--operator", "hal",
+                 "--no-view"},
+                live.db + ".teach.log");
+  ASSERT_EQ(teach.Wait(60), 0) << teach.Output() << live.server->Output();
+  EXPECT_NE(teach.Output().find("the server ended the demonstration"), std::string::npos) << teach.Output();
+  EXPECT_NE(teach.Output().find("filled the session (--max-demo-seconds 2): it ends after 2000 samples"),
+            std::string::npos)
+      << teach.Output();
+  std::int64_t id = -1;
+  auto store = StopAndOpenArchive(&live, "hal", &id);
+  ASSERT_GE(id, 0);
+  EXPECT_EQ(store->GetSamples(id).value().size(), 2000u);
+  const auto live_runs = store->GetRuns(id).value();
+  ASSERT_FALSE(live_runs.empty());
+  EXPECT_EQ(live_runs.back().last, 1999);
+  auto re = storage::Reanalyze(*store, id, {});
+  ASSERT_TRUE(re.ok()) << re.status().ToString();
+  ASSERT_EQ(re->analysis.runs.size(), live_runs.size());
+  for (size_t i = 0; i < live_runs.size(); ++i) EXPECT_EQ(re->analysis.runs[i].last, live_runs[i].last) << i;
+  EXPECT_EQ(store->GetProgram(re->program_id).value().sha256, store->ListPrograms(id).value().at(0).sha256);
+}
+
+GTEST_TEST(LiveTeachingTest, TheServerRefusesADemonstrationLimitOutsideItsRange) {
+  for (const char* seconds : {"0.5", "7201", "nan"}) {
+    const std::string db = testing::FreshTempDb("live-limit");
+    Process server({VIREP_SERVER, "--db", db, "--domain", Domain(5), "--max-demo-seconds", seconds}, db + ".log");
+    EXPECT_EQ(server.Wait(20), 2) << seconds << ": " << server.Output();
+    EXPECT_NE(server.Output().find("--max-demo-seconds"), std::string::npos) << server.Output();
+  }
+}
+
 #ifdef VIREP_HAVE_SPNAV
 // Teaching with a SpaceMouse: virep-teach reads the puck through libspnav from a spacenavd
 // stand-in ($SPNAV_SOCKET); pushed up at half deflection (0.04 m/s) for 0.6 s, the RLO lying
