@@ -193,7 +193,7 @@ void GatherContacts(const DloModel& model, const world::Scene& scene, double dt,
   for (const int ob : s->near_objects) {
     const int o_i = ob;
     for (int i = 0; i <= n; ++i) {
-      auto cp = geometry::SegmentToPolyhedron(s->p_WN[i], s->p_WN[i], objects[ob].shape, margin);
+      auto cp = geometry::PointToPolyhedron(s->p_WN[i], objects[ob].shape, margin);
       s->node_normal[i].setZero();
       if (cp) {
         add(o_i, i == n ? n - 1 : i, i == n ? 1.0 : 0.0, i, *cp);

@@ -192,4 +192,62 @@ std::optional<SegmentClosestPoints> SegmentToPolyhedron(const Eigen::Vector3d& a
   return out;
 }
 
+// The point query follows SegmentToPolyhedron's branches with b = a, computing once what the
+// segment computes for both ends; a + 0 keeps that code's a + t (b - a) (it turns -0 into +0).
+std::optional<SegmentClosestPoints> PointToPolyhedron(const Eigen::Vector3d& p, const ConvexPolyhedron& poly,
+                                                      double max_distance, NarrowPhase mode) {
+  VIREP_THROW_UNLESS(p.allFinite(), "point [" << p.transpose() << "]");
+  Aabb box;
+  box.lo = box.hi = p;
+  if (!poly.aabb().Overlaps(box, max_distance)) return std::nullopt;
+  int above = 0;
+  for (const Face& f : poly.faces()) {
+    const double sp = f.normal.dot(p) - f.offset;
+    if (sp > max_distance) return std::nullopt;
+    above += sp >= 0.0;
+  }
+  if (mode != NarrowPhase::kAuto || above > kExactFaceLimit) return SegmentToPolyhedron(p, p, poly, max_distance, mode);
+  const Eigen::Vector3d x = p + Eigen::Vector3d::Zero();
+  SegmentClosestPoints out;
+  if (above == 0) {  // Inside every face plane.
+    int f = -1;
+    const double s = poly.SignedPlaneDistance(x, &f);
+    out.p_WX = x;
+    out.p_WY = x - s * poly.faces()[f].normal;
+    out.distance = s;
+    out.penetrating = true;
+    return out;
+  }
+  out.distance = std::numeric_limits<double>::infinity();
+  auto consider = [&](double dist, const Eigen::Vector3d& on_segment, const Eigen::Vector3d& y) {
+    if (dist < out.distance - 1e-13) {
+      out.distance = dist;
+      out.p_WX = on_segment;
+      out.p_WY = y;
+    }
+  };
+  for (int f = 0; f < static_cast<int>(poly.faces().size()); ++f) {
+    const Face& face = poly.faces()[f];
+    const double h = face.normal.dot(p) - face.offset;
+    if (h < 0.0) continue;
+    const Eigen::Vector3d q = p - h * face.normal;
+    if (poly.FaceContainsProjection(f, q, 0.0)) {
+      consider(h, p, q);
+      continue;
+    }
+    const auto& loop = face.vertices;
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const Eigen::Vector3d& c = poly.vertices()[loop[i]];
+      const Eigen::Vector3d& d = poly.vertices()[loop[(i + 1) % loop.size()]];
+      const Eigen::Vector3d e = d - c;
+      const double ee = e.squaredNorm();
+      const double t = ee <= 1e-300 ? 0.0 : std::clamp(e.dot(p - c) / ee, 0.0, 1.0);
+      const Eigen::Vector3d y = c + t * e;
+      consider(std::sqrt((x - y).squaredNorm()), x, y);
+    }
+  }
+  if (out.distance > max_distance) return std::nullopt;
+  return out;
+}
+
 }  // namespace virep::geometry

@@ -45,6 +45,12 @@ std::optional<SegmentClosestPoints> SegmentToPolyhedron(const Eigen::Vector3d& a
                                                         double max_distance,
                                                         NarrowPhase mode = NarrowPhase::kAuto);
 
+/// SegmentToPolyhedron(p, p, poly, max_distance, mode), bit for bit, in about half its work
+/// (one end, one containment test per face): the rod's nodes are queried as points.
+/// @pre p is finite. @throws std::exception if it is not.
+std::optional<SegmentClosestPoints> PointToPolyhedron(const Eigen::Vector3d& p, const ConvexPolyhedron& poly,
+                                                      double max_distance, NarrowPhase mode = NarrowPhase::kAuto);
+
 /// Closest points of segments [p0, p1] and [q0, q1]: returns squared distance, sets s and t.
 double ClosestPointsSegmentSegment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                                    const Eigen::Vector3d& q0, const Eigen::Vector3d& q1,

@@ -1,5 +1,7 @@
 #include "common/geometry/segment_distance.h"
 
+#include <cstdint>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -10,7 +12,7 @@ namespace {
 
 // Reference: exact point-to-convex distance via dense sampling of the segment plus the
 // projection of each sample onto the polyhedron (by enumerating faces, edges and vertices).
-double PointToPolyhedron(const Eigen::Vector3d& p, const ConvexPolyhedron& poly) {
+double ReferenceDistance(const Eigen::Vector3d& p, const ConvexPolyhedron& poly) {
   if (poly.SignedPlaneDistance(p) <= 0) return 0.0;
   double best = 1e9;
   for (int f = 0; f < static_cast<int>(poly.faces().size()); ++f) {
@@ -67,7 +69,7 @@ GTEST_TEST(SegmentToPolyhedronTest, MatchesReferenceOnRandomConfigurations) {
     double ref = 1e9;
     constexpr int kSamples = 4000;
     for (int k = 0; k <= kSamples; ++k) {
-      ref = std::min(ref, PointToPolyhedron(a + (b - a) * (double(k) / kSamples), *poly));
+      ref = std::min(ref, ReferenceDistance(a + (b - a) * (double(k) / kSamples), *poly));
     }
     // Sampling over-estimates by at most half a sample spacing (~0.02 mm here).
     EXPECT_LE(cp->distance, ref + 1e-9) << "trial " << trial;
@@ -103,7 +105,7 @@ GTEST_TEST(SegmentToPolyhedronTest, SegmentsOverAFaceAndAcrossItsBorderMatchTheR
     if (cp->penetrating) continue;
     double ref = 1e9;
     constexpr int kSamples = 4000;
-    for (int k = 0; k <= kSamples; ++k) ref = std::min(ref, PointToPolyhedron(a + (b - a) * (double(k) / kSamples), box));
+    for (int k = 0; k <= kSamples; ++k) ref = std::min(ref, ReferenceDistance(a + (b - a) * (double(k) / kSamples), box));
     EXPECT_LE(cp->distance, ref + 1e-9) << "trial " << trial;
     EXPECT_GE(cp->distance, ref - 1e-4 * (b - a).norm()) << "trial " << trial;
     EXPECT_NEAR((cp->p_WX - cp->p_WY).norm(), cp->distance, 1e-9);
@@ -145,6 +147,64 @@ GTEST_TEST(SegmentToPolyhedronTest, FarObjectsAreRejectedAndPenetrationIsFlagged
   EXPECT_TRUE(through->penetrating);
   EXPECT_LT(through->distance, 0.0);
   EXPECT_THROW(SegmentToPolyhedron({NAN, 0, 0}, {0, 0, 0}, *box, 1.0), std::exception);
+}
+
+// Bit for bit what the segment query gives for a segment of length zero, on every branch: far
+// (box and plane rejections), inside (penetrating), over a face, nearest to an edge or a
+// vertex, on boxes, small hulls and many-faced hulls (GJK first), with signed zeros.
+void ExpectSameAsDegenerateSegment(const Eigen::Vector3d& p, const ConvexPolyhedron& poly, double max_distance,
+                                   NarrowPhase mode, int* found) {
+  const auto seg = SegmentToPolyhedron(p, p, poly, max_distance, mode);
+  const auto pt = PointToPolyhedron(p, poly, max_distance, mode);
+  ASSERT_EQ(seg.has_value(), pt.has_value()) << p.transpose();
+  if (!seg) return;
+  ++*found;
+  auto bits = [](double v) {
+    std::uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  EXPECT_EQ(bits(seg->distance), bits(pt->distance)) << p.transpose();
+  EXPECT_EQ(bits(seg->t), bits(pt->t));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(bits(seg->p_WX[i]), bits(pt->p_WX[i])) << p.transpose();
+    EXPECT_EQ(bits(seg->p_WY[i]), bits(pt->p_WY[i])) << p.transpose();
+  }
+  EXPECT_EQ(seg->penetrating, pt->penetrating);
+  EXPECT_EQ(seg->fcl_failed, pt->fcl_failed);
+}
+
+GTEST_TEST(PointToPolyhedronTest, IsTheDegenerateSegmentQueryBitForBit) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int found = 0, penetrating = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    const Pose X = MakePose({0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng)}, trial % 4 == 0 ? Eigen::Matrix3d::Identity() : R);
+    std::vector<Eigen::Vector3d> points;
+    for (int k = 0; trial % 3 != 0 && k < (trial % 3 == 1 ? 6 : 40); ++k) {
+      const Eigen::Vector3d d = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+      points.push_back(X * Eigen::Vector3d(0.15 * d.x(), 0.1 * d.y(), 0.2 * d.z()));
+    }
+    Result<ConvexPolyhedron> poly = points.empty() ? ConvexPolyhedron::MakeBox({0.15, 0.10, 0.25}, X)
+                                                   : ConvexPolyhedron::MakeFromVertices(points);
+    ASSERT_TRUE(poly.ok());
+    for (int k = 0; k < 200; ++k) {
+      Eigen::Vector3d p = X.translation() + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      if (k % 10 == 0) p = poly->vertices()[k % poly->vertices().size()] + 1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      if (k % 10 == 1) p = -0.0 * p;  // (-0, -0, -0) or mixed signed zeros
+      if (k % 10 == 2) p.x() = -0.0;
+      penetrating += poly->SignedPlaneDistance(p) < 0;
+      for (const NarrowPhase mode : {NarrowPhase::kAuto, NarrowPhase::kGjk}) {
+        for (const double limit : {0.002, 0.05, 10.0}) ExpectSameAsDegenerateSegment(p, *poly, limit, mode, &found);
+      }
+    }
+  }
+  EXPECT_GT(found, 20000);
+  EXPECT_GT(penetrating, 1000);
+  EXPECT_THROW(PointToPolyhedron({NAN, 0, 0}, ConvexPolyhedron::MakeBox({0.1, 0.1, 0.1}, Pose::Identity()).value(), 1.0),
+               std::exception);
 }
 
 GTEST_TEST(SegmentSegmentTest, ParallelAndCrossing) {
