@@ -385,14 +385,19 @@ int RunDemonstration(const Demo& d) {
     d.status->phase = client::StationStatus::kFailed;
     return kRuntime;
   }
-  const bool abort = command == client::StationStatus::kAbort && !d.st->ended;
   d.status->phase = client::StationStatus::kFinishing;
-  if (d.st->ended) {
+  const bool asked_abort = command == client::StationStatus::kAbort;
+  Result<msg::SessionReply> stop = d.st->ended ? Result<msg::SessionReply>(*d.st->ended)
+                                              : Call(d.st, asked_abort ? msg::kAbort : msg::kStop, "", d.operator_name, 60.0);
+  // The server may have ended a full demonstration just before this station's stop: its note
+  // (taken while waiting for the stop's reply, which says "not recording") is the result.
+  const bool ended_by_server = d.st->ended.has_value();
+  if (ended_by_server) {
+    stop = *std::exchange(d.st->ended, std::nullopt);
     std::printf("virep-teach: the server ended the demonstration (its session is full: the server's "
                 "--max-demo-seconds)\n");
   }
-  const Result<msg::SessionReply> stop = d.st->ended ? Result<msg::SessionReply>(*std::exchange(d.st->ended, std::nullopt))
-                                                    : Call(d.st, abort ? msg::kAbort : msg::kStop, "", d.operator_name, 60.0);
+  const bool abort = asked_abort && !ended_by_server;
   const bool ok = stop.ok() && stop->ok();
   d.status->phase = !ok ? client::StationStatus::kFailed
                         : (abort ? client::StationStatus::kAborted : client::StationStatus::kStored);

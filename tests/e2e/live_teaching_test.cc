@@ -258,11 +258,11 @@ GTEST_TEST(LiveTeachingTest, EightConcurrentSessionsOnDifferentScenes) {
 // analysed, the station told (it prints the result and exits 0); re-analysing the stored
 // samples gives the live result, so nothing past the limit was stored either.
 GTEST_TEST(LiveTeachingTest, AFullSessionEndsTheDemonstrationThereAndStoresWhatItAnalysed) {
+  const std::string csv = testing::SourcePath("deploy/demos/paper-fig4.csv");
   const std::string domain = Domain(4);
   Live live = StartServer("live-full", domain, {"--max-demo-seconds", "2"});
-  Process teach({VIREP_TEACH, "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
-                 testing::SourcePath("deploy/scenes/paper-fig4.json"), "--domain", domain, "--operator", "hal",
-                 "--no-view"},
+  Process teach({VIREP_TEACH, "--device", "replay:" + csv, "--scene", testing::SourcePath("deploy/scenes/paper-fig4.json"),
+                 "--domain", domain, "--operator", "hal", "--no-view"},
                 live.db + ".teach.log");
   ASSERT_EQ(teach.Wait(60), 0) << teach.Output() << live.server->Output();
   EXPECT_NE(teach.Output().find("the server ended the demonstration"), std::string::npos) << teach.Output();
