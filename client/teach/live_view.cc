@@ -178,7 +178,7 @@ LiveView::~LiveView() { Stop(); }
 Result<std::unique_ptr<LiveView>> LiveView::Start(proto::Bus& bus, const io::LoadedScene& scene,
                                                   const std::string& station_name, const viewer::ServeOptions& options,
                                                   StationStatus* status, VirtualDevice* device) {
-  auto frames = bus.MakeReader<msg::SceneFrame>(proto::Topic::kSceneFrame);
+  auto frames = bus.MakeSessionReader<msg::SceneFrame>(proto::Topic::kSceneFrame);
   if (!frames.ok()) return frames.status();
   std::unique_ptr<LiveView> view(new LiveView(*std::move(frames), status, device));
   view->station_name_ = station_name;

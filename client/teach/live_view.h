@@ -58,6 +58,8 @@ class LiveView {
   bool WaitForViewer(double seconds) const;
   /// The station opened another scene: a new page, and open pages reload.
   void SetScene(const io::LoadedScene& scene);
+  /// The view shows session `id`'s frames from now on (its reader's session filter).
+  Status SetSession(std::uint32_t id) { return frames_->SetSession(id); }
   void Stop();
 
  private:

@@ -54,6 +54,17 @@ struct Station {
   std::optional<msg::SessionReply> ended;  // one saying the server ended it (the session was full)
 };
 
+// The station's session from now on: its readers' filters and what its loops and view show.
+Status UseSession(Station* st, client::StationStatus* status, client::LiveView* view, std::uint32_t id) {
+  for (const Status& s : {st->forces->SetSession(id), st->frames->SetSession(id),
+                          view != nullptr ? view->SetSession(id) : Status::Ok()}) {
+    VIREP_RETURN_IF_ERROR(s);
+  }
+  st->session = id;
+  status->session = id;
+  return Status::Ok();
+}
+
 // An unsolicited note (correlation 0) for this station: an interruption or the server's end of
 // the demonstration with its result.
 void TakeNote(Station* st, const msg::SessionReply& note) {
@@ -71,8 +82,9 @@ Status Connect(Station* st, const proto::BusOptions& options) {
   auto requests = st->bus->MakeWriter<msg::SessionRequest>(proto::Topic::kSessionRequest);
   auto replies = st->bus->MakeReader<msg::SessionReply>(proto::Topic::kSessionReply);
   auto poses = st->bus->MakeWriter<msg::HapticPose>(proto::Topic::kHapticPose);
-  auto forces = st->bus->MakeReader<msg::ForceFeedback>(proto::Topic::kForceFeedback);
-  auto frames = st->bus->MakeReader<msg::SceneFrame>(proto::Topic::kSceneFrame);
+  // The server sends each station its own session's force and frames only (UseSession).
+  auto forces = st->bus->MakeSessionReader<msg::ForceFeedback>(proto::Topic::kForceFeedback);
+  auto frames = st->bus->MakeSessionReader<msg::SceneFrame>(proto::Topic::kSceneFrame);
   for (const Status& s : {requests.status(), replies.status(), poses.status(), forces.status(), frames.status()}) {
     VIREP_RETURN_IF_ERROR(s);
   }
@@ -147,6 +159,8 @@ class Streamer {
   /// The longest gap between two loop iterations (s) and how many exceeded kStall.
   double longest_gap() const { return longest_gap_.load(); }
   long stalls() const { return stalls_.load(); }
+  /// Force samples of other sessions that reached this station (the server filters them out).
+  long foreign() const { return foreign_.load(std::memory_order_relaxed); }
   bool finished() const { return finished_.load(); }
   /// How long the force has been cut by the watchdog while playing (s).
   double tripped_for() const { return tripped_for_.load(); }
@@ -189,7 +203,10 @@ class Streamer {
       std::optional<ForceUpdate> update;
       const double t = static_cast<double>(NowNs() - t0) * 1e-9;
       while (st_->forces->Take(&force)) {
-        if (force.session_id() != st_->session) continue;
+        if (force.session_id() != st_->session) {
+          foreign_.fetch_add(1, std::memory_order_relaxed);  // The session filter should have kept it away.
+          continue;
+        }
         const auto& axis = force.stiffness_axis();
         const ForceUpdate u{Eigen::Vector3d(force.force()[0], force.force()[1], force.force()[2]), force.seq_echo(),
                             force.stiffness(), Eigen::Vector3d(axis[0], axis[1], axis[2])};
@@ -287,6 +304,7 @@ class Streamer {
   static constexpr double kMaxReplayStep = 0.002;  // s of the replay per loop iteration at most
   std::atomic<double> longest_gap_{0.0};
   std::atomic<long> stalls_{0};
+  std::atomic<long> foreign_{0};
   std::atomic<std::uint64_t> seq_{0};
   std::thread thread_;
 };
@@ -331,8 +349,10 @@ void SwitchScene(Station* st, client::StationStatus* status, client::LiveView* v
   if (device != nullptr) {
     device->SetHome(scene->scene.dlo().initial_gripper, scene->scene.workspace().lo, scene->scene.workspace().hi);
   }
-  st->session = open->session_id();
-  status->session = open->session_id();
+  if (Status used = UseSession(st, status, view, open->session_id()); !used.ok()) {
+    (void)Call(st, msg::kClose, "", operator_name, 5.0, open->session_id());
+    return set_message("session " + std::to_string(open->session_id()) + ": " + used.message());
+  }
   (void)Call(st, msg::kClose, "", operator_name, 5.0, old);
   status->phase = client::StationStatus::kOpen;
   if (view != nullptr) view->SetScene(*scene);
@@ -409,6 +429,9 @@ int RunDemonstration(const Demo& d) {
   if (d.streamer->refused_local() > 0) {
     std::printf("virep-teach: the local model refused %ld stiffness values or axes from the server (not finite, "
                 "negative or not unit) and rendered without them\n", d.streamer->refused_local());
+  }
+  if (d.streamer->foreign() > 0) {
+    std::printf("virep-teach: received %ld force samples of other sessions (ignored)\n", d.streamer->foreign());
   }
   if (d.streamer->stalls() > 0) {
     std::printf("virep-teach: the station's loop stalled %ld times (longest gap %.1f ms); a replay goes on where it was\n",
@@ -540,8 +563,10 @@ int main(int argc, char** argv) {
   }
   auto open = Call(&st, msg::kOpen, *scene_json, operator_name, 10.0);
   if (!open.ok() || !open->ok()) return Fail("open session", open);
-  st.session = open->session_id();
-  status.session = st.session.load();
+  if (Status used = UseSession(&st, &status, live_view.get(), open->session_id()); !used.ok()) {
+    std::cerr << "virep-teach: session " << open->session_id() << ": " << used.message() << "\n";
+    return kRuntime;
+  }
   status.phase = client::StationStatus::kOpen;
   std::printf("virep-teach: session %u on %s, device %s\n", st.session.load(), scene_file.c_str(), device->name().c_str());
   InstallSignalHandlers();

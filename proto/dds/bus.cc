@@ -1,8 +1,10 @@
 // The only translation unit that includes Fast DDS participant, writer and reader headers.
 #include "proto/dds/bus.h"
 
+#include <charconv>
 #include <cstdlib>
 #include <map>
+#include <string>
 #include <mutex>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -14,6 +16,9 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/IContentFilter.hpp>
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -36,6 +41,8 @@ constexpr int kParticipantLeaseS = 3;
 // within the 100 ms the operator's safety needs).
 constexpr std::uint32_t kPoseDeadlineNs = 5'000'000;
 constexpr std::uint32_t kPoseLeaseNs = 90'000'000;
+// Session readers a force or frame writer filters for (a server's --max-sessions is at most 256).
+constexpr std::uint32_t kMaxFilteredReaders = 256;
 // Archive replies kept for late-matching requesters (each at most 64 MiB).
 constexpr int kArchiveRepliesKept = 4;
 // The portless initial peer covers this many participants per host (dds-practice.md §1).
@@ -62,6 +69,60 @@ dds::DomainParticipantQos LoopbackQos() {
   pq.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(1, 0);
   return pq;
 }
+
+// The session filter "session_id = %0" of a station's force and frame readers, on types whose
+// first member is the key session_id (ForceFeedback, SceneFrame): the unsigned long right after
+// the 4-byte encapsulation header, in the byte order the header names. Both ends register it:
+// the server's writers evaluate it per station reader before they send (writer-side
+// filtering), the readers once more on receipt. A custom class reads 4 bytes; the standard
+// DDSSQL class would need TypeObjects on the wire (fastddsgen -typeobject).
+constexpr char kSessionFilterClass[] = "VIREP_SESSION";
+constexpr char kSessionFilterExpression[] = "session_id = %0";
+
+class SessionFilter final : public dds::IContentFilter {
+ public:
+  explicit SessionFilter(std::uint32_t id) : id_(id) {}
+  void Set(std::uint32_t id) { id_.store(id, std::memory_order_relaxed); }
+  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo&, const GUID_t&) const override {
+    if (payload.data == nullptr || payload.length < 8) return false;
+    const auto* b = payload.data;
+    const bool little = (b[1] & 1) != 0;  // CDR_LE 0x0001, CDR_BE 0x0000
+    const std::uint32_t v = little ? (b[4] | b[5] << 8 | b[6] << 16 | static_cast<std::uint32_t>(b[7]) << 24)
+                                   : (static_cast<std::uint32_t>(b[4]) << 24 | b[5] << 16 | b[6] << 8 | b[7]);
+    return v == id_.load(std::memory_order_relaxed);
+  }
+
+ private:
+  std::atomic<std::uint32_t> id_;
+};
+
+class SessionFilterFactory final : public dds::IContentFilterFactory {
+ public:
+  ReturnCode_t create_content_filter(const char*, const char*, const dds::TopicDataType*, const char* expression,
+                                     const ParameterSeq& parameters, dds::IContentFilter*& instance) override {
+    // A null expression: new parameters for an existing instance.
+    if (expression != nullptr && std::string(expression) != kSessionFilterExpression) {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+    if (parameters.length() != 1 || parameters[0] == nullptr) return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    const std::string text = parameters[0];
+    std::uint32_t id = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
+    if (ec != std::errc() || end != text.data() + text.size()) return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    if (instance == nullptr) {
+      instance = new SessionFilter(id);
+    } else {
+      static_cast<SessionFilter*>(instance)->Set(id);
+    }
+    return ReturnCode_t::RETCODE_OK;
+  }
+  ReturnCode_t delete_content_filter(const char*, dds::IContentFilter* instance) override {
+    delete static_cast<SessionFilter*>(instance);
+    return ReturnCode_t::RETCODE_OK;
+  }
+};
+
+SessionFilterFactory g_session_filters;  // outlives every participant
 
 bool IsReliable(Topic t) {
   return t == Topic::kSessionRequest || t == Topic::kSessionReply || t == Topic::kArchiveRequest ||
@@ -170,6 +231,8 @@ template <typename T>
 struct Reader<T>::Impl : dds::DataReaderListener {
   dds::Subscriber* subscriber{nullptr};
   dds::DataReader* reader{nullptr};
+  dds::DomainParticipant* participant{nullptr};
+  dds::ContentFilteredTopic* filtered{nullptr};  // a session reader's topic
   ReaderCounters counters;
   std::mutex mu;  // callbacks
   std::function<void()> on_data;
@@ -203,6 +266,7 @@ struct Reader<T>::Impl : dds::DataReaderListener {
       reader->set_listener(nullptr);
       subscriber->delete_datareader(reader);
     }
+    if (filtered) participant->delete_contentfilteredtopic(filtered);
   }
 };
 
@@ -245,6 +309,14 @@ void Reader<T>::OnLivelinessLost(std::function<void(std::uint64_t)> callback) {
   impl_->on_lost = std::move(callback);
 }
 template <typename T>
+Status Reader<T>::SetSession(std::uint32_t id) {
+  if (!impl_->filtered) return Status::InvalidArgument("not a session reader (Bus::MakeSessionReader)");
+  if (impl_->filtered->set_expression_parameters({std::to_string(id)}) != ReturnCode_t::RETCODE_OK) {
+    return Status::Internal("the session filter did not take session " + std::to_string(id));
+  }
+  return Status::Ok();
+}
+template <typename T>
 const ReaderCounters& Reader<T>::counters() const {
   return impl_->counters;
 }
@@ -279,6 +351,10 @@ Result<std::unique_ptr<Bus>> Bus::Create(const BusOptions& options) {
   auto impl = std::make_unique<Impl>();
   impl->participant = factory->create_participant(options.domain, pq);
   if (!impl->participant) return Status::Unavailable("cannot create the DDS participant (transports?)");
+  if (impl->participant->register_content_filter_factory(kSessionFilterClass, &g_session_filters) !=
+      ReturnCode_t::RETCODE_OK) {
+    return Status::Internal("cannot register the session filter");
+  }
   impl->publisher = impl->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   impl->subscriber = impl->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!impl->publisher || !impl->subscriber) return Status::Internal("cannot create the DDS publisher/subscriber");
@@ -291,6 +367,12 @@ Result<std::unique_ptr<Writer<T>>> Bus::MakeWriter(Topic topic) {
   if (!t.ok()) return t.status();
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   ApplyQos(topic, &q);
+  if (topic == Topic::kForceFeedback || topic == Topic::kSceneFrame) {
+    // Filter for every station's session reader (the default filters for 32 at most and
+    // sends the rest everything).
+    q.writer_resource_limits().reader_filters_allocation =
+        eprosima::fastrtps::ResourceLimitedContainerConfig(0u, kMaxFilteredReaders, 1u);
+  }
   auto w = std::make_unique<typename Writer<T>::Impl>();
   w->publisher = impl_->publisher;
   w->writer = impl_->publisher->create_datawriter(*t, q, w.get(), dds::StatusMask::all());
@@ -311,11 +393,35 @@ Result<std::unique_ptr<Reader<T>>> Bus::MakeReader(Topic topic) {
   return std::make_unique<Reader<T>>(std::move(r));
 }
 
+template <typename T>
+Result<std::unique_ptr<Reader<T>>> Bus::MakeSessionReader(Topic topic) {
+  if (topic != Topic::kForceFeedback && topic != Topic::kSceneFrame) {
+    return Status::InvalidArgument(std::string(WireName(topic)) + " is not a session's stream");
+  }
+  Result<dds::Topic*> t = impl_->TopicFor(topic, dds::TypeSupport(new typename TypeOf<T>::Type()));
+  if (!t.ok()) return t.status();
+  static std::atomic<int> serial{0};  // a content filtered topic's name is unique per participant
+  const std::string name = std::string(WireName(topic)) + "/session-filter-" + std::to_string(++serial);
+  dds::ContentFilteredTopic* filtered = impl_->participant->create_contentfilteredtopic(
+      name, *t, kSessionFilterExpression, {"0"}, kSessionFilterClass);
+  if (!filtered) return Status::Internal("cannot create the session filter on " + std::string(WireName(topic)));
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  ApplyQos(topic, &q);
+  auto r = std::make_unique<typename Reader<T>::Impl>();
+  r->subscriber = impl_->subscriber;
+  r->participant = impl_->participant;
+  r->filtered = filtered;
+  r->reader = impl_->subscriber->create_datareader(filtered, q, r.get(), dds::StatusMask::all());
+  if (!r->reader) return Status::Internal(std::string("cannot create a session reader on ") + WireName(topic));
+  return std::make_unique<Reader<T>>(std::move(r));
+}
+
 #define VIREP_BUS_TYPE(T)                                                         \
   template class Writer<T>;                                                       \
   template class Reader<T>;                                                       \
   template Result<std::unique_ptr<Writer<T>>> Bus::MakeWriter<T>(Topic topic);   \
-  template Result<std::unique_ptr<Reader<T>>> Bus::MakeReader<T>(Topic topic);
+  template Result<std::unique_ptr<Reader<T>>> Bus::MakeReader<T>(Topic topic);   \
+  template Result<std::unique_ptr<Reader<T>>> Bus::MakeSessionReader<T>(Topic topic);
 VIREP_BUS_TYPE(msg::SessionRequest)
 VIREP_BUS_TYPE(msg::SessionReply)
 VIREP_BUS_TYPE(msg::HapticPose)

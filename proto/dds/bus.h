@@ -63,6 +63,9 @@ class Reader {
   void OnData(std::function<void()> callback);
   /// Called from the DDS thread with the writer id when a writer's liveliness is lost.
   void OnLivelinessLost(std::function<void(std::uint64_t writer_id)> callback);
+  /// A session reader (Bus::MakeSessionReader) takes session `id`'s samples from now on.
+  /// @returns InvalidArgument for any other reader.
+  Status SetSession(std::uint32_t id);
   const ReaderCounters& counters() const;
   struct Impl;
   explicit Reader(std::unique_ptr<Impl> impl);
@@ -82,6 +85,12 @@ class Bus {
   Result<std::unique_ptr<Writer<T>>> MakeWriter(Topic topic);
   template <typename T>
   Result<std::unique_ptr<Reader<T>>> MakeReader(Topic topic);
+  /// A reader of one session's samples on a topic keyed by session_id (force feedback, scene
+  /// frames): a content filter "session_id = %0", which the server's writers apply before they
+  /// send (Fast DDS writer-side filtering), so a station is sent its session's stream only, not
+  /// every session's. It takes nothing until SetSession (no session has id 0).
+  template <typename T>
+  Result<std::unique_ptr<Reader<T>>> MakeSessionReader(Topic topic);
   struct Impl;
 
  private:

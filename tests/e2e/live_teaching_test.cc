@@ -191,7 +191,7 @@ void ExpectOfflineStatesWithRetouches(const std::vector<std::string>& live, cons
 // and loops are starved now and then, poses are held or skipped, and an elastic cable jerked
 // that way may touch again what it is leaving (seen under ASan: a V/F,7 touch of the block the
 // cable had just left): then ExpectOfflineStatesWithRetouches applies (the live result still
-// equals its re-analysis exactly).
+// equals its re-analysis exactly). No station is sent another session's force.
 void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool strict) {
   const std::string domain = Domain(domain_offset);
   // Correctness of concurrent sessions, not detection of dead stations: a station starved for
@@ -212,7 +212,11 @@ void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool 
                                  "--quiet", "--operator", "station-" + std::to_string(i)},
         live.db + ".teach" + std::to_string(i) + ".log"));
   }
-  for (auto& s : stations) EXPECT_EQ(s->Wait(120), 0) << s->Output() << live.server->Output();
+  for (auto& s : stations) {
+    EXPECT_EQ(s->Wait(120), 0) << s->Output() << live.server->Output();
+    // The server sends a station its own session's force only (the session filter).
+    EXPECT_EQ(s->Output().find("of other sessions"), std::string::npos) << s->Output();
+  }
   live.server->Signal(SIGTERM);
   ASSERT_EQ(live.server->Wait(30), 0) << live.server->Output();
   // More sessions than spare cores: the loops sleep on their poses (a session polls only while
