@@ -52,6 +52,26 @@ void AddOverloadWarning(const LiveSession& s, teach::AnalysisResult* analysis) {
 
 long MaxDemoSamples(const ServerOptions& o) { return std::lround(o.max_demo_seconds * 1000.0); }
 
+constexpr char kServerName[] = "virep-server";
+
+// Another server on the domain would answer every station's requests too: two session tables
+// with the same ids, poses taken by both, forces from both in one hand. Waits one announcement
+// period and a little (a peer's first announcement can be missed: measured, a server on this
+// host was seen after 0.95 s), then, while one is known, for its lease to run out (a killed one
+// is forgotten then), and refuses if one is still there. Capped for profiles with long periods.
+Status CheckAloneOnDomain(const std::atomic<int>& other_servers, const proto::Bus& bus, int domain) {
+  using Seconds = std::chrono::duration<double>;
+  constexpr double kMargin = 0.3, kMaxWait = 10.0;  // s
+  std::this_thread::sleep_for(Seconds(std::min(bus.announcement_period() + kMargin, kMaxWait)));
+  const auto until = std::chrono::steady_clock::now() + Seconds(std::min(bus.lease() + kMargin, kMaxWait));
+  while (other_servers.load() > 0 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (other_servers.load() == 0) return Status::Ok();
+  return Status::Unavailable("another virep-server serves DDS domain " + std::to_string(domain) +
+                             ": stations would be answered by both; stop it or start this one with another --domain");
+}
+
 }  // namespace
 
 Server::Server(const ServerOptions& options) : options_(options) {}
@@ -70,7 +90,17 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   auto recorder = storage::Recorder::Start(*std::move(writer_store), {8192, 0.05});
   if (!recorder.ok()) return recorder.status();
   s->recorder_ = *std::move(recorder);
-  auto bus = proto::Bus::Create(options.bus);
+  proto::BusOptions bus_options = options.bus;
+  bus_options.participant_name = kServerName;
+  Server* self = s.get();
+  bus_options.on_peer = [self, domain = options.bus.domain](const std::string& name, bool present) {
+    if (name != kServerName) return;
+    self->other_servers_ += present ? 1 : -1;
+    if (present && self->serving_.load()) {
+      spdlog::error("another virep-server appeared on DDS domain {}; it refuses to start beside this one", domain);
+    }
+  };
+  auto bus = proto::Bus::Create(bus_options);
   if (!bus.ok()) return bus.status();
   s->bus_ = *std::move(bus);
   auto requests = s->bus_->MakeReader<msg::SessionRequest>(proto::Topic::kSessionRequest);
@@ -91,7 +121,6 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   s->poses_ = *std::move(poses);
   s->force_ = *std::move(force);
   s->frames_ = *std::move(frames);
-  Server* self = s.get();
   s->poses_->OnData([self] { self->OnPoses(); });
   // Lost liveliness is logged; the haptic loop's silence timeout decides (one detector, one
   // threshold, --silence-timeout).
@@ -111,6 +140,8 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
     self->pending_ = true;
     self->wake_.notify_one();
   });
+  VIREP_RETURN_IF_ERROR(CheckAloneOnDomain(s->other_servers_, *s->bus_, options.bus.domain));
+  s->serving_ = true;
   return s;
 }
 

@@ -64,6 +64,10 @@ class Server {
   msg::ArchiveReply RunArchive(const msg::ArchiveRequest& req);
 
   ServerOptions options_;
+  // Other virep-server participants on the domain (set from DDS threads until bus_ is gone:
+  // declared before it, destroyed after it).
+  std::atomic<int> other_servers_{0};
+  std::atomic<bool> serving_{false};
   std::unique_ptr<storage::Store> store_;  // the request thread's connection
   std::unique_ptr<storage::Recorder> recorder_;
   std::unique_ptr<proto::Bus> bus_;

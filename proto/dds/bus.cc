@@ -9,6 +9,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -187,8 +188,22 @@ const char* WireName(Topic topic) {
   return "?";
 }
 
+// Reports other participants of the domain (BusOptions::on_peer). With StatusMask::none() it
+// takes no data callbacks from the readers (DATA_ON_READERS would preempt their listeners).
+struct PeerListener final : dds::DomainParticipantListener {
+  std::function<void(const std::string&, bool)> on_peer;
+  void on_participant_discovery(dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const bool present = info.status == Info::DISCOVERED_PARTICIPANT;
+    const bool gone = info.status == Info::REMOVED_PARTICIPANT || info.status == Info::DROPPED_PARTICIPANT;
+    if (on_peer && (present || gone)) on_peer(info.info.m_participantName.c_str(), present);
+  }
+};
+
 struct Bus::Impl {
+  std::unique_ptr<PeerListener> peers;  // outlives the participant (deleted in ~Impl's body)
   dds::DomainParticipant* participant{nullptr};
+  double announcement_period{0}, lease{0};  // s
   dds::Publisher* publisher{nullptr};
   dds::Subscriber* subscriber{nullptr};
   std::mutex mu;  // topics
@@ -323,6 +338,8 @@ const ReaderCounters& Reader<T>::counters() const {
 
 Bus::Bus(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Bus::~Bus() = default;
+double Bus::announcement_period() const { return impl_->announcement_period; }
+double Bus::lease() const { return impl_->lease; }
 
 Result<std::unique_ptr<Bus>> Bus::Create(const BusOptions& options) {
   if (options.domain < 0 || options.domain > 232) return Status::InvalidArgument("DDS domain must be in [0, 232]");
@@ -349,7 +366,14 @@ Result<std::unique_ptr<Bus>> Bus::Create(const BusOptions& options) {
   }
   pq.name(options.participant_name);
   auto impl = std::make_unique<Impl>();
-  impl->participant = factory->create_participant(options.domain, pq);
+  if (options.on_peer) {
+    impl->peers = std::make_unique<PeerListener>();
+    impl->peers->on_peer = options.on_peer;
+  }
+  impl->participant = factory->create_participant(options.domain, pq, impl->peers.get(), dds::StatusMask::none());
+  const auto& discovery = pq.wire_protocol().builtin.discovery_config;
+  impl->announcement_period = discovery.leaseDuration_announcementperiod.to_ns() * 1e-9;
+  impl->lease = discovery.leaseDuration.to_ns() * 1e-9;
   if (!impl->participant) return Status::Unavailable("cannot create the DDS participant (transports?)");
   if (impl->participant->register_content_filter_factory(kSessionFilterClass, &g_session_filters) !=
       ReturnCode_t::RETCODE_OK) {

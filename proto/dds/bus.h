@@ -26,6 +26,9 @@ struct BusOptions {
   /// participant profile is used (deploy/dds/*.xml); a file that does not load is an error.
   std::string profile_file;
   std::string participant_name{"virep"};
+  /// Called from a DDS thread when another participant of the domain is discovered (true) or
+  /// leaves or is dropped (false), with its name (virep-server looks for other servers).
+  std::function<void(const std::string& name, bool present)> on_peer;
 };
 
 /// Events of a reader, counted (safe to read from any thread).
@@ -91,6 +94,11 @@ class Bus {
   /// every session's. It takes nothing until SetSession (no session has id 0).
   template <typename T>
   Result<std::unique_ptr<Reader<T>>> MakeSessionReader(Topic topic);
+  /// Seconds between this participant's discovery announcements (every peer announces itself
+  /// at least this often once discovered; a first announcement can be missed) and of its lease
+  /// (a peer that died unannounced is forgotten after it).
+  double announcement_period() const;
+  double lease() const;
   struct Impl;
 
  private:

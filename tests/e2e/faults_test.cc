@@ -369,6 +369,35 @@ GTEST_TEST(FaultsTest, SlowLinkKeepsTheRenderedForceBoundedAndPassive) {
   EXPECT_EQ(server->Wait(20), 0);
 }
 
+// A second server on the domain would answer every station too: it refuses to start, naming
+// the domain, and the first one goes on serving. After a clean stop the domain is free at once;
+// after a kill, once the dead server's participant lease has run out (3 s).
+GTEST_TEST(FaultsTest, ASecondServerOnTheDomainRefusesToStart) {
+  const std::string db = testing::FreshTempDb("faults-two-servers");
+  const int domain = Domain(7);
+  auto first = StartServer(db, domain);
+  Process second({VIREP_SERVER, "--db", db + ".2", "--domain", std::to_string(domain)}, db + ".second.log");
+  EXPECT_EQ(second.Wait(30), 1) << second.Output();
+  EXPECT_NE(second.Output().find("another virep-server serves DDS domain " + std::to_string(domain)),
+            std::string::npos)
+      << second.Output();
+  EXPECT_EQ(second.Output().find("virep-server ready"), std::string::npos) << second.Output();
+  EXPECT_NE(first->Output().find("another virep-server appeared"), std::string::npos) << first->Output();
+  RawClient c(domain);
+  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
+  EXPECT_TRUE(c.Call(msg::kOpen, 0, scene).ok());
+  first->Signal(SIGTERM);
+  ASSERT_EQ(first->Wait(20), 0) << first->Output();
+  auto after_stop = StartServer(db + ".3", domain);
+  after_stop->Signal(SIGKILL);
+  after_stop->Wait(20);
+  const auto killed = Clock::now();
+  auto after_kill = StartServer(db + ".4", domain);
+  const double waited = std::chrono::duration<double>(Clock::now() - killed).count();
+  std::printf("a server after a killed one was ready after %.2f s\n", waited);
+  EXPECT_NE(after_kill->Output().find("virep-server ready"), std::string::npos) << after_kill->Output();
+}
+
 // The shipped loopback profile file loads and connects like the built-in one; a file that is
 // not a profile is refused at start with a clear error and exit code 2.
 GTEST_TEST(FaultsTest, ProfileFilesLoadOrAreRefused) {
