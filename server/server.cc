@@ -33,6 +33,18 @@ msg::SessionReply ReplyTo(const msg::SessionRequest& req) {
   return r;
 }
 
+// An unsolicited reply to a station (correlation id 0): the server ended its demonstration.
+msg::SessionReply NoteTo(const std::string& client, std::uint32_t session) {
+  msg::SessionReply r;
+  r.client_id(client);
+  r.session_id(session);
+  r.correlation_id(0);
+  r.ok(true);
+  r.demonstration_id(0);
+  r.program_id(0);
+  return r;
+}
+
 msg::SessionReply Error(msg::SessionReply r, const std::string& message) {
   r.ok(false);
   r.error(message.substr(0, 1000));
@@ -423,11 +435,7 @@ void Server::Housekeeping() {
   }
   // A full demonstration ends as a stop would; the station learns it from a note.
   for (LiveSession* s : full) {
-    msg::SessionReply note;
-    note.client_id(recordings_[s->id()].client);
-    note.session_id(s->id());
-    note.correlation_id(0);
-    note.ok(true);
+    msg::SessionReply note = NoteTo(recordings_[s->id()].client, s->id());
     const std::int64_t demo = EndRecording(s, storage::DemoStatus::kComplete);
     spdlog::warn("session {}: demonstration {} filled the session ({} samples, --max-demo-seconds) and ended there",
                  s->id(), demo, s->teaching().trace().size());
@@ -439,10 +447,7 @@ void Server::Housekeeping() {
     const std::int64_t demo = EndRecording(s, storage::DemoStatus::kInterrupted);
     spdlog::warn("session {}: client {} went silent ({:.1f} ms after its last pose); demonstration {} interrupted, "
                  "samples kept", s->id(), client, s->silence_detected_ms(), demo);
-    msg::SessionReply note;
-    note.client_id(client);
-    note.session_id(s->id());
-    note.correlation_id(0);
+    msg::SessionReply note = NoteTo(client, s->id());
     note.demonstration_id(demo);
     replies_->Write(Error(note, "the demonstration was interrupted: no pose for too long"));
   }

@@ -28,6 +28,10 @@ double ReferenceDistance(const Eigen::Vector3d& p, const ConvexPolyhedron& poly)
   return best;
 }
 
+Eigen::Matrix3d RandomRotation(std::mt19937& rng, std::uniform_real_distribution<double>& u) {
+  return Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+}
+
 // Random rotated boxes, small hulls and many-faced hulls (where kAuto runs GJK first), random
 // segments 0.1-50 mm away: both narrow phases must match the sampled reference to better than
 // the sampling error, never over-report, and agree with each other to rounding.
@@ -36,9 +40,7 @@ GTEST_TEST(SegmentToPolyhedronTest, MatchesReferenceOnRandomConfigurations) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int checked = 0, many_faced = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const Eigen::Matrix3d R =
-        Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized())
-            .toRotationMatrix();
+    const Eigen::Matrix3d R = RandomRotation(rng, u);
     const Pose X = MakePose({0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)}, R);
     std::vector<Eigen::Vector3d> points;
     if (trial % 3 == 1) {
@@ -179,8 +181,7 @@ GTEST_TEST(PointToPolyhedronTest, IsTheDegenerateSegmentQueryBitForBit) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int found = 0, penetrating = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    const Eigen::Matrix3d R =
-        Eigen::AngleAxisd(3.0 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    const Eigen::Matrix3d R = RandomRotation(rng, u);
     const Pose X = MakePose({0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng)}, trial % 4 == 0 ? Eigen::Matrix3d::Identity() : R);
     std::vector<Eigen::Vector3d> points;
     for (int k = 0; trial % 3 != 0 && k < (trial % 3 == 1 ? 6 : 40); ++k) {
