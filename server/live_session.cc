@@ -1,6 +1,7 @@
 #include "server/live_session.h"
 
 #include <pthread.h>
+#include <time.h>
 
 #include <chrono>
 
@@ -154,6 +155,16 @@ proto::PoseIn LiveSession::LatestPose(std::int64_t* age_ns) {
   std::lock_guard<std::mutex> lock(pose_mu_);
   *age_ns = have_pose_ ? NowNs() - pose_time_ns_ : 0;
   return pose_;
+}
+
+double LiveSession::LoopCpuSeconds() const {
+  clockid_t clock{};
+  timespec ts{};
+  if (pthread_getcpuclockid(const_cast<std::thread&>(thread_).native_handle(), &clock) != 0 ||
+      clock_gettime(clock, &ts) != 0) {
+    return 0.0;
+  }
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 bool LiveSession::WaitForPose(std::uint64_t seq, double timeout) {

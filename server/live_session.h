@@ -75,6 +75,8 @@ class LiveSession {
   const teach::TeachingSession& teaching() const { return *teaching_; }
   storage::RecorderStream* stream() const { return stream_; }
   const LoopStats& stats() const { return stats_; }
+  /// CPU seconds the loop thread has taken so far (any thread).
+  double LoopCpuSeconds() const;
   /// How long after the last pose the loop declared the client silent (ms), or -1.
   double silence_detected_ms() const { return silence_detected_ms_.load(); }
   /// How far the recording's simulated time fell behind the wall clock (ms) when it ended:

@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
                  "longest demonstration; a full one ends there and is analysed (its trace: 65-113 MB per 1000 s)")
       ->check(CLI::Range(1.0, 7200.0));
   app.add_option("--max-sessions", options.max_sessions, "concurrent sessions")->check(CLI::Range(1, 256));
+  app.add_option("--cpu-budget", options.cpu_budget,
+                 "cores the sessions' loops may take together, each estimated from its scene when it opens; a session "
+                 "beyond it is refused (-1: half the machine's cores, 0: no limit)")
+      ->check(CLI::Range(-1.0, 1024.0));
   app.add_option("--spin-sessions", options.spin_sessions,
                  "up to this many sessions poll for their poses (least latency, CPU); -1: cores - 1, 0: never")
       ->check(CLI::Range(-1, 256));

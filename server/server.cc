@@ -11,6 +11,7 @@
 
 #include "client/cli/archive_cmd.h"
 #include "common/io/analysis_text.h"
+#include "server/admission.h"
 #include "storage/archive.h"
 #include "storage/sqlite/sqlite_store.h"
 
@@ -86,12 +87,16 @@ Status CheckAloneOnDomain(const std::atomic<int>& other_servers, const proto::Bu
 
 }  // namespace
 
-Server::Server(const ServerOptions& options) : options_(options) {}
+Server::Server(const ServerOptions& options)
+    : options_(options), budget_cores_(CpuBudget(options.cpu_budget, static_cast<int>(std::thread::hardware_concurrency()))) {}
 
 Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   if (options.db.empty()) return Status::InvalidArgument("--db must name an archive file");
   if (!(options.max_demo_seconds >= 1.0 && options.max_demo_seconds <= 7200.0)) {
     return Status::InvalidArgument("--max-demo-seconds must be in [1, 7200]");
+  }
+  if (!(options.cpu_budget == -1.0 || (options.cpu_budget >= 0.0 && options.cpu_budget <= 1024.0))) {
+    return Status::InvalidArgument("--cpu-budget must be cores in [0, 1024] (0: no limit) or -1 (half the machine's cores)");
   }
   std::unique_ptr<Server> s(new Server(options));
   auto store = storage::OpenSqliteStore(options.db);
@@ -154,6 +159,7 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   });
   VIREP_RETURN_IF_ERROR(CheckAloneOnDomain(s->other_servers_, *s->bus_, options.bus.domain));
   s->serving_ = true;
+  s->LogBudget();
   return s;
 }
 
@@ -181,6 +187,18 @@ Server::~Server() {
   spdlog::info("virep-server: {} poses for unknown sessions ignored", unknown_session_poses_.load());
   std::lock_guard<std::mutex> lock(sessions_mu_);
   sessions_.clear();
+}
+
+void Server::LogBudget() const {
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (budget_cores_ == 0.0) {
+    spdlog::warn("no CPU budget for sessions (--cpu-budget 0): too many sessions make every session's force late");
+  } else if (budget_cores_ > static_cast<double>(cores)) {
+    spdlog::warn("--cpu-budget {:.3f} is more than this machine's {} cores: sessions will be late before it refuses any",
+                 budget_cores_, cores);
+  } else {
+    spdlog::info("sessions may take {:.3f} of this machine's {} cores (--cpu-budget)", budget_cores_, cores);
+  }
 }
 
 void Server::UpdateSpinLocked() {
@@ -253,6 +271,7 @@ msg::SessionReply Server::Handle(const msg::SessionRequest& req) {
       spdlog::info("session {} closed: poses rejected {}, out of order {}", req.session_id(), ls.poses_rejected.load(),
                    ls.poses_out_of_order.load());
       sessions_.erase(req.session_id());
+      session_cores_.erase(req.session_id());
       UpdateSpinLocked();
       return ReplyTo(req);
     }
@@ -274,6 +293,18 @@ msg::SessionReply Server::Open(const msg::SessionRequest& req) {
   if (!given.ok()) return Error(r, given.status().message());
   Result<io::LoadedScene> scene = io::ParseScene(given->canonical_json, "scene_json");
   if (!scene.ok()) return Error(r, scene.status().message());
+  Result<double> step = MeasureStepSeconds(*scene);
+  if (!step.ok()) return Error(r, step.status().message());
+  const double cores = SessionCores(*step);
+  double taken = 0.0;
+  for (const auto& [other, c] : session_cores_) taken += c;
+  if (budget_cores_ > 0.0 && taken + cores > budget_cores_) {
+    char why[400];
+    std::snprintf(why, sizeof why, "the server's CPU budget is taken: a session on this scene needs about %.3f cores "
+                  "(its step takes %.0f us here), the %zu open sessions hold %.3f of the %.3f cores of --cpu-budget; "
+                  "every session's force would be late", cores, *step * 1e6, session_cores_.size(), taken, budget_cores_);
+    return Error(r, why);
+  }
   const std::uint32_t id = next_id_++;
   auto session = LiveSession::Open(id, *std::move(scene), Outputs{force_.get(), frames_.get()}, options_.silence_timeout,
                                    MaxDemoSamples(options_));
@@ -283,7 +314,10 @@ msg::SessionReply Server::Open(const msg::SessionRequest& req) {
     sessions_[id] = *std::move(session);
     UpdateSpinLocked();
   }
-  spdlog::info("session {} opened on scene '{}' for {}", id, sessions_[id]->scene().scene.name(), req.client_id().to_string());
+  session_cores_[id] = cores;
+  spdlog::info("session {} opened on scene '{}' for {} (about {:.3f} cores, a step {:.0f} us; sessions {:.3f} of {})", id,
+               sessions_[id]->scene().scene.name(), req.client_id().to_string(), cores, *step * 1e6, taken + cores,
+               budget_cores_ > 0.0 ? fmt::format("{:.3f} cores", budget_cores_) : std::string("no limit"));
   r.session_id(id);
   return r;
 }
@@ -311,7 +345,7 @@ msg::SessionReply Server::StartDemo(const msg::SessionRequest& req, LiveSession*
   if (!demo.ok()) return Error(r, demo.status().message());
   Result<storage::RecorderStream*> stream = recorder_->AddStream(*demo);
   if (!stream.ok()) return Error(r, stream.status().message());
-  recordings_[s->id()] = Recording{*demo, req.client_id().to_string()};
+  recordings_[s->id()] = Recording{*demo, req.client_id().to_string(), s->LoopCpuSeconds(), std::chrono::steady_clock::now()};
   s->Start(*stream);
   spdlog::info("session {}: demonstration {} recording", s->id(), *demo);
   r.demonstration_id(*demo);
@@ -330,11 +364,14 @@ std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
     spdlog::error("demonstration {}: {}", rec.demo, f.ToString());
   }
   const LoopStats& ls = s->stats();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - rec.started).count();
+  const double loop_cores = wall > 0.0 ? (s->LoopCpuSeconds() - rec.loop_cpu0) / wall : 0.0;
   spdlog::info("session {}: demonstration {} {} with {} samples ({} dropped); poses rejected {}, out of order {}; "
-               "late ticks {} of {}, stalls {}, polled waits {}; {:.0f} ms behind real time",
+               "late ticks {} of {}, stalls {}, polled waits {}; {:.0f} ms behind real time; loop {:.3f} cores "
+               "(estimated {:.3f} with the DDS threads' share)",
                s->id(), rec.demo, storage::ToString(status), stats.committed, stats.dropped, ls.poses_rejected.load(),
                ls.poses_out_of_order.load(), ls.late_ticks.load(), ls.ticks.load(), ls.stalls.load(),
-               ls.spins.load(), s->behind_real_time_ms());
+               ls.spins.load(), s->behind_real_time_ms(), loop_cores, session_cores_.count(s->id()) ? session_cores_.at(s->id()) : 0.0);
   return rec.demo;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <map>
@@ -31,6 +32,10 @@ struct ServerOptions {
   /// Longest demonstration (s of samples at 1 kHz): a session's trace holds this many (65 B a
   /// sample, 113 B with an elastic cable); a full one ends the demonstration there, analysed.
   double max_demo_seconds{600.0};
+  /// Cores the sessions' haptic loops may take together, each estimated from its scene when it
+  /// opens (server/admission.h); a session beyond it is refused. Negative: half the machine's
+  /// cores; 0: no limit.
+  double cpu_budget{-1.0};
 };
 
 class Server {
@@ -45,11 +50,14 @@ class Server {
   struct Recording {
     std::int64_t demo{0};
     std::string client;
+    double loop_cpu0{0};  // s, the loop thread's CPU time when it started
+    std::chrono::steady_clock::time_point started;
   };
   explicit Server(const ServerOptions& options);
   void OnPoses();
   /// With sessions_mu_ held: spin mode for every session while they are few enough.
   void UpdateSpinLocked();
+  void LogBudget() const;
   void HandleRequests();
   msg::SessionReply Handle(const msg::SessionRequest& req);
   msg::SessionReply Open(const msg::SessionRequest& req);
@@ -81,6 +89,8 @@ class Server {
   std::mutex sessions_mu_;  // the map (the DDS thread looks sessions up)
   std::map<std::uint32_t, std::unique_ptr<LiveSession>> sessions_;
   std::map<std::uint32_t, Recording> recordings_;  // request thread only
+  double budget_cores_{0};                         // 0: no limit
+  std::map<std::uint32_t, double> session_cores_;  // estimates; request thread only
   std::uint32_t next_id_{1};
   std::atomic<std::uint64_t> unknown_session_poses_{0};
   std::mutex wake_mu_;

@@ -11,8 +11,8 @@ if(VIREP_HAVE_DDS)
   target_link_libraries(virep-bench-net PRIVATE virep_server_lib virep_test_utilities virep::warnings)
   target_compile_definitions(virep-bench-net PRIVATE VIREP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Smoke run: echo, round trips and a capacity run with its stations' child process (loopback),
-  # at the highest first domain (its capacity cases use domains above 214).
-  add_test(NAME bench.net_smoke COMMAND virep-bench-net --samples 100 --domain 214 --sessions 2 --capacity-seconds 0.5)
+  # at the highest first domain (its capacity cases use domains above 213).
+  add_test(NAME bench.net_smoke COMMAND virep-bench-net --samples 100 --domain 213 --sessions 2 --capacity-seconds 0.5)
   set_tests_properties(bench.net_smoke PROPERTIES TIMEOUT 120 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE
                        FAIL_REGULAR_EXPRESSION "FAILED|INVALID"
                        PASS_REGULAR_EXPRESSION "2 sessions: lateness p99 .* stations [0-9.]+\n.*2 sessions: lateness p99 .* stations [0-9.]+")

@@ -29,6 +29,7 @@
 #include "proto/dds/bus.h"
 #include "proto/gen/Virep.h"
 #include "proto/wire.h"
+#include "server/admission.h"
 #include "server/server.h"
 #include "tests/utilities/paper_demo.h"
 
@@ -337,6 +338,7 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   so.db = "/tmp/virep-bench-cap-" + std::to_string(::getpid()) + ".db";
   so.bus.domain = domain;
   so.max_sessions = 64;
+  so.cpu_budget = 0.0;  // measures beyond the server's own admission (AdmittedByDefault)
   BenchServer bench(so, "requests");
   bench.WaitMatched([] { return true; });
   std::vector<std::uint32_t> ids;
@@ -373,16 +375,30 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   return c;
 }
 
+// How many sessions on `scene_json` a server with the default --cpu-budget admits (it refuses
+// the next one).
+int AdmittedByDefault(int domain, const std::string& scene_json) {
+  server::ServerOptions so;
+  so.db = "/tmp/virep-bench-admit-" + std::to_string(::getpid()) + ".db";
+  so.bus.domain = domain;
+  so.max_sessions = 64;
+  BenchServer bench(so, "requests");
+  bench.WaitMatched([] { return true; });
+  int admitted = 0;
+  while (admitted < so.max_sessions && bench.Call(msg::kOpen, 0, scene_json).ok()) ++admitted;
+  return admitted;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"virep-bench-net: pose -> force round trip over loopback DDS"};
   // The bench uses domain .. domain + kDomainSpan (the stations' process one of them); DDS
   // domain ids go up to 232.
-  constexpr int kMaxDomain = 232, kDomainSpan = 18;
+  constexpr int kMaxDomain = 232, kDomainSpan = 19;
   int samples = 5000, domain = 190 + ::getpid() % 20;
   app.add_option("--samples", samples, "poses per case")->check(CLI::Range(100, 1000000));
-  app.add_option("--domain", domain, "first DDS domain, at most 214 (the bench uses 19 from it)");  // checked below
+  app.add_option("--domain", domain, "first DDS domain, at most 213 (the bench uses 20 from it)");  // checked below
   std::vector<int> session_counts = {1, 4, 8, 16};
   double capacity_seconds = 3.0;
   app.add_option("--sessions", session_counts, "session counts of the capacity run");
@@ -443,6 +459,10 @@ int main(int argc, char** argv) {
 
   // Capacity on the elastic paper scene with 50 segments (the stations in a child process).
   const std::string fifty = FiftySegmentScene();
+  std::printf("\nadmission: with the default --cpu-budget (%.1f of %u cores) the server admits %d sessions on the"
+              " elastic paper scene with 50 segments (the capacity runs below go beyond it: --cpu-budget 0)\n",
+              server::CpuBudget(-1.0, static_cast<int>(std::thread::hardware_concurrency())),
+              std::thread::hardware_concurrency(), AdmittedByDefault(domain + kDomainSpan, fifty));
   for (const bool replaying : {false, true}) {
     std::printf("\ncapacity, elastic paper scene with 50 segments, %s, %.0f s each (late = force gap beyond 2 ms;"
                 " stations in another process):\n",

@@ -30,9 +30,10 @@ int Domain(int offset) { return 100 + (::getpid() + 37 + offset) % 100; }
 
 double Slack() { return testing::TimingSlack(); }
 
-std::unique_ptr<Process> StartServer(const std::string& db, int domain) {
-  auto p = std::make_unique<Process>(
-      std::vector<std::string>{VIREP_SERVER, "--db", db, "--domain", std::to_string(domain)}, db + ".server.log");
+std::unique_ptr<Process> StartServer(const std::string& db, int domain, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv{VIREP_SERVER, "--db", db, "--domain", std::to_string(domain)};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  auto p = std::make_unique<Process>(argv, db + ".server.log");
   EXPECT_TRUE(p->WaitFor("virep-server ready", 20)) << p->Output();
   return p;
 }
@@ -428,6 +429,70 @@ GTEST_TEST(FaultsTest, ProfileFilesLoadOrAreRefused) {
   std::ofstream(typo) << "db = \"" << db << "\"\nsilence-timout = 0.1\n";
   Process bad_conf({VIREP_SERVER, "--config", typo}, db + ".typo.log");
   EXPECT_EQ(bad_conf.Wait(20), 2) << bad_conf.Output();
+}
+
+// The number right after `prefix` in `text` (first occurrence), or -1.
+double DecimalAfter(const std::string& text, const std::string& prefix) {
+  const size_t at = text.find(prefix);
+  return at == std::string::npos ? -1.0 : std::atof(text.c_str() + at + prefix.size());
+}
+
+// A session is admitted while the estimated CPU of all sessions, its own included, fits the
+// server's --cpu-budget; the next is refused with the figures, the admitted ones go on, and a
+// closed session's share is free again. The estimate comes from the server (a first server
+// whose budget no session fits names it), the budget then holds two and a half of them: the
+// bounds allow each estimate to differ by 20 % between opens.
+GTEST_TEST(FaultsTest, TheServerAdmitsSessionsWhileTheirCpuFitsItsBudget) {
+  const std::string db = testing::FreshTempDb("faults-budget");
+  const int domain = Domain(8);
+  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"), 1 << 26).value();
+  double cost = -1.0;
+  {
+    auto server = StartServer(db, domain, {"--cpu-budget", "0.000001"});
+    RawClient c(domain);
+    const msg::SessionReply none = c.Call(msg::kOpen, 0, scene);
+    EXPECT_FALSE(none.ok());
+    const std::string why = none.error().to_string();
+    EXPECT_NE(why.find("the server's CPU budget is taken"), std::string::npos) << why;
+    EXPECT_NE(why.find("the 0 open sessions hold 0.000 of the 0.000 cores of --cpu-budget"), std::string::npos) << why;
+    cost = DecimalAfter(why, "needs about ");
+    server->Signal(SIGTERM);
+    EXPECT_EQ(server->Wait(20), 0) << server->Output();
+  }
+  ASSERT_GT(cost, 0.0);
+  char budget[32];
+  std::snprintf(budget, sizeof budget, "%.6f", 2.5 * cost);
+  auto server = StartServer(db + ".2", domain, {"--cpu-budget", budget});
+  RawClient c(domain);
+  const msg::SessionReply a = c.Call(msg::kOpen, 0, scene);
+  const msg::SessionReply b = c.Call(msg::kOpen, 0, scene);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.error() << b.error() << server->Output();
+  const msg::SessionReply third = c.Call(msg::kOpen, 0, scene);
+  EXPECT_FALSE(third.ok());
+  EXPECT_NE(third.error().to_string().find("the 2 open sessions hold"), std::string::npos) << third.error();
+  // The admitted sessions still answer; closing one frees its share.
+  EXPECT_TRUE(c.Call(msg::kStart, b.session_id()).ok());
+  EXPECT_TRUE(c.Call(msg::kAbort, b.session_id()).ok());
+  EXPECT_TRUE(c.Call(msg::kClose, a.session_id()).ok());
+  const msg::SessionReply d = c.Call(msg::kOpen, 0, scene);
+  EXPECT_TRUE(d.ok()) << d.error();
+  // The log names each admitted session's estimate and what all of them take.
+  const std::string second = LineWith(server->Output(), "session " + std::to_string(b.session_id()) + " opened");
+  EXPECT_GT(DecimalAfter(second, "(about "), 0.0) << second;
+  EXPECT_LE(DecimalAfter(second, "; sessions "), 2.5 * cost) << second;
+  server->Signal(SIGTERM);
+  EXPECT_EQ(server->Wait(20), 0) << server->Output();
+}
+
+// A budget that is not a number of cores is refused at start (exit 2), not taken as the default.
+GTEST_TEST(FaultsTest, TheServerRefusesABudgetThatIsNotCores) {
+  const std::string db = testing::FreshTempDb("faults-budget-bad");
+  for (const char* bad : {"-0.5", "nan", "2000"}) {
+    Process server({VIREP_SERVER, "--db", db, "--domain", std::to_string(Domain(8)), "--cpu-budget", bad},
+                   db + ".bad.log");
+    EXPECT_EQ(server.Wait(20), 2) << bad << ": " << server.Output();
+    EXPECT_NE(server.Output().find("--cpu-budget"), std::string::npos) << server.Output();
+  }
 }
 
 }  // namespace

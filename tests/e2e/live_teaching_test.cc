@@ -195,8 +195,9 @@ void ExpectOfflineStatesWithRetouches(const std::vector<std::string>& live, cons
 void ConcurrentSessions(int n, const std::string& name, int domain_offset, bool strict) {
   const std::string domain = Domain(domain_offset);
   // Correctness of concurrent sessions, not detection of dead stations: a station starved for
-  // a moment on two loaded cores must not be declared dead.
-  Live live = StartServer(name, domain, {"--max-sessions", "16", "--silence-timeout", "2"});
+  // a moment on two loaded cores must not be declared dead; nor refused by the CPU budget (a
+  // sanitizer build's steps cost several times a release build's).
+  Live live = StartServer(name, domain, {"--max-sessions", "16", "--silence-timeout", "2", "--cpu-budget", "0"});
   const std::string csv_in = testing::SourcePath("deploy/demos/paper-fig4.csv");
   const std::string text = io::ReadFile(csv_in, 1 << 30).value();
   size_t cut = 0;

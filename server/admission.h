@@ -1,0 +1,26 @@
+// Admission of live sessions by their CPU cost. Every session's haptic loop needs its step
+// every millisecond: a session that does not fit makes every session's force late, not only
+// its own. So a session is admitted only while the estimated cost of all sessions stays within
+// the server's CPU budget; the estimate is the session's own scene, stepped when it opens.
+#pragma once
+
+#include "common/base/status.h"
+#include "common/io/scene_io.h"
+
+namespace virep::server {
+
+/// Times teaching steps of `scene` on the calling thread, in its CPU time (other threads'
+/// load does not count): a session of its own (small trace), gripped at the scene's initial
+/// grasp, `kWarmUpSteps` steps and then `kTimedSteps` timed ones. @returns the median step's
+/// CPU seconds, or the session's creation error.
+Result<double> MeasureStepSeconds(const io::LoadedScene& scene);
+
+/// Cores a live session takes whose step takes `step_seconds`: 1000 steps a second, times the
+/// loop's own work around the step (see kLoopFactor in admission.cc).
+double SessionCores(double step_seconds);
+
+/// The budget a server uses for `requested` (cores; 0: no limit, negative: the default, half
+/// of the machine's `cores`).
+double CpuBudget(double requested, int cores);
+
+}  // namespace virep::server
