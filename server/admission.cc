@@ -1,5 +1,6 @@
 #include "server/admission.h"
 
+#include <sys/resource.h>
 #include <time.h>
 
 #include <algorithm>
@@ -45,6 +46,19 @@ Result<double> MeasureStepSeconds(const io::LoadedScene& scene) {
 }
 
 double SessionCores(double step_seconds) { return step_seconds * kStepsPerSecond * kLoopFactor; }
+
+double TakenCores(int sessions, double estimates, double measured) {
+  return sessions > 0 ? std::max(estimates, measured) : 0.0;
+}
+
+bool Fits(double budget, double taken, double cores) { return budget <= 0.0 || taken + cores <= budget; }
+
+double ProcessCpuSeconds() {
+  rusage r{};
+  ::getrusage(RUSAGE_SELF, &r);
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return seconds(r.ru_utime) + seconds(r.ru_stime);
+}
 
 double CpuBudget(double requested, int cores) {
   if (requested >= 0.0) return requested;

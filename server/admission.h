@@ -19,6 +19,19 @@ Result<double> MeasureStepSeconds(const io::LoadedScene& scene);
 /// loop's own work around the step (see kLoopFactor in admission.cc).
 double SessionCores(double step_seconds);
 
+/// What `sessions` open sessions take for admission: the sum of their estimates, or what the
+/// server process was measured to take over the last second when that is more (a cable that
+/// later lies on more faces than at its grasp costs more than its estimate; the DDS threads
+/// and the recorder count too). Nothing without sessions. A session closed within the last
+/// second still counts in the measurement until the next one.
+double TakenCores(int sessions, double estimates, double measured);
+
+/// Whether a session that needs `cores` fits beside `taken` into `budget` (0: no limit).
+bool Fits(double budget, double taken, double cores);
+
+/// CPU seconds this process has taken so far (all threads).
+double ProcessCpuSeconds();
+
 /// The budget a server uses for `requested` (cores; 0: no limit, negative: the default, half
 /// of the machine's `cores`).
 double CpuBudget(double requested, int cores);

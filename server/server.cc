@@ -296,13 +296,15 @@ msg::SessionReply Server::Open(const msg::SessionRequest& req) {
   Result<double> step = MeasureStepSeconds(*scene);
   if (!step.ok()) return Error(r, step.status().message());
   const double cores = SessionCores(*step);
-  double taken = 0.0;
-  for (const auto& [other, c] : session_cores_) taken += c;
-  if (budget_cores_ > 0.0 && taken + cores > budget_cores_) {
-    char why[400];
+  double estimates = 0.0;
+  for (const auto& [other, c] : session_cores_) estimates += c;
+  const double taken = TakenCores(static_cast<int>(session_cores_.size()), estimates, measured_cores_);
+  if (!Fits(budget_cores_, taken, cores)) {
+    char why[500];
     std::snprintf(why, sizeof why, "the server's CPU budget is taken: a session on this scene needs about %.3f cores "
-                  "(its step takes %.0f us here), the %zu open sessions hold %.3f of the %.3f cores of --cpu-budget; "
-                  "every session's force would be late", cores, *step * 1e6, session_cores_.size(), taken, budget_cores_);
+                  "(its step takes %.0f us here), the %zu open sessions hold %.3f of the %.3f cores of --cpu-budget "
+                  "(estimated %.3f, measured %.3f over the last second); every session's force would be late",
+                  cores, *step * 1e6, session_cores_.size(), taken, budget_cores_, estimates, measured_cores_);
     return Error(r, why);
   }
   const std::uint32_t id = next_id_++;
@@ -460,7 +462,17 @@ msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
   return r;
 }
 
+void Server::MeasureCpu() {
+  const auto now = std::chrono::steady_clock::now();
+  if (cpu_mark_ >= 0.0 && now - cpu_mark_time_ < std::chrono::seconds(1)) return;
+  const double cpu = ProcessCpuSeconds();
+  if (cpu_mark_ >= 0.0) measured_cores_ = (cpu - cpu_mark_) / std::chrono::duration<double>(now - cpu_mark_time_).count();
+  cpu_mark_ = cpu;
+  cpu_mark_time_ = now;
+}
+
 void Server::Housekeeping() {
+  MeasureCpu();
   std::vector<LiveSession*> lost, full;
   {
     std::lock_guard<std::mutex> lock(sessions_mu_);

@@ -68,6 +68,7 @@ class Server {
   /// Finishes the stopped demonstration `demo` of `s` and stores its runs and program into r.
   msg::SessionReply AnalyseAndStore(LiveSession* s, std::int64_t demo, msg::SessionReply r);
   void Housekeeping();
+  void MeasureCpu();
   void HandleArchiveRequests();
   msg::ArchiveReply RunArchive(const msg::ArchiveRequest& req);
 
@@ -91,6 +92,10 @@ class Server {
   std::map<std::uint32_t, Recording> recordings_;  // request thread only
   double budget_cores_{0};                         // 0: no limit
   std::map<std::uint32_t, double> session_cores_;  // estimates; request thread only
+  // The process's CPU over the last second (Housekeeping; request thread only).
+  double measured_cores_{0};
+  double cpu_mark_{-1};
+  std::chrono::steady_clock::time_point cpu_mark_time_;
   std::uint32_t next_id_{1};
   std::atomic<std::uint64_t> unknown_session_poses_{0};
   std::mutex wake_mu_;

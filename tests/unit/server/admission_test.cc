@@ -32,6 +32,18 @@ GTEST_TEST(AdmissionTest, ASessionTakesAThousandStepsASecondAndTheLoopsWork) {
   EXPECT_DOUBLE_EQ(SessionCores(0.0), 0.0);
 }
 
+// Open sessions hold their estimates, or what the server was measured to take when that is
+// more; a new session fits while the sum, its own cost included, stays within the budget.
+GTEST_TEST(AdmissionTest, ASessionFitsWhileAllSessionsStayWithinTheBudget) {
+  EXPECT_DOUBLE_EQ(TakenCores(3, 0.6, 0.4), 0.6);
+  EXPECT_DOUBLE_EQ(TakenCores(3, 0.6, 0.9), 0.9);  // costlier than estimated
+  EXPECT_DOUBLE_EQ(TakenCores(0, 0.0, 0.2), 0.0);  // nothing to protect
+  EXPECT_TRUE(Fits(1.0, 0.6, 0.4));
+  EXPECT_FALSE(Fits(1.0, 0.6, 0.41));
+  EXPECT_FALSE(Fits(1.0, 0.0, 1.2));  // a session the budget cannot hold at all
+  EXPECT_TRUE(Fits(0.0, 50.0, 1.0));  // no limit
+}
+
 // The estimate follows the scene's work: a 50-segment cable resting on the block (51 contacts)
 // costs several times a 5-segment one (about ten times the work; the bound leaves room for a
 // loaded machine, measured in thread CPU time and as a median).
