@@ -369,11 +369,12 @@ std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - rec.started).count();
   const double loop_cores = wall > 0.0 ? (s->LoopCpuSeconds() - rec.loop_cpu0) / wall : 0.0;
   spdlog::info("session {}: demonstration {} {} with {} samples ({} dropped); poses rejected {}, out of order {}; "
-               "late ticks {} of {}, stalls {}, polled waits {}; {:.0f} ms behind real time; loop {:.3f} cores "
+               "late ticks {} of {}, stalls {}, polled waits {}; {:.0f} ms behind real time; loop {:.3f} cores{} "
                "(estimated {:.3f} with the DDS threads' share)",
                s->id(), rec.demo, storage::ToString(status), stats.committed, stats.dropped, ls.poses_rejected.load(),
                ls.poses_out_of_order.load(), ls.late_ticks.load(), ls.ticks.load(), ls.stalls.load(),
-               ls.spins.load(), s->behind_real_time_ms(), loop_cores, session_cores_.count(s->id()) ? session_cores_.at(s->id()) : 0.0);
+               ls.spins.load(), s->behind_real_time_ms(), loop_cores, ls.spins.load() > 0 ? " with its polling" : "",
+               session_cores_.count(s->id()) ? session_cores_.at(s->id()) : 0.0);
   return rec.demo;
 }
 
