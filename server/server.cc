@@ -470,6 +470,17 @@ void Server::MeasureCpu() {
   if (cpu_mark_ >= 0.0) measured_cores_ = (cpu - cpu_mark_) / std::chrono::duration<double>(now - cpu_mark_time_).count();
   cpu_mark_ = cpu;
   cpu_mark_time_ = now;
+  // Admitted sessions that cost more than their estimates (a cable pressed onto more faces than
+  // at its grasp) are not ended, but the operators' late forces are said.
+  constexpr double kOverBudget = 1.1;
+  const bool over = budget_cores_ > 0.0 && !session_cores_.empty() && measured_cores_ > kOverBudget * budget_cores_;
+  if (over && !over_budget_) {
+    spdlog::warn("the {} sessions take {:.3f} cores, more than --cpu-budget {:.3f}: their forces may be late; no "
+                 "session is admitted until they take less", session_cores_.size(), measured_cores_, budget_cores_);
+  } else if (!over && over_budget_) {
+    spdlog::info("the sessions take {:.3f} cores again, within --cpu-budget {:.3f}", measured_cores_, budget_cores_);
+  }
+  over_budget_ = over;
 }
 
 void Server::Housekeeping() {

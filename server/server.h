@@ -95,6 +95,7 @@ class Server {
   // The process's CPU over the last second (Housekeeping; request thread only).
   double measured_cores_{0};
   double cpu_mark_{-1};
+  bool over_budget_{false};  // the last measurement was above the budget (logged once)
   std::chrono::steady_clock::time_point cpu_mark_time_;
   std::uint32_t next_id_{1};
   std::atomic<std::uint64_t> unknown_session_poses_{0};

@@ -439,9 +439,9 @@ double DecimalAfter(const std::string& text, const std::string& prefix) {
 
 // A session is admitted while the estimated CPU of all sessions, its own included, fits the
 // server's --cpu-budget; the next is refused with the figures, the admitted ones go on, and a
-// closed session's share is free again. The estimate comes from the server (a first server
-// whose budget no session fits names it), the budget then holds two and a half of them: the
-// bounds allow each estimate to differ by 20 % between opens.
+// closed session's share is free again. The rule is checked on the figures the server names
+// (estimates of the same scene differ by up to 30 % between opens on a loaded VM); the budget,
+// three and a half times an estimate a first server named, admits at least two.
 GTEST_TEST(FaultsTest, TheServerAdmitsSessionsWhileTheirCpuFitsItsBudget) {
   const std::string db = testing::FreshTempDb("faults-budget");
   const int domain = Domain(8);
@@ -460,26 +460,93 @@ GTEST_TEST(FaultsTest, TheServerAdmitsSessionsWhileTheirCpuFitsItsBudget) {
     EXPECT_EQ(server->Wait(20), 0) << server->Output();
   }
   ASSERT_GT(cost, 0.0);
+  const double budget = 3.5 * cost;
+  char arg[32];
+  std::snprintf(arg, sizeof arg, "%.6f", budget);
+  auto server = StartServer(db + ".2", domain, {"--cpu-budget", arg});
+  RawClient c(domain);
+  std::vector<std::uint32_t> admitted;
+  msg::SessionReply refused;
+  for (int i = 0; i < 12; ++i) {
+    const msg::SessionReply r = c.Call(msg::kOpen, 0, scene);
+    if (!r.ok()) {
+      refused = r;
+      break;
+    }
+    admitted.push_back(r.session_id());
+  }
+  ASSERT_GE(admitted.size(), 2u) << refused.error() << server->Output();
+  const std::string why = refused.error().to_string();
+  ASSERT_NE(why.find("the " + std::to_string(admitted.size()) + " open sessions hold"), std::string::npos) << why;
+  // The refused one would have taken the sessions past the budget; every admitted one fitted.
+  const double taken = DecimalAfter(why, "open sessions hold "), needs = DecimalAfter(why, "needs about ");
+  EXPECT_GT(taken + needs, budget - 0.002) << why;  // (figures printed to 3 decimals)
+  EXPECT_LE(taken, budget) << why;
+  for (std::uint32_t id : admitted) {
+    const std::string line = LineWith(server->Output(), "session " + std::to_string(id) + " opened");
+    EXPECT_GT(DecimalAfter(line, "(about "), 0.0) << line;
+    EXPECT_LE(DecimalAfter(line, "; sessions "), budget + 0.001) << line;
+  }
+  // The admitted sessions still answer; closing all but one frees their shares.
+  EXPECT_TRUE(c.Call(msg::kStart, admitted[0]).ok());
+  EXPECT_TRUE(c.Call(msg::kAbort, admitted[0]).ok());
+  for (size_t i = 1; i < admitted.size(); ++i) EXPECT_TRUE(c.Call(msg::kClose, admitted[i]).ok());
+  const msg::SessionReply again = c.Call(msg::kOpen, 0, scene);
+  EXPECT_TRUE(again.ok()) << again.error();
+  server->Signal(SIGTERM);
+  EXPECT_EQ(server->Wait(20), 0) << server->Output();
+}
+
+// Sessions that take more than their estimates hold what they take: a rigid-proxy session's
+// step is a few microseconds, but streaming at 1 kHz costs the server's DDS threads more than
+// that (and one session polls for its poses while the server has a spare core), so with a
+// budget of two estimates the running session is measured above it:
+// the server says so, and refuses the next session naming the measurement.
+GTEST_TEST(FaultsTest, SessionsCostlierThanTheirEstimatesAreSaidAndHoldTheBudget) {
+  const std::string db = testing::FreshTempDb("faults-budget-measured");
+  const int domain = Domain(9);
+  const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
+  double cost = -1.0;
+  {
+    auto server = StartServer(db, domain, {"--cpu-budget", "0.000001"});
+    RawClient c(domain);
+    cost = DecimalAfter(c.Call(msg::kOpen, 0, scene).error().to_string(), "needs about ");
+    server->Signal(SIGTERM);
+    EXPECT_EQ(server->Wait(20), 0) << server->Output();
+  }
+  ASSERT_GT(cost, 0.0);
   char budget[32];
-  std::snprintf(budget, sizeof budget, "%.6f", 2.5 * cost);
+  std::snprintf(budget, sizeof budget, "%.6f", 2.0 * cost);
   auto server = StartServer(db + ".2", domain, {"--cpu-budget", budget});
   RawClient c(domain);
-  const msg::SessionReply a = c.Call(msg::kOpen, 0, scene);
-  const msg::SessionReply b = c.Call(msg::kOpen, 0, scene);
-  ASSERT_TRUE(a.ok() && b.ok()) << a.error() << b.error() << server->Output();
-  const msg::SessionReply third = c.Call(msg::kOpen, 0, scene);
-  EXPECT_FALSE(third.ok());
-  EXPECT_NE(third.error().to_string().find("the 2 open sessions hold"), std::string::npos) << third.error();
-  // The admitted sessions still answer; closing one frees its share.
-  EXPECT_TRUE(c.Call(msg::kStart, b.session_id()).ok());
-  EXPECT_TRUE(c.Call(msg::kAbort, b.session_id()).ok());
-  EXPECT_TRUE(c.Call(msg::kClose, a.session_id()).ok());
-  const msg::SessionReply d = c.Call(msg::kOpen, 0, scene);
-  EXPECT_TRUE(d.ok()) << d.error();
-  // The log names each admitted session's estimate and what all of them take.
-  const std::string second = LineWith(server->Output(), "session " + std::to_string(b.session_id()) + " opened");
-  EXPECT_GT(DecimalAfter(second, "(about "), 0.0) << second;
-  EXPECT_LE(DecimalAfter(second, "; sessions "), 2.5 * cost) << second;
+  const msg::SessionReply open = c.Call(msg::kOpen, 0, scene);
+  ASSERT_TRUE(open.ok()) << open.error() << server->Output();
+  const geometry::Pose home = io::ParseScene(scene, "s").value().scene.dlo().initial_gripper;
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 100; ++i) c.pose->Write(proto::PoseToWire(open.session_id(), ++seq, 0, home, true));
+  ASSERT_TRUE(c.Call(msg::kStart, open.session_id()).ok());
+  std::atomic<bool> streaming{true};
+  std::thread station([&] {
+    auto next = Clock::now();
+    while (streaming.load()) {
+      next += std::chrono::milliseconds(1);
+      c.pose->Write(proto::PoseToWire(open.session_id(), ++seq, 0, home, true));
+      std::this_thread::sleep_until(next);
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // two measurements
+  const msg::SessionReply next = c.Call(msg::kOpen, 0, scene);
+  streaming = false;
+  station.join();
+  EXPECT_FALSE(next.ok());
+  const std::string why = next.error().to_string();
+  const double estimated = DecimalAfter(why, "(estimated ");
+  const double measured = DecimalAfter(why, ", measured ");
+  EXPECT_GT(measured, 2.0 * cost) << why;
+  EXPECT_LT(estimated, measured) << why;
+  EXPECT_NEAR(DecimalAfter(why, "open sessions hold "), measured, 0.001) << why;
+  EXPECT_TRUE(c.Call(msg::kAbort, open.session_id()).ok());
+  EXPECT_NE(server->Output().find("more than --cpu-budget"), std::string::npos) << server->Output();
   server->Signal(SIGTERM);
   EXPECT_EQ(server->Wait(20), 0) << server->Output();
 }
