@@ -63,6 +63,7 @@ Live StartServer(const std::string& name, const std::string& domain, const std::
   l.db = testing::FreshTempDb(name);
   std::vector<std::string> argv = {VIREP_SERVER, "--db", l.db, "--domain", domain};
   argv.insert(argv.end(), extra.begin(), extra.end());
+  testing::AddSanitizerBudget(&argv);
   l.server = std::make_unique<Process>(argv, l.db + ".server.log");
   EXPECT_TRUE(l.server->WaitFor("virep-server ready", 20)) << l.server->Output();
   return l;

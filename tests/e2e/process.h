@@ -94,4 +94,14 @@ inline double TimingSlack() {
   return s ? std::max(1.0, std::atof(s)) : 1.0;
 }
 
+/// A sanitizer build's teaching step costs about ten times an optimised build's (a 20-segment
+/// cable: 0.95 cores estimated under ASan), so the server's default CPU budget would refuse the
+/// second session of a test that is not about admission: under VIREP_TIMING_SLACK, a server
+/// started without an explicit --cpu-budget gets none.
+inline void AddSanitizerBudget(std::vector<std::string>* argv) {
+  if (TimingSlack() == 1.0 || std::find(argv->begin(), argv->end(), "--cpu-budget") != argv->end()) return;
+  argv->push_back("--cpu-budget");
+  argv->push_back("0");
+}
+
 }  // namespace virep::testing
