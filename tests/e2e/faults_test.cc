@@ -438,6 +438,18 @@ double DecimalAfter(const std::string& text, const std::string& prefix) {
   return at == std::string::npos ? -1.0 : std::atof(text.c_str() + at + prefix.size());
 }
 
+// What a server whose budget no session fits answers when a session on `scene` opens: its
+// refusal names the session's estimate on this machine.
+std::string RefusalOfAServerWithoutBudget(const std::string& db, int domain, const std::string& scene) {
+  auto server = StartServer(db, domain, {"--cpu-budget", "0.000001"});
+  RawClient c(domain);
+  const msg::SessionReply none = c.Call(msg::kOpen, 0, scene);
+  EXPECT_FALSE(none.ok());
+  server->Signal(SIGTERM);
+  EXPECT_EQ(server->Wait(20), 0) << server->Output();
+  return none.error().to_string();
+}
+
 // A session is admitted while the estimated CPU of all sessions, its own included, fits the
 // server's --cpu-budget; the next is refused with the figures, the admitted ones go on, and a
 // closed session's share is free again. The rule is checked on the figures the server names
@@ -447,19 +459,10 @@ GTEST_TEST(FaultsTest, TheServerAdmitsSessionsWhileTheirCpuFitsItsBudget) {
   const std::string db = testing::FreshTempDb("faults-budget");
   const int domain = Domain(8);
   const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"), 1 << 26).value();
-  double cost = -1.0;
-  {
-    auto server = StartServer(db, domain, {"--cpu-budget", "0.000001"});
-    RawClient c(domain);
-    const msg::SessionReply none = c.Call(msg::kOpen, 0, scene);
-    EXPECT_FALSE(none.ok());
-    const std::string why = none.error().to_string();
-    EXPECT_NE(why.find("the server's CPU budget is taken"), std::string::npos) << why;
-    EXPECT_NE(why.find("the 0 open sessions hold 0.000 of the 0.000 cores of --cpu-budget"), std::string::npos) << why;
-    cost = DecimalAfter(why, "needs about ");
-    server->Signal(SIGTERM);
-    EXPECT_EQ(server->Wait(20), 0) << server->Output();
-  }
+  const std::string first = RefusalOfAServerWithoutBudget(db, domain, scene);
+  EXPECT_NE(first.find("the server's CPU budget is taken"), std::string::npos) << first;
+  EXPECT_NE(first.find("the 0 open sessions hold 0.000 of the 0.000 cores of --cpu-budget"), std::string::npos) << first;
+  const double cost = DecimalAfter(first, "needs about ");
   ASSERT_GT(cost, 0.0);
   const double budget = 3.5 * cost;
   char arg[32];
@@ -507,14 +510,7 @@ GTEST_TEST(FaultsTest, SessionsCostlierThanTheirEstimatesAreSaidAndHoldTheBudget
   const std::string db = testing::FreshTempDb("faults-budget-measured");
   const int domain = Domain(9);
   const std::string scene = io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4.json"), 1 << 26).value();
-  double cost = -1.0;
-  {
-    auto server = StartServer(db, domain, {"--cpu-budget", "0.000001"});
-    RawClient c(domain);
-    cost = DecimalAfter(c.Call(msg::kOpen, 0, scene).error().to_string(), "needs about ");
-    server->Signal(SIGTERM);
-    EXPECT_EQ(server->Wait(20), 0) << server->Output();
-  }
+  const double cost = DecimalAfter(RefusalOfAServerWithoutBudget(db, domain, scene), "needs about ");
   ASSERT_GT(cost, 0.0);
   char budget[32];
   std::snprintf(budget, sizeof budget, "%.6f", 2.0 * cost);
