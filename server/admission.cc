@@ -1,7 +1,6 @@
 #include "server/admission.h"
 
 #include <sys/resource.h>
-#include <time.h>
 
 #include <algorithm>
 #include <vector>
@@ -21,12 +20,14 @@ constexpr int kTimedSteps = 48;
 constexpr double kLoopFactor = 1.8;
 constexpr double kStepsPerSecond = 1000.0;
 
-double ThreadCpuSeconds() {
+double ThreadCpuSeconds() { return CpuClockSeconds(CLOCK_THREAD_CPUTIME_ID); }
+}  // namespace
+
+double CpuClockSeconds(clockid_t clock) {
   timespec ts{};
-  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  if (::clock_gettime(clock, &ts) != 0) return 0.0;
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
-}  // namespace
 
 Result<double> MeasureStepSeconds(const io::LoadedScene& scene) {
   teach::SessionOptions options;

@@ -4,6 +4,8 @@
 // the server's CPU budget; the estimate is the session's own scene, stepped when it opens.
 #pragma once
 
+#include <time.h>
+
 #include "common/base/status.h"
 #include "common/io/scene_io.h"
 
@@ -31,6 +33,9 @@ bool Fits(double budget, double taken, double cores);
 
 /// CPU seconds this process has taken so far (all threads).
 double ProcessCpuSeconds();
+
+/// CPU seconds of a CPU-time clock (a thread's: pthread_getcpuclockid), or 0 if unreadable.
+double CpuClockSeconds(clockid_t clock);
 
 /// The budget a server uses for `requested` (cores; 0: no limit, negative: the default, half
 /// of the machine's `cores`).

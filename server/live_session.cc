@@ -1,9 +1,10 @@
 #include "server/live_session.h"
 
 #include <pthread.h>
-#include <time.h>
 
 #include <chrono>
+
+#include "server/admission.h"
 
 namespace virep::server {
 
@@ -62,8 +63,8 @@ void CopyPose(const geometry::Pose& X, double* out) {
 }  // namespace
 
 Result<std::unique_ptr<LiveSession>> LiveSession::Open(std::uint32_t id, io::LoadedScene scene, Outputs outputs,
-                                                       double silence_timeout, long max_samples) {
-  std::unique_ptr<LiveSession> s(new LiveSession(id, std::move(scene), outputs, silence_timeout));
+                                                       double silence_timeout, long max_samples, double estimated_cores) {
+  std::unique_ptr<LiveSession> s(new LiveSession(id, std::move(scene), outputs, silence_timeout, estimated_cores));
   auto teaching = teach::TeachingSession::Create(s->scene_.scene, s->scene_.sha256, LiveOptions(max_samples));
   if (!teaching.ok()) return teaching.status();
   s->teaching_ = *std::move(teaching);
@@ -71,11 +72,14 @@ Result<std::unique_ptr<LiveSession>> LiveSession::Open(std::uint32_t id, io::Loa
   // Named for top -H, perf and gdb ("virep-tick-12"; at most 15 characters).
   const std::string name = "virep-tick-" + std::to_string(id % 10000);
   pthread_setname_np(s->thread_.native_handle(), name.c_str());
+  s->have_loop_clock_ = pthread_getcpuclockid(s->thread_.native_handle(), &s->loop_clock_) == 0;
   return s;
 }
 
-LiveSession::LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout)
-    : id_(id), scene_(std::move(scene)), out_(outputs), silence_timeout_(silence_timeout) {
+LiveSession::LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout,
+                         double estimated_cores)
+    : id_(id), scene_(std::move(scene)), out_(outputs), silence_timeout_(silence_timeout),
+      estimated_cores_(estimated_cores) {
   const geometry::Pose& X = scene_.scene.dlo().initial_gripper;
   pose_.session = id;
   pose_.X_WD = X;
@@ -157,15 +161,7 @@ proto::PoseIn LiveSession::LatestPose(std::int64_t* age_ns) {
   return pose_;
 }
 
-double LiveSession::LoopCpuSeconds() const {
-  clockid_t clock{};
-  timespec ts{};
-  if (pthread_getcpuclockid(const_cast<std::thread&>(thread_).native_handle(), &clock) != 0 ||
-      clock_gettime(clock, &ts) != 0) {
-    return 0.0;
-  }
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double LiveSession::LoopCpuSeconds() const { return have_loop_clock_ ? CpuClockSeconds(loop_clock_) : 0.0; }
 
 bool LiveSession::WaitForPose(std::uint64_t seq, double timeout) {
   std::unique_lock<std::mutex> lock(pose_mu_);

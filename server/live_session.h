@@ -44,8 +44,9 @@ class LiveSession {
 
   /// A demonstration holds at most `max_samples` samples (1 ms each). @returns InvalidArgument
   /// for an unusable scene or limit.
+  /// `estimated_cores`: what the server's admission estimated the session to take.
   static Result<std::unique_ptr<LiveSession>> Open(std::uint32_t id, io::LoadedScene scene, Outputs outputs,
-                                                   double silence_timeout, long max_samples);
+                                                   double silence_timeout, long max_samples, double estimated_cores);
   ~LiveSession();
 
   std::uint32_t id() const { return id_; }
@@ -77,6 +78,7 @@ class LiveSession {
   const LoopStats& stats() const { return stats_; }
   /// CPU seconds the loop thread has taken so far (any thread).
   double LoopCpuSeconds() const;
+  double estimated_cores() const { return estimated_cores_; }
   /// How long after the last pose the loop declared the client silent (ms), or -1.
   double silence_detected_ms() const { return silence_detected_ms_.load(); }
   /// How far the recording's simulated time fell behind the wall clock (ms) when it ended:
@@ -85,7 +87,7 @@ class LiveSession {
   double behind_real_time_ms() const { return behind_ms_.load(); }
 
  private:
-  LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout);
+  LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout, double estimated_cores);
   void Loop();
   /// Steps sample k and records it; @returns false when the trace was full (the sample is not
   /// recorded, here nor in the archive: the demonstration ends before it).
@@ -102,6 +104,7 @@ class LiveSession {
   io::LoadedScene scene_;
   Outputs out_;
   const double silence_timeout_;
+  const double estimated_cores_;
   std::unique_ptr<teach::TeachingSession> teaching_;
   std::atomic<State> state_{State::kIdle};
   std::atomic<bool> quit_{false};
@@ -128,6 +131,8 @@ class LiveSession {
   msg::SceneFrame frame_msg_;
   storage::RecordedSample rec_;
   std::thread thread_;
+  clockid_t loop_clock_{};  // the loop thread's CPU-time clock
+  bool have_loop_clock_{false};
 };
 
 }  // namespace virep::server

@@ -271,7 +271,6 @@ msg::SessionReply Server::Handle(const msg::SessionRequest& req) {
       spdlog::info("session {} closed: poses rejected {}, out of order {}", req.session_id(), ls.poses_rejected.load(),
                    ls.poses_out_of_order.load());
       sessions_.erase(req.session_id());
-      session_cores_.erase(req.session_id());
       UpdateSpinLocked();
       return ReplyTo(req);
     }
@@ -297,26 +296,30 @@ msg::SessionReply Server::Open(const msg::SessionRequest& req) {
   if (!step.ok()) return Error(r, step.status().message());
   const double cores = SessionCores(*step);
   double estimates = 0.0;
-  for (const auto& [other, c] : session_cores_) estimates += c;
-  const double taken = TakenCores(static_cast<int>(session_cores_.size()), estimates, measured_cores_);
+  std::size_t open = 0;
+  {
+    std::lock_guard<std::mutex> lock(sessions_mu_);
+    for (const auto& [other, session] : sessions_) estimates += session->estimated_cores();
+    open = sessions_.size();
+  }
+  const double taken = TakenCores(static_cast<int>(open), estimates, measured_cores_);
   if (!Fits(budget_cores_, taken, cores)) {
     char why[500];
     std::snprintf(why, sizeof why, "the server's CPU budget is taken: a session on this scene needs about %.3f cores "
                   "(its step takes %.0f us here), the %zu open sessions hold %.3f of the %.3f cores of --cpu-budget "
                   "(estimated %.3f, measured %.3f over the last second); every session's force would be late",
-                  cores, *step * 1e6, session_cores_.size(), taken, budget_cores_, estimates, measured_cores_);
+                  cores, *step * 1e6, open, taken, budget_cores_, estimates, measured_cores_);
     return Error(r, why);
   }
   const std::uint32_t id = next_id_++;
   auto session = LiveSession::Open(id, *std::move(scene), Outputs{force_.get(), frames_.get()}, options_.silence_timeout,
-                                   MaxDemoSamples(options_));
+                                   MaxDemoSamples(options_), cores);
   if (!session.ok()) return Error(r, session.status().message());
   {
     std::lock_guard<std::mutex> lock(sessions_mu_);
     sessions_[id] = *std::move(session);
     UpdateSpinLocked();
   }
-  session_cores_[id] = cores;
   spdlog::info("session {} opened on scene '{}' for {} (about {:.3f} cores, a step {:.0f} us; sessions {:.3f} of {})", id,
                sessions_[id]->scene().scene.name(), req.client_id().to_string(), cores, *step * 1e6, taken + cores,
                budget_cores_ > 0.0 ? fmt::format("{:.3f} cores", budget_cores_) : std::string("no limit"));
@@ -374,7 +377,7 @@ std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
                s->id(), rec.demo, storage::ToString(status), stats.committed, stats.dropped, ls.poses_rejected.load(),
                ls.poses_out_of_order.load(), ls.late_ticks.load(), ls.ticks.load(), ls.stalls.load(),
                ls.spins.load(), s->behind_real_time_ms(), loop_cores, ls.spins.load() > 0 ? " with its polling" : "",
-               session_cores_.count(s->id()) ? session_cores_.at(s->id()) : 0.0);
+               s->estimated_cores());
   return rec.demo;
 }
 
@@ -473,10 +476,15 @@ void Server::MeasureCpu() {
   // Admitted sessions that cost more than their estimates (a cable pressed onto more faces than
   // at its grasp) are not ended, but the operators' late forces are said.
   constexpr double kOverBudget = 1.1;
-  const bool over = budget_cores_ > 0.0 && !session_cores_.empty() && measured_cores_ > kOverBudget * budget_cores_;
+  std::size_t open = 0;
+  {
+    std::lock_guard<std::mutex> lock(sessions_mu_);
+    open = sessions_.size();
+  }
+  const bool over = budget_cores_ > 0.0 && open > 0 && measured_cores_ > kOverBudget * budget_cores_;
   if (over && !over_budget_) {
     spdlog::warn("the {} sessions take {:.3f} cores, more than --cpu-budget {:.3f}: their forces may be late; no "
-                 "session is admitted until they take less", session_cores_.size(), measured_cores_, budget_cores_);
+                 "session is admitted until they take less", open, measured_cores_, budget_cores_);
   } else if (!over && over_budget_) {
     spdlog::info("the sessions take {:.3f} cores again, within --cpu-budget {:.3f}", measured_cores_, budget_cores_);
   }

@@ -33,8 +33,8 @@ struct ServerOptions {
   /// sample, 113 B with an elastic cable); a full one ends the demonstration there, analysed.
   double max_demo_seconds{600.0};
   /// Cores the sessions' haptic loops may take together, each estimated from its scene when it
-  /// opens (server/admission.h); a session beyond it is refused. Negative: half the machine's
-  /// cores; 0: no limit.
+  /// opens (server/admission.h); a session beyond it is refused. -1: half the machine's cores;
+  /// 0: no limit.
   double cpu_budget{-1.0};
 };
 
@@ -91,7 +91,6 @@ class Server {
   std::map<std::uint32_t, std::unique_ptr<LiveSession>> sessions_;
   std::map<std::uint32_t, Recording> recordings_;  // request thread only
   double budget_cores_{0};                         // 0: no limit
-  std::map<std::uint32_t, double> session_cores_;  // estimates; request thread only
   // The process's CPU over the last second (Housekeeping; request thread only).
   double measured_cores_{0};
   double cpu_mark_{-1};

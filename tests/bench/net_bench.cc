@@ -6,7 +6,6 @@
 //
 //   build/tests/bench/virep-bench-net [--samples N] [--domain D] [--sessions 1 4 8 16]
 #include <spawn.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -204,11 +203,6 @@ struct Capacity {
   bool station_failed{false};
 };
 
-double CpuSeconds() {
-  rusage r{};
-  ::getrusage(RUSAGE_SELF, &r);
-  return r.ru_utime.tv_sec + r.ru_stime.tv_sec + 1e-6 * (r.ru_utime.tv_usec + r.ru_stime.tv_usec);
-}
 
 std::string FiftySegmentScene() {
   auto scene = io::ParseScene(io::ReadFile(testing::SourcePath("deploy/scenes/paper-fig4-elastic.json"), 1 << 26).value(), "s").value();
@@ -276,11 +270,11 @@ int StationChild(int domain, const std::vector<std::uint32_t>& ids, bool replay)
     std::lock_guard<std::mutex> lock(mu);
     if (c == 'm') {
       measuring = true;
-      cpu0 = CpuSeconds();
+      cpu0 = server::ProcessCpuSeconds();
       t0 = Clock::now();
     } else if (c == 'e') {
       measuring = false;
-      const double cores = (CpuSeconds() - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
+      const double cores = (server::ProcessCpuSeconds() - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
       std::vector<double> all = late_ms;
       all.resize(std::max(gaps, late_ms.size()), 0.0);  // on-time gaps count as 0 lateness
       std::sort(all.begin(), all.end());
@@ -360,13 +354,13 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   sleep_s(0.2);
   for (std::uint32_t id : ids) bench.Call(msg::kStart, id, "");
   sleep_s(0.2);  // every loop recording
-  const double cpu0 = CpuSeconds();
+  const double cpu0 = server::ProcessCpuSeconds();
   const auto t0 = Clock::now();
   stations.Send('m');
   sleep_s(seconds);
   stations.Send('e');
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  const double server_cores = (CpuSeconds() - cpu0) / wall;
+  const double server_cores = (server::ProcessCpuSeconds() - cpu0) / wall;
   double station_cores = 0;
   c.station_failed = std::sscanf(stations.ReadLine().c_str(), "%lf %lf %lf", &c.late_p99_ms, &c.late_share, &station_cores) != 3;
   for (std::uint32_t id : ids) c.interrupted += bench.Call(msg::kAbort, id, "").ok() ? 0 : 1;
