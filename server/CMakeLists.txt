@@ -1,6 +1,6 @@
 # virep-server: sessions, 1 kHz haptic loops, archive over DDS (needs Fast DDS: see proto/).
 # Admission by CPU cost and the tick threads' scheduling: no DDS, tested on their own.
-add_library(virep_server_admission admission.cc scheduling.cc)
+add_library(virep_server_admission admission.cc scheduling.cc tick_lateness.cc)
 target_include_directories(virep_server_admission PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(virep_server_admission PUBLIC virep::teach virep::io PRIVATE virep::warnings)
 if(NOT VIREP_HAVE_DDS)

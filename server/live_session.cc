@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include <spdlog/spdlog.h>
@@ -69,9 +70,9 @@ void CopyPose(const geometry::Pose& X, double* out) {
 Result<std::unique_ptr<LiveSession>> LiveSession::Open(std::uint32_t id, io::LoadedScene scene, Outputs outputs,
                                                        double silence_timeout, long max_samples, double estimated_cores,
                                                        const teach::PipelineParams& params,
-                                                       std::chrono::microseconds tick_slice) {
+                                                       TickScheduling scheduling) {
   std::unique_ptr<LiveSession> s(
-      new LiveSession(id, std::move(scene), outputs, silence_timeout, estimated_cores, tick_slice));
+      new LiveSession(id, std::move(scene), outputs, silence_timeout, estimated_cores, scheduling));
   auto teaching = teach::TeachingSession::Create(s->scene_.scene, s->scene_.sha256, LiveOptions(max_samples, params));
   if (!teaching.ok()) return teaching.status();
   s->teaching_ = *std::move(teaching);
@@ -84,9 +85,9 @@ Result<std::unique_ptr<LiveSession>> LiveSession::Open(std::uint32_t id, io::Loa
 }
 
 LiveSession::LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout,
-                         double estimated_cores, std::chrono::microseconds tick_slice)
+                         double estimated_cores, TickScheduling scheduling)
     : id_(id), scene_(std::move(scene)), out_(outputs), silence_timeout_(silence_timeout),
-      estimated_cores_(estimated_cores), tick_slice_(tick_slice) {
+      estimated_cores_(estimated_cores), scheduling_(scheduling) {
   const geometry::Pose& X = scene_.scene.dlo().initial_gripper;
   pose_.session = id;
   pose_.X_WD = X;
@@ -128,16 +129,20 @@ void LiveSession::OfferPose(const proto::PoseIn& pose, std::uint64_t writer_id) 
   pose_cv_.notify_all();  // The loop, and a start request waiting for this pose.
 }
 
-void LiveSession::WaitForTick(Clock::time_point previous, bool may_pull_in) {
+Clock::time_point LiveSession::WaitForTick(Clock::time_point previous, bool may_pull_in) {
   std::unique_lock<std::mutex> lock(pose_mu_);
   const bool streaming = have_pose_ && NowNs() - pose_time_ns_ < kStreamingAgeNs;
   const Clock::time_point earliest = previous + kMinTickSpacing;
   const Clock::time_point latest = previous + kTick + (streaming && may_pull_in ? kStreamGrace : std::chrono::nanoseconds(0));
   if (may_pull_in && streaming && spin_.load(std::memory_order_relaxed)) SpinForPose(lock, latest);
   if (may_pull_in) pose_cv_.wait_until(lock, latest, [&] { return fresh_pose_ || quit_.load(); });
+  // Due when its pose came (not before the spacing), at the clock's deadline without one.
+  const Clock::time_point arrived{std::chrono::nanoseconds(pose_time_ns_)};
+  const Clock::time_point due = may_pull_in && fresh_pose_ ? std::clamp(arrived, earliest, latest) : latest;
   fresh_pose_ = false;
   lock.unlock();
   std::this_thread::sleep_until(may_pull_in ? earliest : latest);
+  return due;
 }
 
 void LiveSession::SpinForPose(std::unique_lock<std::mutex>& lock, Clock::time_point latest) {
@@ -236,11 +241,22 @@ bool LiveSession::Tick(std::int64_t k, const proto::PoseIn& pose) {
   return true;
 }
 
-void LiveSession::Loop() {
+void LiveSession::ApplyScheduling() {
+  // Real-time: the tick preempts every normal thread (checked at the server's start, so a
+  // refusal here is the kernel's change of mind: said, and the slice taken instead).
+  if (scheduling_.priority > 0) {
+    const Status rt = RequestRealtime(scheduling_.priority);
+    if (rt.ok()) return;
+    spdlog::warn("session {}: its tick thread is not real-time ({}); it asks for the scheduler slice instead", id_, rt.message());
+  }
   // Sooner after its wake-up behind the other sessions' ticks and the DDS threads (scheduling.h).
-  if (const Status slice = tick_slice_.count() > 0 ? RequestSlice(tick_slice_) : Status::Ok(); !slice.ok()) {
+  if (const Status slice = scheduling_.slice.count() > 0 ? RequestSlice(scheduling_.slice) : Status::Ok(); !slice.ok()) {
     spdlog::warn("session {}: its tick thread runs on the default scheduler slice ({})", id_, slice.message());
   }
+}
+
+void LiveSession::Loop() {
+  ApplyScheduling();
   auto previous = Clock::now();
   auto started = previous;
   std::uint64_t ticks = 0;
@@ -250,6 +266,8 @@ void LiveSession::Loop() {
   while (!quit_.load()) {
     const std::int64_t wall_ticks = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - started) / kTick;
     const std::int64_t lead = static_cast<std::int64_t>(ticks) - wall_ticks;
+    // Behind (lead < 0): this tick was owed once the wall clock passed its slot's end.
+    Clock::time_point due = started + static_cast<std::int64_t>(ticks + 1) * kTick;
     if (lead < -kMaxCatchUpTicks) {
       started += (-lead) * kTick;  // Not made up: see kMaxCatchUpTicks.
       ++stats_.stalls;
@@ -257,10 +275,11 @@ void LiveSession::Loop() {
     if (lead < 0) {
       TakeFreshPose();  // Behind: tick at once.
     } else {
-      WaitForTick(previous, lead < kMaxTicksAhead);
+      due = WaitForTick(previous, lead < kMaxTicksAhead);
     }
     ++ticks;
     const Clock::time_point now = Clock::now();
+    stats_.lateness.Add(std::chrono::duration_cast<std::chrono::nanoseconds>(now - due).count());
     if (now - previous > 2 * kTick) ++stats_.late_ticks;
     previous = now;
     std::int64_t age = 0;

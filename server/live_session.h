@@ -16,6 +16,7 @@
 #include "common/teach/session.h"
 #include "proto/dds/bus.h"
 #include "proto/sim_wire.h"
+#include "server/tick_lateness.h"
 #include "storage/recorder.h"
 
 namespace virep::server {
@@ -33,6 +34,13 @@ struct LoopStats {
   std::atomic<std::uint64_t> poses_out_of_order{0};
   std::atomic<std::uint64_t> recorder_dropped{0};
   std::atomic<std::uint64_t> spins{0};            ///< Waits that polled for the pose (spin mode).
+  LatenessHistogram lateness;                     ///< Every tick's start after it was due.
+};
+
+/// How a session's loop thread asks to be scheduled (scheduling.h).
+struct TickScheduling {
+  std::chrono::microseconds slice{0};  ///< A normal thread's slice (0: the kernel's default).
+  int priority{0};                     ///< SCHED_FIFO priority; 0: a normal thread on `slice`.
 };
 
 class LiveSession {
@@ -45,12 +53,12 @@ class LiveSession {
   /// A demonstration holds at most `max_samples` samples (1 ms each). @returns InvalidArgument
   /// for an unusable scene or limit.
   /// `estimated_cores`: what the server's admission estimated the session to take; `params`:
-  /// the pipeline's (the coupling of the station's device); `tick_slice`: the scheduler slice
-  /// the loop's thread asks for (scheduling.h; 0: the kernel's default).
+  /// the pipeline's (the coupling of the station's device); `scheduling`: what the loop's thread
+  /// asks the kernel for.
   static Result<std::unique_ptr<LiveSession>> Open(std::uint32_t id, io::LoadedScene scene, Outputs outputs,
                                                    double silence_timeout, long max_samples, double estimated_cores,
                                                    const teach::PipelineParams& params,
-                                                   std::chrono::microseconds tick_slice);
+                                                   TickScheduling scheduling);
   ~LiveSession();
 
   std::uint32_t id() const { return id_; }
@@ -92,7 +100,8 @@ class LiveSession {
 
  private:
   LiveSession(std::uint32_t id, io::LoadedScene scene, Outputs outputs, double silence_timeout, double estimated_cores,
-              std::chrono::microseconds tick_slice);
+              TickScheduling scheduling);
+  void ApplyScheduling();
   void Loop();
   /// Steps sample k and records it; @returns false when the trace was full (the sample is not
   /// recorded, here nor in the archive: the demonstration ends before it).
@@ -103,14 +112,15 @@ class LiveSession {
   void SpinForPose(std::unique_lock<std::mutex>& lock, std::chrono::steady_clock::time_point latest);
   /// Waits for the next tick: a fresh pose at least kMinTickSpacing after the previous tick
   /// (when the loop is not ahead of the wall clock), or the previous tick + 1 ms.
-  void WaitForTick(std::chrono::steady_clock::time_point previous, bool may_pull_in);
+  /// @returns when the tick was due (its pose's arrival or the clock's deadline).
+  std::chrono::steady_clock::time_point WaitForTick(std::chrono::steady_clock::time_point previous, bool may_pull_in);
 
   const std::uint32_t id_;
   io::LoadedScene scene_;
   Outputs out_;
   const double silence_timeout_;
   const double estimated_cores_;
-  const std::chrono::microseconds tick_slice_;
+  const TickScheduling scheduling_;
   std::unique_ptr<teach::TeachingSession> teaching_;
   std::atomic<State> state_{State::kIdle};
   std::atomic<bool> quit_{false};

@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
                  "wake-up among many threads (Linux >= 6.12; older kernels keep their default); 0: the kernel's default")
       ->check(CLI::Range(static_cast<int>(virep::server::kMinSlice.count()), static_cast<int>(virep::server::kMaxSlice.count())) |
               CLI::Range(0, 0));
+  app.add_option("--tick-priority", options.tick_priority,
+                 "run each session's loop thread real-time (SCHED_FIFO) at this priority, so a tick preempts every "
+                 "other thread (needs CAP_SYS_NICE or an rtprio limit, and a --cpu-budget); 0: normal threads")
+      ->check(CLI::Range(virep::server::kMinTickPriority, virep::server::kMaxTickPriority) | CLI::Range(0, 0));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   virep::viewer::ServeOptions view{"127.0.0.1", -1, ""};

@@ -1,5 +1,6 @@
 #include "server/scheduling.h"
 
+#include <pthread.h>
 #include <sched.h>
 #include <sys/syscall.h>
 #include <sys/utsname.h>
@@ -10,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <thread>
 
 namespace virep::server {
 
@@ -37,6 +39,34 @@ Status RequestSlice(std::chrono::microseconds slice) {
   a.runtime = static_cast<std::uint64_t>(std::chrono::nanoseconds(slice).count());
   if (syscall(SYS_sched_setattr, 0, &a, 0) != 0) return Errno("sched_setattr");
   return Status::Ok();
+}
+
+Status RequestRealtime(int priority) {
+  if (priority < kMinTickPriority || priority > kMaxTickPriority) {
+    return Status::InvalidArgument("a tick thread's real-time priority must be in [" + std::to_string(kMinTickPriority) +
+                                   ", " + std::to_string(kMaxTickPriority) + "]");
+  }
+  sched_param p{};
+  p.sched_priority = priority;
+  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p); e != 0) {
+    return Status::Unavailable("the kernel refuses SCHED_FIFO priority " + std::to_string(priority) + " (" +
+                               std::strerror(e) + "): it needs CAP_SYS_NICE or an rtprio limit of at least " +
+                               std::to_string(priority) + " (ulimit -r; LimitRTPRIO= in a systemd unit)");
+  }
+  return Status::Ok();
+}
+
+Status CheckRealtimeAllowed(int priority) {
+  Status result;
+  std::thread([&] { result = RequestRealtime(priority); }).join();
+  return result;
+}
+
+ThreadPolicy CurrentPolicy() {
+  int policy = 0;
+  sched_param p{};
+  if (pthread_getschedparam(pthread_self(), &policy, &p) != 0) return {};
+  return {policy, p.sched_priority};
 }
 
 bool KernelTakesCustomSlices() {

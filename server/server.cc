@@ -94,6 +94,25 @@ Status CheckAloneOnDomain(const std::atomic<int>& other_servers, const proto::Bu
 
 }  // namespace
 
+namespace {
+// Real-time loops preempt every other thread: only within a CPU budget (the admission keeps them
+// from taking the cores the DDS and request threads need) and only when the kernel grants it.
+Status CheckTickPriority(const ServerOptions& options) {
+  if (options.tick_priority == 0) return Status::Ok();
+  if (options.tick_priority < kMinTickPriority || options.tick_priority > kMaxTickPriority) {
+    return Status::InvalidArgument("--tick-priority must be in [" + std::to_string(kMinTickPriority) + ", " +
+                                   std::to_string(kMaxTickPriority) + "] or 0 (normal threads)");
+  }
+  if (options.cpu_budget == 0.0) {
+    return Status::InvalidArgument("--tick-priority needs a CPU budget: with --cpu-budget 0 real-time loops could take "
+                                   "every core from the threads that bring their poses");
+  }
+  Status allowed = CheckRealtimeAllowed(options.tick_priority);
+  if (!allowed.ok()) return Status::Unavailable("--tick-priority " + std::to_string(options.tick_priority) + ": " + allowed.message());
+  return Status::Ok();
+}
+}  // namespace
+
 Server::Server(const ServerOptions& options)
     : options_(options), budget_cores_(CpuBudget(options.cpu_budget, static_cast<int>(std::thread::hardware_concurrency()))) {}
 
@@ -109,6 +128,7 @@ Result<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   if (!(options.cpu_budget == -1.0 || (options.cpu_budget >= 0.0 && options.cpu_budget <= 1024.0))) {
     return Status::InvalidArgument("--cpu-budget must be cores in [0, 1024] (0: no limit) or -1 (half the machine's cores)");
   }
+  if (Status rt = CheckTickPriority(options); !rt.ok()) return rt;
   std::unique_ptr<Server> s(new Server(options));
   auto store = storage::OpenSqliteStore(options.db);
   if (!store.ok()) return store.status();
@@ -330,7 +350,7 @@ msg::SessionReply Server::Open(const msg::SessionRequest& req) {
   const std::uint32_t id = next_id_++;
   auto session = LiveSession::Open(id, *std::move(scene), Outputs{force_.get(), frames_.get()}, options_.silence_timeout,
                                    MaxDemoSamples(options_), cores, params,
-                                   std::chrono::microseconds(options_.tick_slice_us));
+                                   TickScheduling{std::chrono::microseconds(options_.tick_slice_us), options_.tick_priority});
   if (!session.ok()) return Error(r, session.status().message());
   {
     std::lock_guard<std::mutex> lock(sessions_mu_);
@@ -368,7 +388,8 @@ msg::SessionReply Server::StartDemo(const msg::SessionRequest& req, LiveSession*
   if (!demo.ok()) return Error(r, demo.status().message());
   Result<storage::RecorderStream*> stream = recorder_->AddStream(*demo);
   if (!stream.ok()) return Error(r, stream.status().message());
-  recordings_[s->id()] = Recording{*demo, req.client_id().to_string(), s->LoopCpuSeconds(), std::chrono::steady_clock::now()};
+  recordings_[s->id()] = Recording{*demo, req.client_id().to_string(), s->LoopCpuSeconds(), std::chrono::steady_clock::now(),
+                                   s->stats().lateness.Snapshot()};
   s->Start(*stream);
   spdlog::info("session {}: demonstration {} recording", s->id(), *demo);
   r.demonstration_id(*demo);
@@ -389,11 +410,13 @@ std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
   const LoopStats& ls = s->stats();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - rec.started).count();
   const double loop_cores = wall > 0.0 ? (s->LoopCpuSeconds() - rec.loop_cpu0) / wall : 0.0;
+  const LatenessCounts late = ls.lateness.Snapshot() - rec.lateness0;
   spdlog::info("session {}: demonstration {} {} with {} samples ({} dropped); poses rejected {}, out of order {}; "
-               "late ticks {} of {}, stalls {}, polled waits {}; {:.0f} ms behind real time; loop {:.3f} cores{} "
-               "(estimated {:.3f} with the DDS threads' share)",
+               "tick lateness p50 {:.3f} p99 {:.3f} ms; late ticks {} of {}, stalls {}, polled waits {}; {:.0f} ms "
+               "behind real time; loop {:.3f} cores{} (estimated {:.3f} with the DDS threads' share)",
                s->id(), rec.demo, storage::ToString(status), stats.committed, stats.dropped, ls.poses_rejected.load(),
-               ls.poses_out_of_order.load(), ls.late_ticks.load(), ls.ticks.load(), ls.stalls.load(),
+               ls.poses_out_of_order.load(), late.QuantileMs(0.5), late.QuantileMs(0.99), ls.late_ticks.load(),
+               ls.ticks.load(), ls.stalls.load(),
                ls.spins.load(), s->behind_real_time_ms(), loop_cores, ls.spins.load() > 0 ? " with its polling" : "",
                s->estimated_cores());
   return rec.demo;
@@ -485,6 +508,13 @@ msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
   r.errors(c.errors);
   spdlog::info("archive request from {}: {} -> exit {}", req.client_id().to_string(), args.size() > 1 ? args[1] : args[0], code);
   return r;
+}
+
+LatenessCounts Server::TickLateness() {
+  LatenessCounts all;
+  std::lock_guard<std::mutex> lock(sessions_mu_);
+  for (const auto& [id, s] : sessions_) all += s->stats().lateness.Snapshot();
+  return all;
 }
 
 void Server::MeasureCpu() {

@@ -15,6 +15,7 @@
 #include "proto/dds/bus.h"
 #include "proto/gen/Virep.h"
 #include "server/live_session.h"
+#include "server/tick_lateness.h"
 #include "server/scheduling.h"
 #include "storage/recorder.h"
 #include "storage/store.h"
@@ -40,6 +41,9 @@ struct ServerOptions {
   /// Scheduler slice (us) each session's loop thread asks for (scheduling.h): short, so that a
   /// tick woken behind other threads runs soon (Linux >= 6.12). 0: the kernel's default.
   int tick_slice_us{static_cast<int>(kTickSlice.count())};
+  /// SCHED_FIFO priority of each session's loop thread (scheduling.h; 0: a normal thread on
+  /// --tick-slice). Refused at start when the kernel does not grant it or without a CPU budget.
+  int tick_priority{0};
 };
 
 class Server {
@@ -49,6 +53,8 @@ class Server {
   ~Server();
   /// Serves requests until `stop` becomes true.
   void Run(const std::atomic<bool>& stop);
+  /// The tick lateness counts of every open session's loop since it opened (any thread).
+  LatenessCounts TickLateness();
 
  private:
   struct Recording {
@@ -56,6 +62,7 @@ class Server {
     std::string client;
     double loop_cpu0{0};  // s, the loop thread's CPU time when it started
     std::chrono::steady_clock::time_point started;
+    LatenessCounts lateness0;  // the loop's tick lateness counts when it started
   };
   explicit Server(const ServerOptions& options);
   void OnPoses();

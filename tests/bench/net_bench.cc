@@ -29,6 +29,7 @@
 #include "proto/gen/Virep.h"
 #include "proto/wire.h"
 #include "server/admission.h"
+#include "server/scheduling.h"
 #include "server/server.h"
 #include "tests/utilities/paper_demo.h"
 
@@ -141,6 +142,7 @@ class BenchServer {
     for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((db_ + suffix).c_str());
   }
   proto::Bus& station() { return *station_; }
+  server::Server& server() { return *srv_; }
   /// Waits (10 s at most) until the requests, and whatever else `ready` asks, are matched.
   void WaitMatched(const std::function<bool()>& ready) {
     const auto deadline = Clock::now() + std::chrono::seconds(10);
@@ -195,7 +197,9 @@ void Print(const char* name, const Figures& f) {
 // i plays the paper demonstration forth and back from sample i L / N on (the sessions in
 // different phases of the teaching).
 struct Capacity {
-  double late_p99_ms{0};
+  double tick_p50_ms{0};  // the server's tick lateness (tick_lateness.h), every session's ticks
+  double tick_p99_ms{0};
+  double late_p99_ms{0};  // the force gaps at the stations: lateness beyond 1 ms
   double late_share{0};
   double server_cpu_per_session{0};   // cores
   double station_cpu_per_session{0};  // cores
@@ -327,14 +331,17 @@ class Child {
   FILE* from_{nullptr};
 };
 
-// `tick_slice_us`: the server's --tick-slice (0: the kernel's default slice, the baseline).
-Capacity RunSessions(int n, int domain, const std::string& scene_json, double seconds, bool replay, int tick_slice_us) {
+// `tick_slice_us`: the server's --tick-slice (0: the kernel's default slice, the baseline);
+// `tick_priority`: its --tick-priority (real-time loops need a budget: all the machine's cores).
+Capacity RunSessions(int n, int domain, const std::string& scene_json, double seconds, bool replay, int tick_slice_us,
+                     int tick_priority) {
   server::ServerOptions so;
   so.tick_slice_us = tick_slice_us;
+  so.tick_priority = tick_priority;
   so.db = "/tmp/virep-bench-cap-" + std::to_string(::getpid()) + ".db";
   so.bus.domain = domain;
   so.max_sessions = 64;
-  so.cpu_budget = 0.0;  // measures beyond the server's own admission (AdmittedByDefault)
+  so.cpu_budget = tick_priority > 0 ? std::thread::hardware_concurrency() : 0.0;  // beyond the admission
   BenchServer bench(so, "requests");
   bench.WaitMatched([] { return true; });
   std::vector<std::uint32_t> ids;
@@ -358,9 +365,13 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   sleep_s(0.2);  // every loop recording
   const double cpu0 = server::ProcessCpuSeconds();
   const auto t0 = Clock::now();
+  const server::LatenessCounts late0 = bench.server().TickLateness();
   stations.Send('m');
   sleep_s(seconds);
   stations.Send('e');
+  const server::LatenessCounts late = bench.server().TickLateness() - late0;
+  c.tick_p50_ms = late.QuantileMs(0.5);
+  c.tick_p99_ms = late.QuantileMs(0.99);
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   const double server_cores = (server::ProcessCpuSeconds() - cpu0) / wall;
   double station_cores = 0;
@@ -460,29 +471,40 @@ int main(int argc, char** argv) {
               server::CpuBudget(-1.0, static_cast<int>(std::thread::hardware_concurrency())),
               std::thread::hardware_concurrency(), AdmittedByDefault(domain + kDomainSpan, fifty));
   const int tick_slice = server::ServerOptions{}.tick_slice_us;
+  constexpr int kBenchPriority = 40;
+  const Status realtime = server::CheckRealtimeAllowed(kBenchPriority);
   for (const bool replaying : {false, true}) {
-    std::printf("\ncapacity, elastic paper scene with 50 segments, %s, %.0f s each (late = force gap beyond 2 ms;"
-                " stations in another process; loops on a %d us scheduler slice unless said):\n",
+    std::printf("\ncapacity, elastic paper scene with 50 segments, %s, %.0f s each (tick lateness: a tick's start after"
+                " its pose came or its deadline, at the server, 25 us bins; force gaps: late beyond 2 ms between two"
+                " force messages at the stations, in another process; loops on a %d us scheduler slice unless said):\n",
                 replaying ? "stations replaying the paper demonstration in different phases"
                           : "grippers held at the start (the cable resting on the block)",
                 capacity_seconds, tick_slice);
-    const auto run = [&](int n, int slice_us, const char* label) {
-      const Capacity c = RunSessions(n, domain + 3 + n % 16, fifty, capacity_seconds, replaying, slice_us);
+    const auto run = [&](int n, int slice_us, int priority, const char* label) {
+      const Capacity c = RunSessions(n, domain + 3 + n % 16, fifty, capacity_seconds, replaying, slice_us, priority);
       if (c.station_failed) {
         std::printf("  %2d sessions%s: -- FAILED: the stations' process did not report\n", n, label);
         return;
       }
-      std::printf("  %2d sessions%s: lateness p99 %6.2f ms, late gaps %5.2f %%, CPU per session: server %.3f cores,"
-                  " stations %.3f", n, label, c.late_p99_ms, 100.0 * c.late_share, c.server_cpu_per_session,
+      std::printf("  %2d sessions%s: tick lateness p50 %5.3f p99 %5.3f ms; force gaps: lateness p99 %5.2f ms, late"
+                  " %5.2f %%; CPU per session: server %.3f cores, stations %.3f", n, label, c.tick_p50_ms,
+                  c.tick_p99_ms, c.late_p99_ms, 100.0 * c.late_share, c.server_cpu_per_session,
                   c.station_cpu_per_session);
       // A result built on a failure says so: an interrupted session sent no more forces.
       if (c.interrupted > 0) std::printf("  -- INVALID: %d of %d sessions interrupted (overloaded)", c.interrupted, n);
       std::printf("\n");
     };
-    for (int n : session_counts) run(n, tick_slice, "");
-    // Baseline side by side: the most sessions with the loops on the kernel's default slice.
+    for (int n : session_counts) run(n, tick_slice, 0, "");
+    // Side by side: the most sessions with the loops on the kernel's default slice (the
+    // baseline) and real-time (--tick-priority, where this process may).
     if (!session_counts.empty()) {
-      run(*std::max_element(session_counts.begin(), session_counts.end()), 0, ", kernel's default slice (baseline)");
+      const int most = *std::max_element(session_counts.begin(), session_counts.end());
+      run(most, 0, 0, ", kernel's default slice (baseline)");
+      if (realtime.ok()) {
+        run(most, tick_slice, kBenchPriority, ", real-time loops (--tick-priority 40)");
+      } else {
+        std::printf("  real-time loops not measured: %s\n", realtime.message().c_str());
+      }
     }
   }
   return 0;

@@ -2,11 +2,15 @@
 // SQLite file and virep-teach replaying the paper's demonstration. The stored demonstration,
 // re-analysed, gives exactly the live session's runs and program; the live runs have the states
 // of `virep analyze` on the original CSV, their boundaries within a few samples.
+#include <sched.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -378,6 +382,72 @@ GTEST_TEST(LiveTeachingTest, TheServerRefusesATickSliceTheKernelWouldNotGrant) {
     Process server({VIREP_SERVER, "--db", db, "--domain", Domain(5), "--tick-slice", us}, db + ".log");
     EXPECT_EQ(server.Wait(20), 2) << us << ": " << server.Output();
     EXPECT_NE(server.Output().find("--tick-slice"), std::string::npos) << server.Output();
+  }
+}
+
+// The scheduling policy and real-time priority of a process's threads whose names start with
+// `prefix`, from /proc/PID/task/TID/stat (fields 40 and 41, after the command's parentheses).
+std::vector<server::ThreadPolicy> ThreadPolicies(pid_t pid, const std::string& prefix) {
+  std::vector<server::ThreadPolicy> policies;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
+    std::ifstream comm(task.path() / "comm");
+    std::string name, stat;
+    if (!std::getline(comm, name) || name.rfind(prefix, 0) != 0) continue;
+    std::ifstream in(task.path() / "stat");
+    std::getline(in, stat);
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // from field 3 on
+    std::vector<std::string> f{std::istream_iterator<std::string>(fields), {}};
+    if (f.size() >= 39) policies.push_back({std::stoi(f[38]), std::stoi(f[37])});
+  }
+  return policies;
+}
+
+// --tick-priority: where the kernel grants it, every session's loop thread runs SCHED_FIFO at
+// that priority and the demonstration is taught as usual; a server without the privilege
+// (CAP_SYS_NICE dropped) or without a CPU budget refuses to start, saying why, instead of
+// running the loops as normal threads.
+GTEST_TEST(LiveTeachingTest, RealTimeTickThreadsWhereGrantedAndAClearRefusalOtherwise) {
+  const std::string domain = Domain(6);
+  const std::vector<std::string> rt = {"--tick-priority", "20", "--cpu-budget", "2"};
+  if (server::CheckRealtimeAllowed(20).ok()) {
+    std::vector<std::string> extra = rt;
+    extra.insert(extra.end(), {"--max-demo-seconds", "2"});
+    Live live = StartServer("live-rt", domain, extra);
+    Process teach({VIREP_TEACH, "--device", "replay:" + testing::SourcePath("deploy/demos/paper-fig4.csv"), "--scene",
+                   testing::SourcePath("deploy/scenes/paper-fig4.json"), "--domain", domain, "--operator", "rt",
+                   "--no-view"},
+                  live.db + ".teach.log");
+    ASSERT_TRUE(live.server->WaitFor("recording", 30)) << live.server->Output();
+    const auto policies = ThreadPolicies(live.server->pid(), "virep-tick-");
+    ASSERT_EQ(policies.size(), 1u) << "one session, one loop thread";
+    EXPECT_EQ(policies[0].policy, SCHED_FIFO);
+    EXPECT_EQ(policies[0].priority, 20);
+    // The server's other threads (DDS, requests, recorder) stay normal ones.
+    const auto all = ThreadPolicies(live.server->pid(), "");
+    EXPECT_EQ(std::count_if(all.begin(), all.end(), [](const server::ThreadPolicy& t) { return t.policy != SCHED_OTHER; }), 1);
+    ASSERT_EQ(teach.Wait(60), 0) << teach.Output() << live.server->Output();
+    std::int64_t id = -1;
+    auto store = StopAndOpenArchive(&live, "rt", &id);
+    ASSERT_GE(id, 0);
+    EXPECT_EQ(store->GetSamples(id).value().size(), 2000u);
+  }
+  const std::string db = testing::FreshTempDb("live-rt-refused");
+  std::vector<std::string> argv = {"/usr/bin/setpriv", "--bounding-set", "-sys_nice", "--inh-caps", "-sys_nice", VIREP_SERVER,
+                                   "--db", db, "--domain", domain};
+  argv.insert(argv.end(), rt.begin(), rt.end());
+  Process unprivileged(argv, db + ".log");
+  EXPECT_EQ(unprivileged.Wait(20), 1) << unprivileged.Output();
+  EXPECT_NE(unprivileged.Output().find("--tick-priority 20: the kernel refuses SCHED_FIFO"), std::string::npos)
+      << unprivileged.Output();
+  EXPECT_NE(unprivileged.Output().find("CAP_SYS_NICE"), std::string::npos) << unprivileged.Output();
+  Process unbudgeted({VIREP_SERVER, "--db", db, "--domain", domain, "--tick-priority", "20", "--cpu-budget", "0"},
+                     db + ".log2");
+  EXPECT_EQ(unbudgeted.Wait(20), 2) << unbudgeted.Output();
+  EXPECT_NE(unbudgeted.Output().find("--tick-priority needs a CPU budget"), std::string::npos) << unbudgeted.Output();
+  for (const char* p : {"99", "-1"}) {
+    Process out_of_range({VIREP_SERVER, "--db", db, "--domain", domain, "--tick-priority", p}, db + ".log3");
+    EXPECT_EQ(out_of_range.Wait(20), 2) << p << ": " << out_of_range.Output();
+    EXPECT_NE(out_of_range.Output().find("--tick-priority"), std::string::npos) << out_of_range.Output();
   }
 }
 

@@ -75,6 +75,11 @@ class Process {
  private:
   bool Poll() {
     if (exited_) return true;
+    if (pid_ <= 0) {  // Never started (waitpid(-1) would reap another child, or "succeed").
+      exited_ = true;
+      code_ = 127;
+      return true;
+    }
     int st = 0;
     if (::waitpid(pid_, &st, WNOHANG) != pid_) return false;
     exited_ = true;

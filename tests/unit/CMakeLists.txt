@@ -36,7 +36,7 @@ virep_add_test(tick_allocation_tests SRCS common/teach/tick_allocation_test.cc
 virep_add_test(cli_tests SRCS client/cli/cli_common_test.cc DEPS virep_archive_cli)
 virep_add_test(client_tests SRCS client/teach/safety_test.cc client/teach/passivity_test.cc client/teach/spacemouse_test.cc
   client/teach/force_dimension_test.cc DEPS virep::client)
-virep_add_test(server_tests SRCS server/admission_test.cc server/scheduling_test.cc DEPS virep_server_admission)
+virep_add_test(server_tests SRCS server/admission_test.cc server/scheduling_test.cc server/tick_lateness_test.cc DEPS virep_server_admission)
 virep_add_test(viewer_tests SRCS client/viewer/page_test.cc DEPS virep::viewer)
 if(VIREP_HAVE_DDS)
   virep_add_test(proto_tests SRCS proto/wire_test.cc DEPS virep::proto_sim)

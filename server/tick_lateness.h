@@ -1,0 +1,39 @@
+// Tick lateness: how long after it was due each tick of a session's loop started. A tick is due
+// when its pose has come (no earlier than the loop's minimum spacing) or when the server's clock
+// says it must run without one, whichever is first; the time between that and its start is the
+// wake-up and run-queue delay the operator feels as a late force. Counted in fixed bins so that
+// the 1 kHz loop records it without allocating, and read by any thread.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+namespace virep::server {
+
+/// Counts of ticks by lateness: bin i holds [i, i + 1) x kBinNs, the last bin everything later.
+struct LatenessCounts {
+  static constexpr int kBins = 401;
+  static constexpr std::int64_t kBinNs = 25'000;  // 25 us: bins up to 10 ms
+  std::array<std::uint64_t, kBins> n{};
+
+  std::uint64_t Total() const;
+  /// The upper edge (ms) of the bin holding the q-quantile (0 < q <= 1), so never below the true
+  /// value; +infinity when it falls in the last bin; 0 without counts.
+  double QuantileMs(double q) const;
+  LatenessCounts& operator+=(const LatenessCounts& o);
+  /// The counts added since `earlier` (a snapshot of the same histogram).
+  LatenessCounts operator-(const LatenessCounts& earlier) const;
+};
+
+class LatenessHistogram {
+ public:
+  /// From the loop thread only (one writer; readers see each bin's count atomically).
+  void Add(std::int64_t late_ns);
+  LatenessCounts Snapshot() const;
+
+ private:
+  std::array<std::atomic<std::uint64_t>, LatenessCounts::kBins> bins_{};
+};
+
+}  // namespace virep::server
