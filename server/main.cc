@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
                  "beyond it is refused (-1: half the machine's cores, 0: no limit)")
       ->check(CLI::Range(-1.0, 1024.0));
   app.add_option("--spin-sessions", options.spin_sessions,
-                 "up to this many sessions poll for their poses (least latency, CPU); -1: cores - 1, 0: never")
+                 "up to this many sessions poll for their poses (a shorter round trip where a thread wakes slowly, a part "
+                 "of a core each); -1: cores - 1, 0: never (the default)")
       ->check(CLI::Range(-1, 256));
   app.add_option("--tick-slice", options.tick_slice_us,
                  "scheduler slice (us) of each session's loop thread, short so that a tick runs soon after its "

@@ -27,10 +27,12 @@ struct ServerOptions {
   proto::BusOptions bus;
   double silence_timeout{0.09};   ///< s without a pose before a recording is interrupted.
   int max_sessions{32};
-  /// Up to this many sessions the loops poll for their poses (LiveSession::SetSpin): least
-  /// round trip, a part of a core each. More sessions sleep on their poses. -1: the cores
-  /// beyond the first (1 on a 2-core machine); 0: never.
-  int spin_sessions{-1};
+  /// Up to this many sessions the loops poll for their poses (LiveSession::SetSpin): a
+  /// shorter round trip where a thread's wake-up is slow, a part of a core each. More sessions
+  /// sleep on their poses. -1: the cores beyond the first (1 on a 2-core machine); 0: never,
+  /// the default (decisions.md: on this machine class sleeping is as fast at p50, steadier,
+  /// and takes a fifth of the CPU).
+  int spin_sessions{0};
   /// Longest demonstration (s of samples at 1 kHz): a session's trace holds this many (65 B a
   /// sample, 113 B with an elastic cable); a full one ends the demonstration there, analysed.
   double max_demo_seconds{600.0};

@@ -15,5 +15,5 @@ if(VIREP_HAVE_DDS)
   add_test(NAME bench.net_smoke COMMAND virep-bench-net --samples 100 --domain 213 --sessions 2 --capacity-seconds 0.5)
   set_tests_properties(bench.net_smoke PROPERTIES TIMEOUT 120 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE
                        FAIL_REGULAR_EXPRESSION "FAILED|INVALID"
-                       PASS_REGULAR_EXPRESSION "2 sessions: lateness p99 .* stations [0-9.]+\n.*2 sessions: lateness p99 .* stations [0-9.]+")
+                       PASS_REGULAR_EXPRESSION "2 sessions: tick lateness p50 [0-9.]+ p99 [0-9.]+ ms; force gaps: .* stations [0-9.]+\n.*2 sessions: tick lateness p50 [0-9.]+ p99 [0-9.]+ ms; force gaps: .* stations [0-9.]+")
 endif()

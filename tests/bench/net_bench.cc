@@ -183,7 +183,7 @@ Figures ServerRoundTrip(int domain, const std::string& scene_json, int samples, 
 }
 
 void Print(const char* name, const Figures& f) {
-  std::printf("%-34s p50 %7.1f us  p99 %7.1f us  max %8.1f us  (%zu of %zu poses echoed)\n", name, f.p50, f.p99,
+  std::printf("%-36s p50 %7.1f us  p99 %7.1f us  max %8.1f us  (%zu of %zu poses echoed)\n", name, f.p50, f.p99,
               f.max, f.n, f.sent);
 }
 
@@ -450,19 +450,19 @@ int main(int argc, char** argv) {
     raw = Stream(*station, 1, samples, home);
     in->OnData(nullptr);
   }
-  // virep-server: the session's 1 kHz loop answers on its tick, polling for the pose (the
-  // default for a server with a spare core) and sleeping on it.
+  // virep-server: the session's 1 kHz loop answers on its tick, sleeping on its pose (the
+  // default) and polling for it (--spin-sessions -1: while the server has a spare core).
   const Figures spin = ServerRoundTrip(domain + 1, scene_json, samples, home, -1);
   const Figures sleep = ServerRoundTrip(domain + 2, scene_json, samples, home, 0);
   std::printf("virep-bench-net: %d poses at 1 kHz per case, best effort, UDPv4 on 127.0.0.1\n", samples);
   Print("raw Fast DDS echo (baseline)", raw);
   const auto ratio = [&](const char* name, const Figures& f) {
     Print(name, f);
-    std::printf("%-34s ratio to the echo: p50 %.2fx, p99 %.2fx\n", "", raw.p50 > 0 ? f.p50 / raw.p50 : 0.0,
+    std::printf("%-36s ratio to the echo: p50 %.2fx, p99 %.2fx\n", "", raw.p50 > 0 ? f.p50 / raw.p50 : 0.0,
                 raw.p99 > 0 ? f.p99 / raw.p99 : 0.0);
   };
-  ratio("virep-server, loop polls (default)", spin);
-  ratio("virep-server, loop sleeps", sleep);
+  ratio("virep-server, loop sleeps (default)", sleep);
+  ratio("virep-server, loop polls", spin);
 
   // Capacity on the elastic paper scene with 50 segments (the stations in a child process).
   const std::string fifty = FiftySegmentScene();

@@ -526,8 +526,8 @@ GTEST_TEST(FaultsTest, TheServerAdmitsSessionsWhileTheirCpuFitsItsBudget) {
 
 // Sessions that take more than their estimates hold what they take: a rigid-proxy session's
 // step is a few microseconds, but streaming at 1 kHz costs the server's DDS threads more than
-// that (and one session polls for its poses while the server has a spare core), so with a
-// budget of two estimates the running session is measured above it:
+// that (and here the session polls for its poses, --spin-sessions -1, while the server has a
+// spare core), so with a budget of two estimates the running session is measured above it:
 // the server says so, and refuses the next session naming the measurement.
 GTEST_TEST(FaultsTest, SessionsCostlierThanTheirEstimatesAreSaidAndHoldTheBudget) {
   const std::string db = testing::FreshTempDb("faults-budget-measured");
@@ -537,7 +537,7 @@ GTEST_TEST(FaultsTest, SessionsCostlierThanTheirEstimatesAreSaidAndHoldTheBudget
   ASSERT_GT(cost, 0.0);
   char budget[32];
   std::snprintf(budget, sizeof budget, "%.6f", 2.0 * cost);
-  auto server = StartServer(db + ".2", domain, {"--cpu-budget", budget});
+  auto server = StartServer(db + ".2", domain, {"--cpu-budget", budget, "--spin-sessions", "-1"});
   RawClient c(domain);
   const msg::SessionReply open = c.Call(msg::kOpen, 0, scene);
   ASSERT_TRUE(open.ok()) << open.error() << server->Output();

@@ -148,7 +148,7 @@ void ExpectReanalysisIsTheLiveResult(storage::Store& store, std::int64_t id) {
 
 GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndTheOfflineAnalysis) {
   const std::string domain = Domain(0);
-  Live live = StartServer("live-paper", domain);
+  Live live = StartServer("live-paper", domain, {"--spin-sessions", "-1"});
   const std::string scene = testing::SourcePath("deploy/scenes/paper-fig4.json");
   const std::string csv = testing::SourcePath("deploy/demos/paper-fig4.csv");
   Process teach({VIREP_TEACH, "--device", "replay:" + csv, "--scene", scene, "--domain", domain, "--operator", "ada",
@@ -167,7 +167,8 @@ GTEST_TEST(LiveTeachingTest, PaperDemonstrationTaughtLiveEqualsItsReanalysisAndT
   std::int64_t id = -1;
   auto store = StopAndOpenArchive(&live, "ada", &id);
   ASSERT_GE(id, 0);
-  // Alone on a server with a spare core, the session's loop polls for its poses (spin mode).
+  // Asked to (--spin-sessions -1), alone on a server with a spare core, the session's loop polls
+  // for its poses (spin mode).
   // It polls when it wakes before the pose: a sanitized build wakes later, so fewer of its
   // waits poll (8 % of the ticks seen under ASan, 37-76 % optimised; never is the rule broken).
   const PolledWaits waits = PolledWaitsOf(live.server->Output());
