@@ -92,9 +92,7 @@ Status CheckAloneOnDomain(const std::atomic<int>& other_servers, const proto::Bu
                              ": stations would be answered by both; stop it or start this one with another --domain");
 }
 
-}  // namespace
 
-namespace {
 // Real-time loops preempt every other thread: only within a CPU budget (the admission keeps them
 // from taking the cores the DDS and request threads need) and only when the kernel grants it.
 Status CheckTickPriority(const ServerOptions& options) {
@@ -106,6 +104,12 @@ Status CheckTickPriority(const ServerOptions& options) {
   if (options.cpu_budget == 0.0) {
     return Status::InvalidArgument("--tick-priority needs a CPU budget: with --cpu-budget 0 real-time loops could take "
                                    "every core from the threads that bring their poses");
+  }
+  // A real-time thread's yield lets only real-time threads run: polling, it would keep the
+  // thread that brings its pose off its core.
+  if (options.spin_sessions != 0) {
+    return Status::InvalidArgument("--tick-priority and --spin-sessions exclude each other: a real-time loop polling for "
+                                   "its pose would keep the thread that brings it off its core");
   }
   Status allowed = CheckRealtimeAllowed(options.tick_priority);
   if (!allowed.ok()) return Status::Unavailable("--tick-priority " + std::to_string(options.tick_priority) + ": " + allowed.message());

@@ -405,8 +405,8 @@ std::vector<server::ThreadPolicy> ThreadPolicies(pid_t pid, const std::string& p
 
 // --tick-priority: where the kernel grants it, every session's loop thread runs SCHED_FIFO at
 // that priority and the demonstration is taught as usual; a server without the privilege
-// (CAP_SYS_NICE dropped) or without a CPU budget refuses to start, saying why, instead of
-// running the loops as normal threads.
+// (CAP_SYS_NICE dropped), without a CPU budget or asked to poll for poses refuses to start,
+// saying why, instead of running the loops otherwise than asked.
 GTEST_TEST(LiveTeachingTest, RealTimeTickThreadsWhereGrantedAndAClearRefusalOtherwise) {
   const std::string domain = Domain(6);
   const std::vector<std::string> rt = {"--tick-priority", "20", "--cpu-budget", "2"};
@@ -445,6 +445,12 @@ GTEST_TEST(LiveTeachingTest, RealTimeTickThreadsWhereGrantedAndAClearRefusalOthe
                      db + ".log2");
   EXPECT_EQ(unbudgeted.Wait(20), 2) << unbudgeted.Output();
   EXPECT_NE(unbudgeted.Output().find("--tick-priority needs a CPU budget"), std::string::npos) << unbudgeted.Output();
+  Process polling({VIREP_SERVER, "--db", db, "--domain", domain, "--tick-priority", "20", "--cpu-budget", "2",
+                   "--spin-sessions", "-1"},
+                  db + ".log4");
+  EXPECT_EQ(polling.Wait(20), 2) << polling.Output();
+  EXPECT_NE(polling.Output().find("--tick-priority and --spin-sessions exclude each other"), std::string::npos)
+      << polling.Output();
   for (const char* p : {"99", "-1"}) {
     Process out_of_range({VIREP_SERVER, "--db", db, "--domain", domain, "--tick-priority", p}, db + ".log3");
     EXPECT_EQ(out_of_range.Wait(20), 2) << p << ": " << out_of_range.Output();
