@@ -138,7 +138,7 @@ Clock::time_point LiveSession::WaitForTick(Clock::time_point previous, bool may_
   if (may_pull_in) pose_cv_.wait_until(lock, latest, [&] { return fresh_pose_ || quit_.load(); });
   // Due when its pose came (not before the spacing), at the clock's deadline without one.
   const Clock::time_point arrived{std::chrono::nanoseconds(pose_time_ns_)};
-  const Clock::time_point due = may_pull_in && fresh_pose_ ? std::clamp(arrived, earliest, latest) : latest;
+  const Clock::time_point due = WaitedTickDue(may_pull_in, fresh_pose_, arrived, earliest, latest);
   fresh_pose_ = false;
   lock.unlock();
   std::this_thread::sleep_until(may_pull_in ? earliest : latest);
@@ -266,8 +266,7 @@ void LiveSession::Loop() {
   while (!quit_.load()) {
     const std::int64_t wall_ticks = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - started) / kTick;
     const std::int64_t lead = static_cast<std::int64_t>(ticks) - wall_ticks;
-    // Behind (lead < 0): this tick was owed once the wall clock passed its slot's end.
-    Clock::time_point due = started + static_cast<std::int64_t>(ticks + 1) * kTick;
+    Clock::time_point due = OwedTickDue(started, static_cast<std::int64_t>(ticks), kTick);  // when behind
     if (lead < -kMaxCatchUpTicks) {
       started += (-lead) * kTick;  // Not made up: see kMaxCatchUpTicks.
       ++stats_.stalls;

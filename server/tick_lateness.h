@@ -26,6 +26,22 @@ struct LatenessCounts {
   LatenessCounts operator-(const LatenessCounts& earlier) const;
 };
 
+/// When a tick waiting for its pose was due: when the pose came (`fresh`, at `arrived`), but not
+/// before the loop's minimum spacing (`earliest`) nor after its deadline (`latest`); at the
+/// deadline without a pose, or when the loop may not pull a tick in.
+template <typename TimePoint>
+TimePoint WaitedTickDue(bool may_pull_in, bool fresh, TimePoint arrived, TimePoint earliest, TimePoint latest) {
+  if (!may_pull_in || !fresh) return latest;
+  return arrived < earliest ? earliest : (latest < arrived ? latest : arrived);
+}
+
+/// When the tick numbered `ticks` (0-based) of a loop started at `started` with period `period`
+/// was owed: at the end of its slot, once the wall clock had passed it (a loop behind).
+template <typename TimePoint, typename Duration>
+TimePoint OwedTickDue(TimePoint started, std::int64_t ticks, Duration period) {
+  return started + (ticks + 1) * period;
+}
+
 class LatenessHistogram {
  public:
   /// From the loop thread only (one writer; readers see each bin's count atomically).

@@ -79,5 +79,35 @@ GTEST_TEST(TickLatenessTest, WindowsSubtractAndSessionsAdd) {
   EXPECT_DOUBLE_EQ(all.QuantileMs(1.0 / 16.0), 0.025);
 }
 
+// The rule of a waiting tick's due time, at the boundaries: a pose before the spacing waits for
+// it, one within the window is due on arrival, one past the deadline (the thread woke late) is
+// due at the deadline; no pose, or a loop that may not pull in, is due at the deadline.
+GTEST_TEST(TickLatenessTest, AWaitingTickIsDueOnItsPosesArrivalWithinTheSpacingAndTheDeadline) {
+  using TP = std::chrono::steady_clock::time_point;
+  using std::chrono::microseconds;
+  const TP previous{microseconds(10'000)};
+  const TP earliest = previous + microseconds(250), latest = previous + microseconds(1500);
+  EXPECT_EQ(WaitedTickDue(true, true, previous + microseconds(100), earliest, latest), earliest);
+  EXPECT_EQ(WaitedTickDue(true, true, earliest, earliest, latest), earliest);
+  EXPECT_EQ(WaitedTickDue(true, true, previous + microseconds(900), earliest, latest), previous + microseconds(900));
+  EXPECT_EQ(WaitedTickDue(true, true, latest, earliest, latest), latest);
+  EXPECT_EQ(WaitedTickDue(true, true, latest + microseconds(300), earliest, latest), latest);
+  EXPECT_EQ(WaitedTickDue(true, false, previous + microseconds(900), earliest, latest), latest);
+  EXPECT_EQ(WaitedTickDue(false, true, previous + microseconds(900), earliest, latest), latest);
+}
+
+// A loop behind the wall clock owes tick k from the end of its slot: tick 0 of a loop started at
+// t0 is owed at t0 + 1 ms, so a tick run 1.2 ms after t0 as its first is 0.2 ms late, not 1.2.
+GTEST_TEST(TickLatenessTest, ATickOwedByALoopBehindIsDueAtTheEndOfItsSlot) {
+  using TP = std::chrono::steady_clock::time_point;
+  using std::chrono::microseconds;
+  const TP t0{microseconds(5'000)};
+  EXPECT_EQ(OwedTickDue(t0, 0, microseconds(1000)), t0 + microseconds(1000));
+  EXPECT_EQ(OwedTickDue(t0, 41, microseconds(1000)), t0 + microseconds(42'000));
+  LatenessHistogram h;
+  h.Add(std::chrono::duration_cast<std::chrono::nanoseconds>(t0 + microseconds(1200) - OwedTickDue(t0, 0, microseconds(1000))).count());
+  EXPECT_DOUBLE_EQ(h.Snapshot().QuantileMs(1.0), 0.225);
+}
+
 }  // namespace
 }  // namespace virep::server
