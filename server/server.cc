@@ -423,6 +423,7 @@ std::int64_t Server::EndRecording(LiveSession* s, storage::DemoStatus status) {
                ls.ticks.load(), ls.stalls.load(),
                ls.spins.load(), s->behind_real_time_ms(), loop_cores, ls.spins.load() > 0 ? " with its polling" : "",
                s->estimated_cores());
+  WarnIfLate(s->id(), rec.demo, late);
   return rec.demo;
 }
 
@@ -512,6 +513,11 @@ msg::ArchiveReply Server::RunArchive(const msg::ArchiveRequest& req) {
   r.errors(c.errors);
   spdlog::info("archive request from {}: {} -> exit {}", req.client_id().to_string(), args.size() > 1 ? args[1] : args[0], code);
   return r;
+}
+
+void Server::WarnIfLate(std::uint32_t session, std::int64_t demo, const LatenessCounts& late) const {
+  const std::string why = LatenessWarning(late, options_.tick_priority > 0);
+  if (!why.empty()) spdlog::warn("session {}: demonstration {} {}", session, demo, why);
 }
 
 LatenessCounts Server::TickLateness() {

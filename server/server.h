@@ -71,6 +71,8 @@ class Server {
   /// With sessions_mu_ held: spin mode for every session while they are few enough.
   void UpdateSpinLocked();
   void LogBudget() const;
+  /// Says when a demonstration's ticks were late beyond the capacity target at p99.
+  void WarnIfLate(std::uint32_t session, std::int64_t demo, const LatenessCounts& late) const;
   void HandleRequests();
   msg::SessionReply Handle(const msg::SessionRequest& req);
   msg::SessionReply Open(const msg::SessionRequest& req);

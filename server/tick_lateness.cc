@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace virep::server {
@@ -36,6 +37,20 @@ LatenessCounts LatenessCounts::operator-(const LatenessCounts& earlier) const {
   LatenessCounts d;
   for (int i = 0; i < kBins; ++i) d.n[i] = n[i] - std::min(n[i], earlier.n[i]);
   return d;
+}
+
+std::string LatenessWarning(const LatenessCounts& late, bool realtime) {
+  const double p99 = late.QuantileMs(0.99);
+  if (!(p99 > kLateTickP99Ms)) return "";
+  char head[160];
+  if (std::isinf(p99)) {
+    std::snprintf(head, sizeof head, "had 1 %% of its ticks late by more than %.0f ms", static_cast<double>((LatenessCounts::kBins - 1) * LatenessCounts::kBinNs) * 1e-6);
+  } else {
+    std::snprintf(head, sizeof head, "had its ticks late by up to %.3f ms at p99 (the target: under %.0f ms)", p99, kLateTickP99Ms);
+  }
+  return std::string(head) + ": the operator felt late forces; " +
+         (realtime ? "the loops run real-time, so the cores are over-full: fewer sessions or a lower --cpu-budget"
+                   : "on a machine whose cores other work shares, --tick-priority runs the loops real-time");
 }
 
 void LatenessHistogram::Add(std::int64_t late_ns) {

@@ -8,6 +8,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <string>
 
 namespace virep::server {
 
@@ -41,6 +42,13 @@ template <typename TimePoint, typename Duration>
 TimePoint OwedTickDue(TimePoint started, std::int64_t ticks, Duration period) {
   return started + (ticks + 1) * period;
 }
+
+/// Ticks later than this at p99 make the operator feel late forces (the capacity target).
+inline constexpr double kLateTickP99Ms = 1.0;
+
+/// What to say when `late`'s p99 is beyond kLateTickP99Ms ("" when it is not): how late, and
+/// what helps, which depends on whether the loops already run real-time.
+std::string LatenessWarning(const LatenessCounts& late, bool realtime);
 
 class LatenessHistogram {
  public:

@@ -382,6 +382,26 @@ Capacity RunSessions(int n, int domain, const std::string& scene_json, double se
   return c;
 }
 
+// A neighbour on the server's machine: `threads` threads that spin until stdin closes (the
+// capacity runs under `--neighbour-load`, a server that shares its cores with other work).
+int NeighbourChild(int threads) {
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> burners;
+  for (int i = 0; i < threads; ++i) {
+    burners.emplace_back([&] {
+      volatile std::uint64_t x = 0;
+      while (!stop.load(std::memory_order_relaxed)) x = x + 1;
+    });
+  }
+  std::printf("ready\n");
+  std::fflush(stdout);
+  while (std::getchar() != EOF) {
+  }
+  stop = true;
+  for (std::thread& t : burners) t.join();
+  return 0;
+}
+
 // How many sessions on `scene_json` a server with the default --cpu-budget admits (it refuses
 // the next one).
 int AdmittedByDefault(int domain, const std::string& scene_json) {
@@ -410,13 +430,20 @@ int main(int argc, char** argv) {
   double capacity_seconds = 3.0;
   app.add_option("--sessions", session_counts, "session counts of the capacity run");
   app.add_option("--capacity-seconds", capacity_seconds, "seconds per capacity run")->check(CLI::Range(0.5, 60.0));
+  int neighbour_load = 0;
+  app.add_option("--neighbour-load", neighbour_load,
+                 "threads of another process that spin on the machine during the capacity runs (a shared server)")
+      ->check(CLI::Range(0, 64));
   // Internal: the capacity run's stations, in a process of their own.
   bool station_child = false, replay = false;
   std::vector<std::uint32_t> ids;
   app.add_flag("--station-child", station_child)->group("");
   app.add_option("--ids", ids)->delimiter(',')->group("");
   app.add_option("--replay", replay)->group("");
+  int neighbour_child = 0;
+  app.add_option("--neighbour-child", neighbour_child)->group("");
   CLI11_PARSE(app, argc, argv);
+  if (neighbour_child > 0) return NeighbourChild(neighbour_child);
   const int max_domain = station_child ? kMaxDomain : kMaxDomain - kDomainSpan;
   if (domain < 0 || domain > max_domain) {
     std::fprintf(stderr, "--domain: %d is not a DDS domain the bench can use (0 .. %d)\n", domain, max_domain);
@@ -470,6 +497,15 @@ int main(int argc, char** argv) {
               " elastic paper scene with 50 segments (the capacity runs below go beyond it: --cpu-budget 0)\n",
               server::CpuBudget(-1.0, static_cast<int>(std::thread::hardware_concurrency())),
               std::thread::hardware_concurrency(), AdmittedByDefault(domain + kDomainSpan, fifty));
+  std::unique_ptr<Child> neighbour;
+  if (neighbour_load > 0) {
+    neighbour = std::make_unique<Child>(std::vector<std::string>{"virep-bench-net", "--neighbour-child", std::to_string(neighbour_load)});
+    if (neighbour->ReadLine() != "ready\n") {
+      std::fprintf(stderr, "--neighbour-load: the neighbour's process did not start\n");
+      return 1;
+    }
+    std::printf("\nneighbour load: another process spins %d thread(s) through the capacity runs below\n", neighbour_load);
+  }
   const int tick_slice = server::ServerOptions{}.tick_slice_us;
   constexpr int kBenchPriority = 40;
   const Status realtime = server::CheckRealtimeAllowed(kBenchPriority);

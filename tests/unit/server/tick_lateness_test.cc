@@ -109,5 +109,30 @@ GTEST_TEST(TickLatenessTest, ATickOwedByALoopBehindIsDueAtTheEndOfItsSlot) {
   EXPECT_DOUBLE_EQ(h.Snapshot().QuantileMs(1.0), 0.225);
 }
 
+// A demonstration whose p99 is beyond 1 ms is said, with what helps; at or under it, nothing.
+GTEST_TEST(TickLatenessTest, LateTicksBeyondTheTargetAreSaidWithWhatHelps) {
+  LatenessHistogram on_time, late, lost;
+  for (int i = 0; i < 98; ++i) {
+    on_time.Add(100 * kUs);
+    late.Add(100 * kUs);
+    lost.Add(100 * kUs);
+  }
+  for (int i = 0; i < 2; ++i) {
+    on_time.Add(975 * kUs);  // its bin ends at 1.000 ms: on target
+    late.Add(2400 * kUs);
+    lost.Add(20'000 * kUs);
+  }
+  EXPECT_EQ(LatenessWarning(on_time.Snapshot(), false), "");
+  EXPECT_EQ(LatenessWarning(LatenessCounts{}, false), "");
+  const std::string normal = LatenessWarning(late.Snapshot(), false);
+  EXPECT_NE(normal.find("late by up to 2.425 ms at p99"), std::string::npos) << normal;
+  EXPECT_NE(normal.find("--tick-priority"), std::string::npos) << normal;
+  const std::string rt = LatenessWarning(late.Snapshot(), true);
+  EXPECT_NE(rt.find("fewer sessions or a lower --cpu-budget"), std::string::npos) << rt;
+  EXPECT_EQ(rt.find("--tick-priority"), std::string::npos) << rt;
+  const std::string beyond = LatenessWarning(lost.Snapshot(), false);
+  EXPECT_NE(beyond.find("late by more than 10 ms"), std::string::npos) << beyond;
+}
+
 }  // namespace
 }  // namespace virep::server
