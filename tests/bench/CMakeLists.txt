@@ -16,4 +16,10 @@ if(VIREP_HAVE_DDS)
   set_tests_properties(bench.net_smoke PROPERTIES TIMEOUT 120 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE
                        FAIL_REGULAR_EXPRESSION "FAILED|INVALID"
                        PASS_REGULAR_EXPRESSION "2 sessions: tick lateness p50 [0-9.]+ p99 [0-9.]+ ms; force gaps: .* stations [0-9.]+\n.*2 sessions: tick lateness p50 [0-9.]+ p99 [0-9.]+ ms; force gaps: .* stations [0-9.]+")
+  # The capacity runs beside a neighbour process that spins a thread (--neighbour-load).
+  add_test(NAME bench.net_smoke_neighbour
+           COMMAND virep-bench-net --samples 100 --domain 213 --sessions 1 --capacity-seconds 0.5 --neighbour-load 1)
+  set_tests_properties(bench.net_smoke_neighbour PROPERTIES TIMEOUT 120 RESOURCE_LOCK dds_loopback_domains RUN_SERIAL TRUE
+                       FAIL_REGULAR_EXPRESSION "FAILED|INVALID|did not start"
+                       PASS_REGULAR_EXPRESSION "neighbour load: another process spins 1 thread.*1 sessions: tick lateness p50 [0-9.]+ p99 [0-9.inf]+ ms")
 endif()
