@@ -64,16 +64,24 @@ struct Live {
   std::unique_ptr<Process> server;
 };
 
-// The scheduler slices (ns) of a process's threads whose names start with `prefix` (the
-// session loops: `virep-tick-N`), from the kernel's /proc/PID/task/TID/sched ("se.slice";
-// empty where the kernel does not show it).
-std::vector<long> ThreadSlices(pid_t pid, const std::string& prefix) {
-  std::vector<long> slices;
+// The /proc/PID/task/TID directories of a process's threads whose names start with `prefix`
+// (the session loops: `virep-tick-N`).
+std::vector<std::filesystem::path> ThreadDirs(pid_t pid, const std::string& prefix) {
+  std::vector<std::filesystem::path> dirs;
   for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
     std::ifstream comm(task.path() / "comm");
     std::string name;
-    if (!std::getline(comm, name) || name.rfind(prefix, 0) != 0) continue;
-    std::ifstream sched(task.path() / "sched");
+    if (std::getline(comm, name) && name.rfind(prefix, 0) == 0) dirs.push_back(task.path());
+  }
+  return dirs;
+}
+
+// The scheduler slices (ns) of those threads, from the kernel's sched file ("se.slice"; empty
+// where the kernel does not show it).
+std::vector<long> ThreadSlices(pid_t pid, const std::string& prefix) {
+  std::vector<long> slices;
+  for (const auto& dir : ThreadDirs(pid, prefix)) {
+    std::ifstream sched(dir / "sched");
     for (std::string line; std::getline(sched, line);) {
       if (line.rfind("se.slice", 0) == 0) slices.push_back(std::stol(line.substr(line.find(':') + 1)));
     }
@@ -386,15 +394,13 @@ GTEST_TEST(LiveTeachingTest, TheServerRefusesATickSliceTheKernelWouldNotGrant) {
   }
 }
 
-// The scheduling policy and real-time priority of a process's threads whose names start with
-// `prefix`, from /proc/PID/task/TID/stat (fields 40 and 41, after the command's parentheses).
+// The scheduling policy and real-time priority of those threads, from their stat file (fields 40
+// and 41, counted after the command's parentheses).
 std::vector<server::ThreadPolicy> ThreadPolicies(pid_t pid, const std::string& prefix) {
   std::vector<server::ThreadPolicy> policies;
-  for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
-    std::ifstream comm(task.path() / "comm");
-    std::string name, stat;
-    if (!std::getline(comm, name) || name.rfind(prefix, 0) != 0) continue;
-    std::ifstream in(task.path() / "stat");
+  for (const auto& dir : ThreadDirs(pid, prefix)) {
+    std::ifstream in(dir / "stat");
+    std::string stat;
     std::getline(in, stat);
     std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // from field 3 on
     std::vector<std::string> f{std::istream_iterator<std::string>(fields), {}};
